@@ -1,0 +1,129 @@
+//! What each subcommand does: open the store, read files, call the library, print.
+
+use super::{Cli, CliError, Cmd};
+use anyhow::{anyhow, Context};
+use robbie::{Doc, Episode, Kb};
+use std::path::Path;
+
+pub fn dispatch(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Cmd::Load { files, replace } => {
+            let kb = open_kb(&cli.store)?;
+            let docs = files.iter().map(|f| read_doc(f)).collect::<Result<Vec<_>, _>>()?;
+            let report = load_checked(&kb, &docs, replace)?;
+            println!(
+                "loaded {} file(s) into {}: {} new knowledge clause(s) ({} already stored); episodes added: [{}], replaced: [{}], unchanged: [{}]",
+                docs.len(),
+                cli.store.display(),
+                report.knowledge_added,
+                report.knowledge_unchanged,
+                report.episodes_added.join(", "),
+                report.episodes_replaced.join(", "),
+                report.episodes_unchanged.join(", ")
+            );
+            kb.flush()?;
+            Ok(())
+        }
+        Cmd::Facts { episode } => {
+            let kb = open_kb(&cli.store)?;
+            match episode {
+                Some(name) => {
+                    let rec = kb.episode_record(&name)?.ok_or_else(|| {
+                        anyhow!("no episode `{name}` in the store; stored: {}", kb.episode_names().unwrap_or_default().join(", "))
+                    })?;
+                    println!("# episode {name}, loaded from {}", rec.file);
+                    print!("{}", rec.text);
+                }
+                None => {
+                    let k = kb.knowledge()?;
+                    let clauses: Vec<_> = k.clauses().collect();
+                    println!("# knowledge: {} clause(s)", clauses.len());
+                    for c in clauses {
+                        println!("{c}");
+                    }
+                    let names = kb.episode_names()?;
+                    println!("# episodes: {}", names.len());
+                    for n in names {
+                        if let Some(ep) = kb.episode(&n)? {
+                            let rec = kb.episode_record(&n)?.map(|r| r.file).unwrap_or_default();
+                            println!(
+                                "{n}: {} piece(s) [{}], {} command(s), goal {} (from {rec})",
+                                ep.world.pieces.len(),
+                                ep.world.pieces.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", "),
+                                ep.commands.len(),
+                                ep.goal.as_ref().map(|g| g.to_string()).unwrap_or_else(|| "none".into())
+                            );
+                        }
+                    }
+                }
+            }
+            kb.flush()?;
+            Ok(())
+        }
+        Cmd::Simulate { target, episode, json } => {
+            let kb = open_kb(&cli.store)?;
+            let ep = resolve_episode(&kb, &target, episode.as_deref())?;
+            kb.flush()?;
+            super::simulate::run(&ep, json)
+        }
+        Cmd::Demo => {
+            let kb = open_kb(&cli.store)?;
+            super::demo::run(&kb, &cli.store)
+        }
+    }
+}
+
+/// Open the store; a new, empty store is seeded with the built-in domain knowledge.
+pub fn open_kb(dir: &Path) -> Result<Kb, CliError> {
+    let kb = Kb::open(dir)?;
+    if kb.knowledge()?.clauses().next().is_none() && kb.episode_names()?.is_empty() {
+        let (file, text) = robbie::embedded::DOMAIN;
+        let doc = Doc::parse(file, text)?;
+        kb.load(&[doc], false)?;
+        eprintln!("note: new store at {}, seeded with the built-in domain knowledge ({file})", dir.display());
+    }
+    Ok(kb)
+}
+
+pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Doc::parse(&path.display().to_string(), &text)?)
+}
+
+/// Validate (facts and solid models) and write atomically.
+pub fn load_checked(kb: &Kb, docs: &[Doc], replace: bool) -> Result<robbie::LoadReport, CliError> {
+    let prepared = kb.prepare_load(docs, replace)?;
+    for (ep, doc) in &prepared.episodes {
+        robbie::check_solids(ep, doc)?;
+    }
+    Ok(kb.commit(prepared)?)
+}
+
+/// A facts file (its one episode, or `--episode`), or else a stored episode's name.
+pub fn resolve_episode(kb: &Kb, target: &str, which: Option<&str>) -> Result<Episode, CliError> {
+    let path = Path::new(target);
+    if path.exists() {
+        let doc = read_doc(path)?;
+        robbie::check_doc(&doc)?;
+        let names: Vec<String> = doc.episodes().map(|b| b.name.clone()).collect();
+        let name = match (which, names.as_slice()) {
+            (Some(w), _) => w.to_string(),
+            (None, [one]) => one.clone(),
+            (None, []) => return Err(anyhow!("{target} holds no `episode NAME {{ ... }}` block").into()),
+            (None, _) => return Err(anyhow!("{target} holds several episodes ({}); choose one with --episode", names.join(", ")).into()),
+        };
+        let stored = kb.knowledge()?;
+        let globals = robbie::knowledge_srcs(&[&stored]);
+        let ep = robbie::episode_of(&doc, &globals, &name)?;
+        robbie::check_solids(&ep, &doc)?;
+        return Ok(ep);
+    }
+    match kb.episode(target)? {
+        Some(ep) => Ok(ep),
+        None => Err(anyhow!(
+            "`{target}` is neither a file nor a stored episode (stored: {})",
+            kb.episode_names()?.join(", ")
+        )
+        .into()),
+    }
+}

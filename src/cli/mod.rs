@@ -1,0 +1,114 @@
+//! Subcommands of the `robbie` binary and the mapping from errors to exit codes.
+//!
+//! Exit codes: 0 success; 1 other failure; 2 usage error (clap); 3 bad facts input (file, line,
+//! column named); 4 store unusable (in use, corrupt); 5 a simulated command could not be
+//! executed (named by its number).
+
+mod commands;
+mod demo;
+mod simulate;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// robbie: teach a manipulator by showing it once.
+#[derive(Parser, Debug)]
+#[command(name = "robbie", version, about, long_about = None)]
+pub struct Cli {
+    /// The store directory (created when absent).
+    #[arg(long, global = true, env = "ROBBIE_STORE", default_value = "store")]
+    pub store: PathBuf,
+    #[command(subcommand)]
+    pub command: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Cmd {
+    /// Load facts files into the store, all or nothing.
+    Load {
+        /// Facts files (`.robbie`).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Replace stored episodes of the same name that hold other facts.
+        #[arg(long)]
+        replace: bool,
+    },
+    /// List what is stored: the knowledge and the episodes, or one episode's facts.
+    Facts {
+        /// Print this episode's facts.
+        #[arg(long)]
+        episode: Option<String>,
+    },
+    /// Run an episode's commands in the arm emulator and print the state after each.
+    Simulate {
+        /// A facts file, or the name of a stored episode.
+        target: String,
+        /// Which episode of the file (when it holds several).
+        #[arg(long)]
+        episode: Option<String>,
+        /// Print JSON: {"steps": [{"index", "command", "holding", "facts"}]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Load the paper's training episode into the store, simulate it and tell what happens.
+    Demo,
+}
+
+/// Errors the CLI distinguishes by exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error(transparent)]
+    Facts(#[from] robbie::LangError),
+    #[error(transparent)]
+    Store(#[from] robbie::StoreError),
+    #[error("{0}")]
+    Refused(String),
+    #[error(transparent)]
+    Other(#[from] anyhow::Error),
+}
+
+impl From<robbie::LoadError> for CliError {
+    fn from(e: robbie::LoadError) -> CliError {
+        match e {
+            robbie::LoadError::Facts(f) => CliError::Facts(f),
+            robbie::LoadError::Store(s) => CliError::Store(s),
+            other => CliError::Other(anyhow::anyhow!(other.to_string())),
+        }
+    }
+}
+
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return e.exit_code();
+        }
+    };
+    match commands::dispatch(cli) {
+        Ok(()) => 0,
+        Err(e) => report(e),
+    }
+}
+
+fn report(e: CliError) -> i32 {
+    match e {
+        CliError::Facts(f) => {
+            eprintln!("error: {f}");
+            eprintln!("{:?}", miette::Report::new(f));
+            3
+        }
+        CliError::Store(s) => {
+            eprintln!("error: {s}");
+            4
+        }
+        CliError::Refused(msg) => {
+            eprintln!("error: {msg}");
+            5
+        }
+        CliError::Other(e) => {
+            eprintln!("error: {e:#}");
+            1
+        }
+    }
+}

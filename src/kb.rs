@@ -1,0 +1,259 @@
+//! The knowledge base over a [`Storage`]: loads facts files all-or-nothing, lists knowledge and episodes.
+//!
+//! Layout (keys are UTF-8): `format` holds the format marker; `k/<clause text>` one clause of
+//! top-level knowledge (the key dedupes); `e/<episode name>` an episode's block text and its
+//! source file. A load validates everything it would store, together with what is stored,
+//! and writes one atomic batch; a failed load writes nothing.
+
+use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src};
+use crate::lang::ast::{Item, Module};
+use crate::lang::LangError;
+use crate::storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+const FORMAT_KEY: &[u8] = b"format";
+const FORMAT: &[u8] = b"robbie-store 1";
+
+/// Why a load was refused. Nothing was written.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum LoadError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Facts(#[from] LangError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Store(#[from] StoreError),
+}
+
+/// An episode as stored: its block text and where it came from.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct EpisodeRecord {
+    pub name: String,
+    pub file: String,
+    pub text: String,
+}
+
+/// What a load did (or would do).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadReport {
+    pub knowledge_added: usize,
+    pub knowledge_unchanged: usize,
+    pub episodes_added: Vec<String>,
+    pub episodes_replaced: Vec<String>,
+    pub episodes_unchanged: Vec<String>,
+}
+
+/// A validated load, not yet written. `episodes` are the episodes it adds or replaces, read
+/// against the combined knowledge, so the caller can check them further (the solid model)
+/// before [`Kb::commit`].
+pub struct PreparedLoad {
+    batch: Batch,
+    pub report: LoadReport,
+    pub episodes: Vec<(Episode, Doc)>,
+}
+
+/// The knowledge base of one store.
+pub struct Kb {
+    storage: Box<dyn Storage>,
+}
+
+impl Kb {
+    /// Open the on-disk store in `dir` (created when absent).
+    pub fn open(dir: &Path) -> Result<Kb, StoreError> {
+        let kb = Kb { storage: Box::new(SledStorage::open(dir)?) };
+        kb.check_format(&dir.display().to_string())?;
+        Ok(kb)
+    }
+
+    /// A fresh store in memory.
+    pub fn in_memory() -> Kb {
+        Kb { storage: Box::new(MemStorage::new()) }
+    }
+
+    fn check_format(&self, dir: &str) -> Result<(), StoreError> {
+        match self.storage.get(FORMAT_KEY)? {
+            Some(v) if v == FORMAT => Ok(()),
+            Some(v) => Err(StoreError::Corrupt {
+                dir: dir.to_string(),
+                detail: format!("unknown format marker {:?}", String::from_utf8_lossy(&v)),
+            }),
+            None => {
+                if self.storage.scan_prefix(b"")?.is_empty() {
+                    Ok(())
+                } else {
+                    Err(StoreError::Corrupt { dir: dir.to_string(), detail: "it holds data but no robbie format marker".into() })
+                }
+            }
+        }
+    }
+
+    pub fn flush(&self) -> Result<(), StoreError> {
+        self.storage.flush()
+    }
+
+    /// The stored top-level knowledge, as one document named `store:knowledge`.
+    pub fn knowledge(&self) -> Result<Doc, LoadError> {
+        let mut text = String::new();
+        for (k, _) in self.storage.scan_prefix(b"k/")? {
+            text.push_str(&String::from_utf8_lossy(&k[2..]));
+            text.push('\n');
+        }
+        Ok(Doc::parse("store:knowledge", &text)?)
+    }
+
+    /// Names of the stored episodes, sorted.
+    pub fn episode_names(&self) -> Result<Vec<String>, StoreError> {
+        Ok(self.storage.scan_prefix(b"e/")?.into_iter().map(|(k, _)| String::from_utf8_lossy(&k[2..]).into_owned()).collect())
+    }
+
+    pub fn episode_record(&self, name: &str) -> Result<Option<EpisodeRecord>, StoreError> {
+        match self.storage.get(format!("e/{name}").as_bytes())? {
+            None => Ok(None),
+            Some(v) => serde_json::from_slice(&v).map(Some).map_err(|e| StoreError::Corrupt {
+                dir: "the store".into(),
+                detail: format!("episode record `{name}` is unreadable: {e}"),
+            }),
+        }
+    }
+
+    /// The stored episode `name`, read against the stored knowledge.
+    pub fn episode(&self, name: &str) -> Result<Option<Episode>, LoadError> {
+        let Some(rec) = self.episode_record(name)? else { return Ok(None) };
+        let knowledge = self.knowledge()?;
+        let doc = Doc::parse(&format!("store:episode {name} (from {})", rec.file), &rec.text)?;
+        Ok(Some(episode_of(&doc, &knowledge_srcs(&[&knowledge]), name)?))
+    }
+
+    /// Validate `docs` together with what is stored; nothing is written yet.
+    pub fn prepare_load(&self, docs: &[Doc], replace: bool) -> Result<PreparedLoad, LoadError> {
+        for d in docs {
+            check_doc(d)?;
+        }
+        let stored = self.knowledge()?;
+        let mut all_docs: Vec<&Doc> = vec![&stored];
+        all_docs.extend(docs.iter());
+        let globals = knowledge_srcs(&all_docs);
+        check_shapes(&globals)?;
+
+        let mut report = LoadReport::default();
+        let mut batch = Batch::default();
+        let stored_clauses: std::collections::BTreeSet<String> = stored.clauses().map(|c| c.to_string()).collect();
+        let mut new_clauses = std::collections::BTreeSet::new();
+        for d in docs {
+            for c in d.clauses() {
+                let text = c.to_string();
+                if stored_clauses.contains(&text) || !new_clauses.insert(text.clone()) {
+                    report.knowledge_unchanged += 1;
+                    continue;
+                }
+                report.knowledge_added += 1;
+                batch.put(format!("k/{text}"), serde_json::json!({ "file": d.file }).to_string());
+            }
+        }
+
+        // Episodes: new ones by name, then every stored one that is not replaced.
+        let mut incoming: BTreeMap<String, (&Doc, &crate::lang::ast::Block)> = BTreeMap::new();
+        for d in docs {
+            for b in d.episodes() {
+                if let Some((first, fb)) = incoming.get(&b.name) {
+                    if *fb == b {
+                        continue; // the same episode again (the same file given twice)
+                    }
+                    let (l, c) = crate::lang::line_col(&first.text, fb.span.start);
+                    return Err(d
+                        .error(b.span, format!("episode `{}` is defined twice in this load (first in {} at line {l}, column {c})", b.name, first.file))
+                        .into());
+                }
+                incoming.insert(b.name.clone(), (d, b));
+            }
+        }
+        let mut episodes = Vec::new();
+        for (name, (d, b)) in &incoming {
+            let text = crate::lang::print(&Module { items: vec![Item::Block((*b).clone())] });
+            let old = self.episode_record(name)?;
+            let own: Vec<Src<'_>> = block_srcs(d, b);
+            let ep = read_episode(name, &globals, &own)?;
+            match old {
+                Some(rec) if rec.text == text => {
+                    report.episodes_unchanged.push(name.clone());
+                    continue;
+                }
+                Some(rec) if !replace => {
+                    return Err(d
+                        .error(
+                            b.span,
+                            format!("episode `{name}` is already stored with other facts (from {}); load with --replace to replace it", rec.file),
+                        )
+                        .into())
+                }
+                Some(_) => report.episodes_replaced.push(name.clone()),
+                None => report.episodes_added.push(name.clone()),
+            }
+            let rec = EpisodeRecord { name: name.clone(), file: d.file.clone(), text: text.clone() };
+            batch.put(format!("e/{name}"), serde_json::to_vec(&rec).unwrap_or_default());
+            let stored_doc = Doc::parse(&d.file, &d.text)?;
+            episodes.push((ep, stored_doc));
+        }
+        // Stored episodes must still read under the new knowledge.
+        for name in self.episode_names()? {
+            if incoming.contains_key(&name) {
+                continue;
+            }
+            if let Some(rec) = self.episode_record(&name)? {
+                let doc = Doc::parse(&format!("store:episode {name} (from {})", rec.file), &rec.text)?;
+                episode_of(&doc, &globals, &name)?;
+            }
+        }
+        if !batch.is_empty() {
+            batch.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+        }
+        Ok(PreparedLoad { batch, report, episodes })
+    }
+
+    /// Write a prepared load in one atomic batch and flush.
+    pub fn commit(&self, p: PreparedLoad) -> Result<LoadReport, StoreError> {
+        if !p.batch.is_empty() {
+            self.storage.apply(p.batch)?;
+        }
+        self.storage.flush()?;
+        Ok(p.report)
+    }
+
+    /// Validate and write (no further checks).
+    pub fn load(&self, docs: &[Doc], replace: bool) -> Result<LoadReport, LoadError> {
+        let p = self.prepare_load(docs, replace)?;
+        Ok(self.commit(p)?)
+    }
+}
+
+/// Top-level clauses of these documents, as sources.
+pub fn knowledge_srcs<'a>(docs: &[&'a Doc]) -> Vec<Src<'a>> {
+    docs.iter().flat_map(|d| d.clauses().map(move |c| Src { doc: d, clause: c })).collect()
+}
+
+/// The clauses of one episode block.
+pub fn block_srcs<'a>(d: &'a Doc, b: &'a crate::lang::ast::Block) -> Vec<Src<'a>> {
+    b.items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Clause(c) => Some(Src { doc: d, clause: c }),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Read the episode `name` of `doc` against `globals` (plus `doc`'s own top-level clauses).
+pub fn episode_of(doc: &Doc, globals: &[Src<'_>], name: &str) -> Result<Episode, LangError> {
+    let Some(b) = doc.episodes().find(|b| b.name == name) else {
+        return Err(LangError::meaning(Default::default(), format!("{} has no episode `{name}`", doc.file)));
+    };
+    let mut g: Vec<Src<'_>> = globals.to_vec();
+    for c in doc.clauses() {
+        if !g.iter().any(|s| s.clause == c) {
+            g.push(Src { doc, clause: c });
+        }
+    }
+    read_episode(name, &g, &block_srcs(doc, b))
+}

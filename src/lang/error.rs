@@ -1,0 +1,107 @@
+//! Errors of the facts language: what was expected, where (file, line, column), as miette diagnostics.
+
+use super::ast::Span;
+use std::sync::Arc;
+
+/// What kind of mistake a [`LangError`] reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LangErrorKind {
+    /// The text does not follow the grammar.
+    Syntax,
+    /// Well-formed text that does not make sense as knowledge (unknown piece, bad number, ...).
+    Meaning,
+}
+
+/// What the reader expected at the error's position.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expected {
+    Text(String),
+}
+
+impl std::fmt::Display for Expected {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Expected::Text(s) => f.write_str(s),
+        }
+    }
+}
+
+/// An error in a facts file, located by file, line and column.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}", self.headline())]
+pub struct LangError {
+    pub kind: LangErrorKind,
+    /// The complete message without the location: "expected X, found Y" or a meaning error.
+    pub message: String,
+    pub span: Span,
+    /// File name, 1-based line and column, once the source is known.
+    pub location: Option<(String, usize, usize)>,
+    source_text: Option<Arc<miette::NamedSource<String>>>,
+}
+
+impl LangError {
+    pub fn syntax(span: Span, expected: Expected, found: String) -> LangError {
+        LangError {
+            kind: LangErrorKind::Syntax,
+            message: format!("expected {expected}, found {found}"),
+            span,
+            location: None,
+            source_text: None,
+        }
+    }
+
+    pub fn meaning(span: Span, message: impl Into<String>) -> LangError {
+        LangError { kind: LangErrorKind::Meaning, message: message.into(), span, location: None, source_text: None }
+    }
+
+    /// Attach the file name and its text, so the error can say line and column.
+    pub fn in_file(mut self, file: &str, src: &str) -> LangError {
+        let (line, col) = line_col(src, self.span.start);
+        self.location = Some((file.to_string(), line, col));
+        self.source_text = Some(Arc::new(miette::NamedSource::new(file, src.to_string())));
+        self
+    }
+
+    fn headline(&self) -> String {
+        match &self.location {
+            Some((f, l, c)) => format!("{f}:{l}:{c}: {}", self.message),
+            None => self.message.clone(),
+        }
+    }
+}
+
+impl miette::Diagnostic for LangError {
+    fn code<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
+        Some(Box::new(match self.kind {
+            LangErrorKind::Syntax => "robbie::syntax",
+            LangErrorKind::Meaning => "robbie::facts",
+        }))
+    }
+    fn source_code(&self) -> Option<&dyn miette::SourceCode> {
+        self.source_text.as_deref().map(|s| s as &dyn miette::SourceCode)
+    }
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        self.source_text.as_ref()?;
+        Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(Some("here".into()), self.span))))
+    }
+}
+
+/// 1-based line and column (in characters) of byte offset `at`.
+pub fn line_col(src: &str, at: usize) -> (usize, usize) {
+    let at = at.min(src.len());
+    let mut line = 1;
+    let mut col = 1;
+    for (i, ch) in src.char_indices() {
+        if i >= at {
+            break;
+        }
+        if ch == '\n' {
+            line += 1;
+            col = 1;
+        } else {
+            col += 1;
+        }
+    }
+    (line, col)
+}

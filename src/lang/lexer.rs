@@ -1,0 +1,295 @@
+//! Splits facts-language source into tokens with byte spans.
+
+use super::ast::Span;
+use super::error::{LangError, Expected};
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tok {
+    Ident(String),
+    Var(String),
+    Num(f64),
+    Str(String),
+    LParen,
+    RParen,
+    LBrack,
+    RBrack,
+    LBrace,
+    RBrace,
+    Comma,
+    Dot,
+    /// `:-`
+    If,
+    /// `:=`
+    Defines,
+    /// `?-`
+    Ask,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    Plus,
+    Minus,
+    Star,
+    Slash,
+    Eof,
+}
+
+impl Tok {
+    pub fn describe(&self) -> String {
+        match self {
+            Tok::Ident(s) => format!("name `{s}`"),
+            Tok::Var(s) => format!("variable `?{s}`"),
+            Tok::Num(x) => format!("number `{x}`"),
+            Tok::Str(_) => "a string".into(),
+            Tok::Eof => "end of file".into(),
+            other => format!("`{}`", other.text()),
+        }
+    }
+    fn text(&self) -> &'static str {
+        match self {
+            Tok::LParen => "(",
+            Tok::RParen => ")",
+            Tok::LBrack => "[",
+            Tok::RBrack => "]",
+            Tok::LBrace => "{",
+            Tok::RBrace => "}",
+            Tok::Comma => ",",
+            Tok::Dot => ".",
+            Tok::If => ":-",
+            Tok::Defines => ":=",
+            Tok::Ask => "?-",
+            Tok::Lt => "<",
+            Tok::Le => "<=",
+            Tok::Gt => ">",
+            Tok::Ge => ">=",
+            Tok::Eq => "=",
+            Tok::Ne => "!=",
+            Tok::Plus => "+",
+            Tok::Minus => "-",
+            Tok::Star => "*",
+            Tok::Slash => "/",
+            _ => "",
+        }
+    }
+}
+
+/// Tokens of `src`, each with its span; the last is `Eof`.
+pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
+    let bytes = src.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        let start = i;
+        match c {
+            b' ' | b'\t' | b'\r' | b'\n' => {
+                i += 1;
+                continue;
+            }
+            b'#' => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'(' | b')' | b'[' | b']' | b'{' | b'}' | b',' | b'.' | b'+' | b'*' | b'/' => {
+                let t = match c {
+                    b'(' => Tok::LParen,
+                    b')' => Tok::RParen,
+                    b'[' => Tok::LBrack,
+                    b']' => Tok::RBrack,
+                    b'{' => Tok::LBrace,
+                    b'}' => Tok::RBrace,
+                    b',' => Tok::Comma,
+                    b'.' => Tok::Dot,
+                    b'+' => Tok::Plus,
+                    b'*' => Tok::Star,
+                    _ => Tok::Slash,
+                };
+                i += 1;
+                out.push((t, Span::new(start, i)));
+                continue;
+            }
+            b'-' => {
+                i += 1;
+                out.push((Tok::Minus, Span::new(start, i)));
+                continue;
+            }
+            b':' => {
+                let t = match bytes.get(i + 1) {
+                    Some(b'-') => Tok::If,
+                    Some(b'=') => Tok::Defines,
+                    _ => {
+                        return Err(LangError::syntax(
+                            Span::new(start, start + 1),
+                            Expected::Text("`:-` or `:=`".into()),
+                            "`:`".into(),
+                        ))
+                    }
+                };
+                i += 2;
+                out.push((t, Span::new(start, i)));
+                continue;
+            }
+            b'<' | b'>' | b'=' | b'!' => {
+                let next_eq = bytes.get(i + 1) == Some(&b'=');
+                let t = match (c, next_eq) {
+                    (b'<', true) => Tok::Le,
+                    (b'<', false) => Tok::Lt,
+                    (b'>', true) => Tok::Ge,
+                    (b'>', false) => Tok::Gt,
+                    (b'=', true) => Tok::Eq, // `==` is accepted as `=`
+                    (b'=', false) => Tok::Eq,
+                    (b'!', true) => Tok::Ne,
+                    _ => {
+                        return Err(LangError::syntax(
+                            Span::new(start, start + 1),
+                            Expected::Text("`!=`".into()),
+                            "`!`".into(),
+                        ))
+                    }
+                };
+                i += if next_eq { 2 } else { 1 };
+                out.push((t, Span::new(start, i)));
+                continue;
+            }
+            b'?' => {
+                if bytes.get(i + 1) == Some(&b'-') {
+                    i += 2;
+                    out.push((Tok::Ask, Span::new(start, i)));
+                    continue;
+                }
+                i += 1;
+                let s = i;
+                while i < bytes.len() && is_ident_char(bytes[i]) {
+                    i += 1;
+                }
+                if s == i || !is_ident_start(bytes[s]) {
+                    return Err(LangError::syntax(
+                        Span::new(start, i.max(start + 1)),
+                        Expected::Text("a variable name after `?` (as in `?piece`)".into()),
+                        "`?`".into(),
+                    ));
+                }
+                out.push((Tok::Var(src[s..i].to_string()), Span::new(start, i)));
+                continue;
+            }
+            b'"' => {
+                i += 1;
+                let mut text = String::new();
+                loop {
+                    match bytes.get(i) {
+                        None | Some(b'\n') => {
+                            return Err(LangError::syntax(
+                                Span::new(start, i),
+                                Expected::Text("a closing `\"` on the same line".into()),
+                                "an unterminated string".into(),
+                            ))
+                        }
+                        Some(b'"') => {
+                            i += 1;
+                            break;
+                        }
+                        Some(b'\\') => {
+                            match bytes.get(i + 1) {
+                                Some(b'"') => text.push('"'),
+                                Some(b'\\') => text.push('\\'),
+                                Some(b'n') => text.push('\n'),
+                                _ => {
+                                    return Err(LangError::syntax(
+                                        Span::new(i, i + 2),
+                                        Expected::Text("an escape `\\\"`, `\\\\` or `\\n`".into()),
+                                        "an unknown escape".into(),
+                                    ))
+                                }
+                            }
+                            i += 2;
+                        }
+                        Some(_) => {
+                            let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
+                            text.push(ch);
+                            i += ch.len_utf8();
+                        }
+                    }
+                }
+                out.push((Tok::Str(text), Span::new(start, i)));
+                continue;
+            }
+            b'0'..=b'9' => {
+                while i < bytes.len() && bytes[i].is_ascii_digit() {
+                    i += 1;
+                }
+                // a fraction only when a digit follows the dot (so `p(1).` ends with a dot)
+                if i + 1 < bytes.len() && bytes[i] == b'.' && bytes[i + 1].is_ascii_digit() {
+                    i += 1;
+                    while i < bytes.len() && bytes[i].is_ascii_digit() {
+                        i += 1;
+                    }
+                }
+                if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+                    let mut j = i + 1;
+                    if j < bytes.len() && (bytes[j] == b'+' || bytes[j] == b'-') {
+                        j += 1;
+                    }
+                    if j < bytes.len() && bytes[j].is_ascii_digit() {
+                        while j < bytes.len() && bytes[j].is_ascii_digit() {
+                            j += 1;
+                        }
+                        i = j;
+                    }
+                }
+                if i < bytes.len() && is_ident_start(bytes[i]) {
+                    let mut j = i;
+                    while j < bytes.len() && is_ident_char(bytes[j]) {
+                        j += 1;
+                    }
+                    return Err(LangError::syntax(
+                        Span::new(start, j),
+                        Expected::Text("a number or a name (names start with a letter or `_`)".into()),
+                        format!("`{}`", &src[start..j]),
+                    ));
+                }
+                let text = &src[start..i];
+                let x: f64 = text.parse().map_err(|_| {
+                    LangError::syntax(Span::new(start, i), Expected::Text("a number".into()), format!("`{text}`"))
+                })?;
+                if !x.is_finite() {
+                    return Err(LangError::syntax(
+                        Span::new(start, i),
+                        Expected::Text("a finite number".into()),
+                        format!("`{text}`, which overflows"),
+                    ));
+                }
+                out.push((Tok::Num(x), Span::new(start, i)));
+                continue;
+            }
+            _ if is_ident_start(c) => {
+                while i < bytes.len() && is_ident_char(bytes[i]) {
+                    i += 1;
+                }
+                out.push((Tok::Ident(src[start..i].to_string()), Span::new(start, i)));
+                continue;
+            }
+            _ => {
+                let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
+                return Err(LangError::syntax(
+                    Span::new(start, start + ch.len_utf8()),
+                    Expected::Text("a name, number, variable, string or punctuation".into()),
+                    format!("character {ch:?}"),
+                ));
+            }
+        }
+    }
+    out.push((Tok::Eof, Span::new(src.len(), src.len())));
+    Ok(out)
+}
+
+fn is_ident_start(c: u8) -> bool {
+    c.is_ascii_alphabetic() || c == b'_'
+}
+
+fn is_ident_char(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}

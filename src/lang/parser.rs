@@ -1,0 +1,277 @@
+//! Recursive-descent parser from tokens to the syntax tree (`ast::Module`).
+//!
+//! ```text
+//! module  := item* EOF
+//! item    := NAME NAME '{' item* '}'          (a block, e.g. `episode fig4 { ... }`)
+//!          | '?-' body '.'                     (a query)
+//!          | atom ( '.' | ':-' body '.' | ':=' body '.' )
+//! body    := literal (',' literal)*
+//! literal := 'not' atom | expr CMP expr | atom
+//! atom    := NAME | NAME '(' expr (',' expr)* ')'
+//! expr    := mul (('+' | '-') mul)*
+//! mul     := unary (('*' | '/') unary)*
+//! unary   := '-' NUMBER | primary
+//! primary := NUMBER | STRING | VAR | NAME | NAME '(' args ')' | '[' args? ']' | '(' expr ')'
+//! ```
+
+use super::ast::*;
+use super::error::{Expected, LangError};
+use super::lexer::{lex, Tok};
+
+/// Parse a whole source text. Errors are not yet located in a file (see `lang::parse`).
+pub fn parse_module(src: &str) -> Result<Module, LangError> {
+    let toks = lex(src)?;
+    let mut p = Parser { toks, pos: 0 };
+    let mut items = Vec::new();
+    while !p.at(&Tok::Eof) {
+        items.push(p.item()?);
+    }
+    Ok(Module { items })
+}
+
+/// Parse a single term (used for command-line arguments such as `--goal`).
+pub fn parse_term(src: &str) -> Result<Term, LangError> {
+    let toks = lex(src)?;
+    let mut p = Parser { toks, pos: 0 };
+    let t = p.expr()?;
+    p.expect(&Tok::Eof, "the end of the term")?;
+    Ok(t)
+}
+
+struct Parser {
+    toks: Vec<(Tok, Span)>,
+    pos: usize,
+}
+
+impl Parser {
+    fn peek(&self) -> &Tok {
+        &self.toks[self.pos.min(self.toks.len() - 1)].0
+    }
+    fn peek2(&self) -> &Tok {
+        &self.toks[(self.pos + 1).min(self.toks.len() - 1)].0
+    }
+    fn span(&self) -> Span {
+        self.toks[self.pos.min(self.toks.len() - 1)].1
+    }
+    fn prev_span(&self) -> Span {
+        self.toks[self.pos.saturating_sub(1).min(self.toks.len() - 1)].1
+    }
+    fn at(&self, t: &Tok) -> bool {
+        self.peek() == t
+    }
+    fn bump(&mut self) -> (Tok, Span) {
+        let t = self.toks[self.pos.min(self.toks.len() - 1)].clone();
+        self.pos += 1;
+        t
+    }
+    fn eat(&mut self, t: &Tok) -> bool {
+        if self.at(t) {
+            self.bump();
+            true
+        } else {
+            false
+        }
+    }
+    fn error(&self, expected: &str) -> LangError {
+        LangError::syntax(self.span(), Expected::Text(expected.into()), self.peek().describe())
+    }
+    fn expect(&mut self, t: &Tok, expected: &str) -> Result<Span, LangError> {
+        if self.at(t) {
+            Ok(self.bump().1)
+        } else {
+            Err(self.error(expected))
+        }
+    }
+
+    fn item(&mut self) -> Result<Item, LangError> {
+        match (self.peek().clone(), self.peek2().clone()) {
+            (Tok::Ident(kind), Tok::Ident(name)) => {
+                let start = self.bump().1;
+                self.bump();
+                self.expect(&Tok::LBrace, &format!("`{{` to open the {kind} block `{name}`"))?;
+                let mut items = Vec::new();
+                while !self.at(&Tok::RBrace) {
+                    if self.at(&Tok::Eof) {
+                        return Err(self.error(&format!("`}}` to close the {kind} block `{name}`")));
+                    }
+                    items.push(self.item()?);
+                }
+                let end = self.bump().1;
+                Ok(Item::Block(Block { kind, name, items, span: start.to(end) }))
+            }
+            (Tok::Ask, _) => {
+                let start = self.bump().1;
+                let body = self.body()?;
+                let end = self.expect(&Tok::Dot, "`,` or `.` after a query literal")?;
+                Ok(Item::Query(Query { body, span: start.to(end) }))
+            }
+            (Tok::Ident(_), _) => Ok(Item::Clause(self.clause()?)),
+            _ => Err(self.error("a fact, a rule, a query `?- ...` or a block `episode NAME { ... }`")),
+        }
+    }
+
+    fn clause(&mut self) -> Result<Clause, LangError> {
+        let head = self.atom()?;
+        let start = head.span;
+        let kind = match self.peek() {
+            Tok::Dot => {
+                let end = self.bump().1;
+                return Ok(Clause { kind: ClauseKind::Fact, head, body: Vec::new(), span: start.to(end) });
+            }
+            Tok::If => ClauseKind::Rule,
+            Tok::Defines => ClauseKind::Definition,
+            _ => return Err(self.error("`.` to end the fact, or `:-` / `:=` to start a body")),
+        };
+        self.bump();
+        let body = self.body()?;
+        let end = self.expect(&Tok::Dot, "`,` or `.` after a body literal")?;
+        Ok(Clause { kind, head, body, span: start.to(end) })
+    }
+
+    fn body(&mut self) -> Result<Vec<Literal>, LangError> {
+        let mut body = vec![self.literal()?];
+        while self.eat(&Tok::Comma) {
+            body.push(self.literal()?);
+        }
+        Ok(body)
+    }
+
+    fn literal(&mut self) -> Result<Literal, LangError> {
+        if let (Tok::Ident(w), Tok::Ident(_)) = (self.peek(), self.peek2()) {
+            if w == "not" {
+                self.bump();
+                return Ok(Literal::Neg(self.atom()?));
+            }
+        }
+        let left = self.expr()?;
+        let op = match self.peek() {
+            Tok::Lt => Some(CmpOp::Lt),
+            Tok::Le => Some(CmpOp::Le),
+            Tok::Gt => Some(CmpOp::Gt),
+            Tok::Ge => Some(CmpOp::Ge),
+            Tok::Eq => Some(CmpOp::Eq),
+            Tok::Ne => Some(CmpOp::Ne),
+            _ => None,
+        };
+        if let Some(op) = op {
+            self.bump();
+            let right = self.expr()?;
+            let span = left.span().to(right.span());
+            return Ok(Literal::Cmp { op, left, right, span });
+        }
+        match left {
+            Term::Sym(pred, span) => Ok(Literal::Pos(Atom { pred, args: Vec::new(), span })),
+            Term::Compound(pred, args, span) => Ok(Literal::Pos(Atom { pred, args, span })),
+            other => Err(LangError::syntax(
+                other.span(),
+                Expected::Text("an atom `p(...)`, `not p(...)` or a comparison".into()),
+                other.describe().into(),
+            )),
+        }
+    }
+
+    fn atom(&mut self) -> Result<Atom, LangError> {
+        let (tok, span) = self.bump();
+        let Tok::Ident(pred) = tok else {
+            self.pos -= 1;
+            return Err(self.error("a predicate name"));
+        };
+        if self.eat(&Tok::LParen) {
+            let args = self.args(&Tok::RParen, "`,` or `)`")?;
+            Ok(Atom { pred, args, span: span.to(self.prev_span()) })
+        } else {
+            Ok(Atom { pred, args: Vec::new(), span })
+        }
+    }
+
+    /// Comma-separated expressions up to and including `close`; at least one.
+    fn args(&mut self, close: &Tok, what: &str) -> Result<Vec<Term>, LangError> {
+        let mut args = vec![self.expr()?];
+        loop {
+            if self.eat(close) {
+                return Ok(args);
+            }
+            if !self.eat(&Tok::Comma) {
+                return Err(self.error(what));
+            }
+            args.push(self.expr()?);
+        }
+    }
+
+    fn expr(&mut self) -> Result<Term, LangError> {
+        let mut left = self.mul()?;
+        loop {
+            let op = match self.peek() {
+                Tok::Plus => ArithOp::Add,
+                Tok::Minus => ArithOp::Sub,
+                _ => return Ok(left),
+            };
+            self.bump();
+            let right = self.mul()?;
+            let span = left.span().to(right.span());
+            left = Term::Arith(op, Box::new(left), Box::new(right), span);
+        }
+    }
+
+    fn mul(&mut self) -> Result<Term, LangError> {
+        let mut left = self.unary()?;
+        loop {
+            let op = match self.peek() {
+                Tok::Star => ArithOp::Mul,
+                Tok::Slash => ArithOp::Div,
+                _ => return Ok(left),
+            };
+            self.bump();
+            let right = self.unary()?;
+            let span = left.span().to(right.span());
+            left = Term::Arith(op, Box::new(left), Box::new(right), span);
+        }
+    }
+
+    fn unary(&mut self) -> Result<Term, LangError> {
+        if self.at(&Tok::Minus) {
+            let start = self.bump().1;
+            return match self.bump() {
+                (Tok::Num(x), s) => Ok(Term::Num(-x, start.to(s))),
+                _ => {
+                    self.pos -= 1;
+                    Err(self.error("a number after `-`"))
+                }
+            };
+        }
+        self.primary()
+    }
+
+    fn primary(&mut self) -> Result<Term, LangError> {
+        let (tok, span) = self.bump();
+        match tok {
+            Tok::Num(x) => Ok(Term::Num(x, span)),
+            Tok::Str(s) => Ok(Term::Str(s, span)),
+            Tok::Var(v) => Ok(Term::Var(v, span)),
+            Tok::Ident(f) => {
+                if self.eat(&Tok::LParen) {
+                    let args = self.args(&Tok::RParen, "`,` or `)`")?;
+                    Ok(Term::Compound(f, args, span.to(self.prev_span())))
+                } else {
+                    Ok(Term::Sym(f, span))
+                }
+            }
+            Tok::LBrack => {
+                if self.eat(&Tok::RBrack) {
+                    return Ok(Term::List(Vec::new(), span.to(self.prev_span())));
+                }
+                let items = self.args(&Tok::RBrack, "`,` or `]`")?;
+                Ok(Term::List(items, span.to(self.prev_span())))
+            }
+            Tok::LParen => {
+                let t = self.expr()?;
+                self.expect(&Tok::RParen, "`)`")?;
+                Ok(t)
+            }
+            _ => {
+                self.pos -= 1;
+                Err(self.error("a term (a number, name, variable, string, list or `f(...)`)"))
+            }
+        }
+    }
+}

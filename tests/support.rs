@@ -1,0 +1,65 @@
+//! Shared helpers: run the `robbie` binary on a scratch store, read fixture files.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The output of one `robbie` run.
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Run `robbie ARGS` with `--store store` inside `dir`.
+pub fn robbie(dir: &Path, args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_robbie"))
+        .current_dir(dir)
+        .env_remove("ROBBIE_STORE")
+        .args(args)
+        .output()
+        .expect("the robbie binary runs");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// The repository root (where `facts/` lives).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh scratch directory.
+pub fn scratch() -> tempfile::TempDir {
+    tempfile::tempdir().expect("a temporary directory")
+}
+
+/// Absolute path of a repository file, as a string.
+pub fn repo_file(rel: &str) -> String {
+    root().join(rel).display().to_string()
+}
+
+/// Run `robbie --store STORE ARGS` from the repository root, so relative fact paths work.
+pub fn robbie_at(store: &Path, args: &[&str]) -> Run {
+    let mut all: Vec<&str> = vec!["--store"];
+    let s = store.display().to_string();
+    all.push(&s);
+    all.extend_from_slice(args);
+    robbie(&root(), &all)
+}
+
+/// Everything a store holds, as `robbie facts` prints it plus each episode's facts.
+pub fn store_dump(store: &Path) -> String {
+    let listing = robbie_at(store, &["facts"]);
+    assert_eq!(listing.code, 0, "facts failed: {}", listing.stderr);
+    let mut out = listing.stdout.clone();
+    for line in listing.stdout.lines().skip_while(|l| !l.starts_with("# episodes")).skip(1) {
+        if let Some((name, _)) = line.split_once(':') {
+            out.push_str(&robbie_at(store, &["facts", "--episode", name]).stdout);
+        }
+    }
+    out
+}
