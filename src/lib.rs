@@ -6,9 +6,12 @@
 
 pub mod lang;
 
+mod checks;
 mod embedded_files;
+mod emulator;
 mod kb;
 mod knowledge;
+mod solid;
 mod storage;
 mod world;
 
@@ -24,8 +27,9 @@ pub use storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
 pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
-
-/// TEMPORARY until the solid model lands.
-pub fn check_solids(_ep: &Episode, _doc: &Doc) -> Result<(), LangError> {
-    Ok(())
-}
+pub use checks::check_solids;
+pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};
+pub use solid::{
+    coaxial_axis_axis, facing_frame, fit_shaft_hole, BoundKind, Facing, Fit, Hole, HoleKind, Holes, Model, Obstacle, PieceModel, Shaft,
+    SolidError, SolidErrorKind, Surface, Sweep, Travel,
+};

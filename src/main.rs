@@ -3,5 +3,10 @@
 mod cli;
 
 fn main() {
+    // Die quietly on a closed pipe (`robbie simulate ... | head`) instead of panicking.
+    #[cfg(unix)]
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     std::process::exit(cli::run());
 }

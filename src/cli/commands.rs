@@ -60,11 +60,11 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             kb.flush()?;
             Ok(())
         }
-        Cmd::Simulate { target, episode, json } => {
+        Cmd::Simulate { target, episode, json, full } => {
             let kb = open_kb(&cli.store)?;
             let ep = resolve_episode(&kb, &target, episode.as_deref())?;
             kb.flush()?;
-            super::simulate::run(&ep, json)
+            super::simulate::run(&ep, json, full)
         }
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;

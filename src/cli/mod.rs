@@ -46,9 +46,12 @@ pub enum Cmd {
         /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
-        /// Print JSON: {"steps": [{"index", "command", "holding", "facts"}]}.
+        /// Print JSON: {"steps": [{"index", "command", "outcome", "holding", "facts"}]}.
         #[arg(long)]
         json: bool,
+        /// Print every state fact after each command, not only what changed.
+        #[arg(long)]
+        full: bool,
     },
     /// Load the paper's training episode into the store, simulate it and tell what happens.
     Demo,

@@ -6,7 +6,7 @@
 use std::fmt;
 
 /// A byte range `start..end` in one source text. Equal to every other span (see module doc).
-#[derive(Clone, Copy, Debug, Default, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Span {
     pub start: usize,
     pub end: usize,
@@ -40,7 +40,7 @@ pub struct Module {
     pub items: Vec<Item>,
 }
 
-/// A top-level item: a clause, a query, or a named block of items (`episode fig4 { ... }`).
+/// A top-level item: a clause, a query, or a named block of items (`episode first_try { ... }`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Item {
     Clause(Clause),
@@ -56,7 +56,7 @@ pub struct Query {
     pub span: Span,
 }
 
-/// `KIND NAME { items }`, for example `episode fig4 { ... }`.
+/// `KIND NAME { items }`, for example `episode first_try { ... }`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Block {
     pub kind: String,

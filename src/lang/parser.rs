@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! module  := item* EOF
-//! item    := NAME NAME '{' item* '}'          (a block, e.g. `episode fig4 { ... }`)
+//! item    := NAME NAME '{' item* '}'          (a block, e.g. `episode first_try { ... }`)
 //!          | '?-' body '.'                     (a query)
 //!          | atom ( '.' | ':-' body '.' | ':=' body '.' )
 //! body    := literal (',' literal)*

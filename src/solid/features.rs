@@ -1,0 +1,185 @@
+//! Precomputed surfaces (faces of positive primitives) and features (sockets, bores, shafts)
+//! of a normalised piece, all in the piece frame.
+
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::csg::Normal;
+use super::prim::{self, Prim};
+use super::{Hole, HoleKind, Shaft, Surface};
+use crate::world::{Pose, Primitive};
+
+/// How far beyond an end cap we look for another primitive covering it (mm).
+const COVER_PROBE: f64 = 1e-3;
+/// Slack of the geometric comparisons of feature detection (mm).
+const EPS: f64 = 1e-6;
+
+/// Surfaces, holes and shafts of a normalised piece.
+pub(crate) fn derive(n: &Normal) -> (Vec<Surface>, Vec<Hole>, Vec<Shaft>) {
+    (surfaces(n), holes(n), shafts(n))
+}
+
+fn rot(axis: Vector3<f64>, deg: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), deg.to_radians())
+}
+
+fn frame(t: Vector3<f64>, r: UnitQuaternion<f64>) -> Pose {
+    Pose::from_parts(Translation3::from(t), r)
+}
+
+/// The local faces of a primitive: name, frame in the primitive frame, flat.
+fn faces(shape: &Primitive) -> Vec<(&'static str, Pose, bool)> {
+    let x = Vector3::x();
+    let y = Vector3::y();
+    match shape {
+        Primitive::Block { size } => {
+            let h = size / 2.0;
+            vec![
+                ("top", frame(Vector3::new(0.0, 0.0, h.z), UnitQuaternion::identity()), true),
+                ("bottom", frame(Vector3::new(0.0, 0.0, -h.z), rot(x, 180.0)), true),
+                ("right", frame(Vector3::new(h.x, 0.0, 0.0), rot(y, 90.0)), true),
+                ("left", frame(Vector3::new(-h.x, 0.0, 0.0), rot(y, -90.0)), true),
+                ("back", frame(Vector3::new(0.0, h.y, 0.0), rot(x, -90.0)), true),
+                ("front", frame(Vector3::new(0.0, -h.y, 0.0), rot(x, 90.0)), true),
+            ]
+        }
+        Primitive::Cylinder { radius, height } => vec![
+            ("top", frame(Vector3::new(0.0, 0.0, height / 2.0), UnitQuaternion::identity()), true),
+            ("bottom", frame(Vector3::new(0.0, 0.0, -height / 2.0), rot(x, 180.0)), true),
+            // Z = local +X (outward), X = local +Z (the primary axis).
+            (
+                "side",
+                frame(
+                    Vector3::new(*radius, 0.0, 0.0),
+                    UnitQuaternion::from_basis_unchecked(&[Vector3::z(), -Vector3::y(), Vector3::x()]),
+                ),
+                false,
+            ),
+        ],
+    }
+}
+
+fn surfaces(n: &Normal) -> Vec<Surface> {
+    let single = n.prims.len() == 1;
+    let mut out = Vec::new();
+    for (i, p) in n.prims.iter().enumerate() {
+        let pname = p.name.clone().unwrap_or_else(|| format!("p{i}"));
+        for (face, f, flat) in faces(&p.shape) {
+            let name = if single { face.to_string() } else { format!("{pname}_{face}") };
+            out.push(Surface { name, frame: p.pose * f, flat });
+        }
+    }
+    out
+}
+
+/// `base`, `base2`, `base3`, ...
+fn numbered(base: &str, k: usize) -> String {
+    if k <= 1 {
+        base.to_string()
+    } else {
+        format!("{base}{k}")
+    }
+}
+
+fn holes(n: &Normal) -> Vec<Hole> {
+    let mut out = Vec::new();
+    let (mut sockets, mut bores) = (0, 0);
+    for (ni, neg) in n.negs.iter().enumerate() {
+        let Primitive::Cylinder { radius, height } = neg.shape else { continue };
+        let bases: Vec<&Prim> = n
+            .cells
+            .iter()
+            .filter(|c| c.holes.contains(&ni))
+            .filter_map(|c| n.prims.get(c.prim))
+            .collect();
+        let origin = neg.pose * Point3::origin();
+        let axis = neg.pose * Vector3::z();
+        // Axial interval (hole-frame z) where the axis runs inside the base primitives.
+        let mut span: Option<(f64, f64)> = None;
+        for b in &bases {
+            if let Some((s0, s1)) = prim::clip_line(&b.shape, &b.pose, &origin, &axis) {
+                span = Some(match span {
+                    None => (s0, s1),
+                    Some((a0, a1)) => (a0.min(s0), a1.max(s1)),
+                });
+            }
+        }
+        let Some((b0, b1)) = span else { continue };
+        let lo = b0.max(-height / 2.0);
+        let hi = b1.min(height / 2.0);
+        if hi - lo <= EPS {
+            continue;
+        }
+        // A side cut: the hole's wall is not all inside the solid halfway down.
+        let mid = (lo + hi) / 2.0;
+        let wall_inside = (0..8).all(|k| {
+            let a = k as f64 * std::f64::consts::FRAC_PI_4;
+            let x = neg.pose * Point3::new(radius * a.cos(), radius * a.sin(), mid);
+            bases.iter().any(|b| prim::depth_at(&b.shape, &b.pose, &x) > -EPS)
+        });
+        if !wall_inside {
+            continue;
+        }
+        let open_hi = height / 2.0 >= b1 - EPS;
+        let open_lo = -height / 2.0 <= b0 + EPS;
+        let (kind, at, outward) = match (open_lo, open_hi) {
+            (true, true) => (HoleKind::Bore, hi, false),
+            (false, true) => (HoleKind::Socket, hi, false),
+            (true, false) => (HoleKind::Socket, lo, true),
+            (false, false) => continue,
+        };
+        let r = if outward { neg.pose.rotation * rot(Vector3::x(), 180.0) } else { neg.pose.rotation };
+        let centre = neg.pose * Point3::new(0.0, 0.0, at);
+        let name = match (&neg.name, kind) {
+            (Some(nm), _) => nm.clone(),
+            (None, HoleKind::Socket) => {
+                sockets += 1;
+                numbered("socket", sockets)
+            }
+            (None, HoleKind::Bore) => {
+                bores += 1;
+                numbered("bore", bores)
+            }
+        };
+        out.push(Hole { name, kind, axis: frame(centre.coords, r), radius, depth: hi - lo });
+    }
+    out
+}
+
+fn shafts(n: &Normal) -> Vec<Shaft> {
+    let mut out = Vec::new();
+    let mut unnamed = 0;
+    for (i, p) in n.prims.iter().enumerate() {
+        let Primitive::Cylinder { radius, height } = p.shape else { continue };
+        let covered = |z: f64| {
+            let x = p.pose * Point3::new(0.0, 0.0, z);
+            n.prims
+                .iter()
+                .enumerate()
+                .any(|(j, q)| j != i && prim::depth_at(&q.shape, &q.pose, &x) > 0.0)
+        };
+        let top_free = !covered(height / 2.0 + COVER_PROBE);
+        let bottom_free = !covered(-height / 2.0 - COVER_PROBE);
+        let tip_at_bottom = bottom_free && !top_free;
+        let (z, r) = if tip_at_bottom {
+            (-height / 2.0, p.pose.rotation * rot(Vector3::x(), 180.0))
+        } else {
+            (height / 2.0, p.pose.rotation)
+        };
+        let centre = p.pose * Point3::new(0.0, 0.0, z);
+        let name = match &p.name {
+            Some(nm) => nm.clone(),
+            None => {
+                unnamed += 1;
+                numbered("cylinder", unnamed)
+            }
+        };
+        out.push(Shaft {
+            name,
+            axis: frame(centre.coords, r),
+            radius,
+            length: height,
+            two_ended: top_free && bottom_free,
+        });
+    }
+    out
+}

@@ -1,0 +1,291 @@
+//! The solid model of section 3.1: each piece's CSG tree normalised into convex cells, its
+//! precomputed surfaces and features (sockets, bores, shafts), and the geometric queries the
+//! emulator and the fact extractor ask.
+//!
+//! A piece's tree ([`crate::world::Solid`]) is normalised into *cells*: one positive convex
+//! primitive (block or cylinder, posed in the piece frame) minus a list of negative
+//! primitives. `difference(union(a, b), c)` gives `a - c` and `b - c`; a subtrahend must be a
+//! primitive or a union of (placed) primitives.
+//!
+//! Naming rule: a geometric query is named `operation_shape_shape` after parry's convention
+//! (`interpenetrate_piece_piece`, `support_piece_pieces`, `fit_shaft_hole`, `width_piece_line`);
+//! the shapes say what the arguments are, in order.
+//!
+//! Contact: two solids *touch* when they overlap by at most `tolerances.contact` and
+//! *interpenetrate* when they overlap by more. For each pair of cells the overlap of the two
+//! positive primitives is first measured as a penetration depth: exactly for block-block
+//! (separating axes), for parallel cylinders and for a cylinder parallel to a block's edge,
+//! otherwise by parry's contact query (f32 GJK/EPA). When a hole of either cell meets the
+//! other cell's primitive, the answer is decided instead by sampling: is there a point at
+//! least half the tolerance inside both positives and at least half the tolerance outside
+//! every hole? Samples: a 13^3 grid over the intersection of the two bounding boxes (shrunk
+//! by half the tolerance) and a 25^2 grid on each of its faces, the hole's grown wall and
+//! caps, and circles along its rims. Holes are thus honoured: a shaft in a bore, or snug in
+//! a socket, does not collide; one pushed past a socket's floor does. Sampling is exact
+//! enough for axis-aligned contacts; an oblique contact at a hole's rim may be found only
+//! once about twice the tolerance deep.
+//!
+//! Holes *filled* ([`Holes::Filled`]) ignore the negative primitives altogether.
+
+mod csg;
+mod features;
+mod prim;
+mod query;
+#[cfg(test)]
+pub(crate) mod tests;
+
+use crate::world::{PieceId, Pose, Tolerances, World};
+
+pub use query::{coaxial_axis_axis, facing_frame, fit_shaft_hole};
+
+/// An error in a piece's solid: the piece and what is wrong with it.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("piece {piece}: {kind}")]
+pub struct SolidError {
+    pub piece: String,
+    pub kind: SolidErrorKind,
+}
+
+/// What is wrong with a solid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SolidErrorKind {
+    #[error("a primitive has a non-positive or non-finite dimension")]
+    BadDimension,
+    #[error("a pose (placement or `at`) has a non-finite component")]
+    BadPose,
+    #[error("a subtrahend of a difference is not a primitive or a union of primitives")]
+    NotSubtractable,
+    #[error("a difference leaves nothing: a base primitive lies entirely inside a subtrahend")]
+    EmptyDifference,
+    #[error("the solid has no positive primitive")]
+    NoCells,
+    #[error("the solid is nested more than {0} levels deep")]
+    TooDeep(usize),
+    #[error("the world has {pieces} pieces but {placements} placements")]
+    PlacementCount { pieces: usize, placements: usize },
+}
+
+/// Whether holes count as empty space ([`Holes::Honoured`]) or as solid ([`Holes::Filled`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Holes {
+    Honoured,
+    Filled,
+}
+
+/// A precomputed surface: a face of a positive primitive.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// `top`, `side`, ... alone when the piece has one positive primitive, else
+    /// `<primname>_<face>` (primname = the `named` name or `p0`, `p1`, ...).
+    pub name: String,
+    /// Frame in the piece frame, centred on the face, Z = outward normal. For a cylinder's
+    /// `side` the frame sits at the local +X point of the side, Z = local +X, X = local Z.
+    pub frame: Pose,
+    /// Whether the face is flat (block faces, cylinder caps) so its normal means something.
+    pub flat: bool,
+}
+
+/// Whether a hole is blind or goes through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HoleKind {
+    /// A blind hole: one end opens to the outside.
+    Socket,
+    /// A through hole: both ends open.
+    Bore,
+}
+
+/// A hole feature, from a negative cylinder of a difference.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hole {
+    pub name: String,
+    pub kind: HoleKind,
+    /// Frame at the opening's centre (for a bore, the opening at the hole cylinder's +Z end),
+    /// Z pointing out of the solid along the axis.
+    pub axis: Pose,
+    pub radius: f64,
+    /// Length of the hole inside the solid, along the axis.
+    pub depth: f64,
+}
+
+/// A shaft candidate: a positive cylinder primitive.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shaft {
+    pub name: String,
+    /// Frame at the centre of the shaft's tip (its end cap not covered by another positive
+    /// primitive of the piece; the +Z cap when both or neither are free), Z pointing out of
+    /// the tip along the axis.
+    pub axis: Pose,
+    pub radius: f64,
+    pub length: f64,
+    /// Both end caps are free (a plain cylinder): the shaft points both ways.
+    pub two_ended: bool,
+}
+
+/// How a shaft fits a hole (clearance = hole radius - shaft radius).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Fit {
+    /// clearance in [0, snug_clearance]: friction fit.
+    Snug,
+    /// clearance >= loose_clearance: turns freely.
+    Loose,
+    /// between the two.
+    Uncertain,
+    /// clearance < 0: the shaft does not go in.
+    TooBig,
+}
+
+impl Fit {
+    /// The symbol used in facts: `snug`, `loose`, `uncertain`, `too_big`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Fit::Snug => "snug",
+            Fit::Loose => "loose",
+            Fit::Uncertain => "uncertain",
+            Fit::TooBig => "too_big",
+        }
+    }
+}
+
+/// Which way a frame's Z axis points in the world.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Facing {
+    /// Within the align angle of world +Z.
+    Up,
+    /// Within the align angle of world -Z.
+    Down,
+    /// Neither.
+    Side,
+}
+
+/// Something a piece can rest on or be stopped by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Obstacle {
+    /// The table top, z = 0.
+    Table,
+    Piece(PieceId),
+}
+
+/// The result of a guarded straight move ([`Model::sweep_piece_pieces`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sweep {
+    /// Distance actually moved.
+    pub travelled: f64,
+    /// What stopped the move before the requested distance, if anything.
+    pub blocker: Option<Obstacle>,
+}
+
+/// Whether a travel bound is a physical stop or the hole coming off the shaft.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BoundKind {
+    Hard,
+    Soft,
+}
+
+impl BoundKind {
+    pub fn symbol(self) -> &'static str {
+        match self {
+            BoundKind::Hard => "hard",
+            BoundKind::Soft => "soft",
+        }
+    }
+}
+
+/// How far a piece whose hole surrounds a shaft can slide along the shaft's axis.
+/// Coordinates run along the axis from the shaft's tip toward its root; `lo <= 0 <= hi`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Travel {
+    pub lo: f64,
+    pub lo_kind: BoundKind,
+    pub hi: f64,
+    pub hi_kind: BoundKind,
+}
+
+/// One piece's normalised solid, surfaces and features (all in the piece frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PieceModel {
+    name: String,
+    prims: Vec<prim::Prim>,
+    negs: Vec<prim::Prim>,
+    cells: Vec<csg::Cell>,
+    surfaces: Vec<Surface>,
+    holes: Vec<Hole>,
+    shafts: Vec<Shaft>,
+}
+
+impl PieceModel {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn surfaces(&self) -> &[Surface] {
+        &self.surfaces
+    }
+    pub fn holes(&self) -> &[Hole] {
+        &self.holes
+    }
+    pub fn shafts(&self) -> &[Shaft] {
+        &self.shafts
+    }
+    /// Number of cells (positive primitive minus its holes).
+    pub fn cell_count(&self) -> usize {
+        self.cells.len()
+    }
+    pub fn hole(&self, name: &str) -> Option<&Hole> {
+        self.holes.iter().find(|h| h.name == name)
+    }
+    pub fn shaft(&self, name: &str) -> Option<&Shaft> {
+        self.shafts.iter().find(|s| s.name == name)
+    }
+}
+
+/// The solid model of a world: one [`PieceModel`] per piece, indexed by [`PieceId`], and the
+/// tolerances every query uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pieces: Vec<PieceModel>,
+    tol: Tolerances,
+}
+
+impl Model {
+    /// Normalise every piece of `world` and precompute its surfaces and features.
+    pub fn build(world: &World) -> Result<Model, SolidError> {
+        if world.placements.len() != world.pieces.len() {
+            return Err(SolidError {
+                piece: String::from("(world)"),
+                kind: SolidErrorKind::PlacementCount {
+                    pieces: world.pieces.len(),
+                    placements: world.placements.len(),
+                },
+            });
+        }
+        let mut pieces = Vec::with_capacity(world.pieces.len());
+        for (def, placement) in world.pieces.iter().zip(&world.placements) {
+            let err = |kind| SolidError { piece: def.name.clone(), kind };
+            if !csg::pose_is_finite(placement) {
+                return Err(err(SolidErrorKind::BadPose));
+            }
+            let normal = csg::normalize(&def.solid).map_err(err)?;
+            let (surfaces, holes, shafts) = features::derive(&normal);
+            pieces.push(PieceModel {
+                name: def.name.clone(),
+                prims: normal.prims,
+                negs: normal.negs,
+                cells: normal.cells,
+                surfaces,
+                holes,
+                shafts,
+            });
+        }
+        Ok(Model { pieces, tol: world.tolerances.clone() })
+    }
+
+    pub fn piece(&self, id: PieceId) -> Option<&PieceModel> {
+        self.pieces.get(id.index())
+    }
+    pub fn pieces(&self) -> &[PieceModel] {
+        &self.pieces
+    }
+    pub fn tolerances(&self) -> &Tolerances {
+        &self.tol
+    }
+}

@@ -1,0 +1,339 @@
+//! One convex primitive placed in a frame: signed depth of a point, world AABB, line clipping,
+//! and the parry shape used for convex-convex penetration.
+
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use parry3d::shape::{Cuboid, Cylinder, Shape};
+
+use crate::world::{Pose, Primitive};
+
+/// A primitive with its pose in the piece frame and its optional `named(..)` name.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Prim {
+    pub shape: Primitive,
+    pub pose: Pose,
+    pub name: Option<String>,
+}
+
+/// Half extents of a primitive's bounding box in its own frame.
+pub(crate) fn half_extents(shape: &Primitive) -> Vector3<f64> {
+    match shape {
+        Primitive::Block { size } => size / 2.0,
+        Primitive::Cylinder { radius, height } => Vector3::new(*radius, *radius, height / 2.0),
+    }
+}
+
+/// Signed depth of a point given in the primitive's own frame: positive inside (the distance
+/// to the nearest face), negative outside (minus the largest face violation).
+pub(crate) fn depth_local(shape: &Primitive, x: &Point3<f64>) -> f64 {
+    match shape {
+        Primitive::Block { size } => {
+            let h = size / 2.0;
+            (h.x - x.x.abs()).min(h.y - x.y.abs()).min(h.z - x.z.abs())
+        }
+        Primitive::Cylinder { radius, height } => {
+            (radius - x.x.hypot(x.y)).min(height / 2.0 - x.z.abs())
+        }
+    }
+}
+
+/// Signed depth of a world point in a primitive whose world pose is `world`.
+pub(crate) fn depth_at(shape: &Primitive, world: &Pose, x: &Point3<f64>) -> f64 {
+    depth_local(shape, &world.inverse_transform_point(x))
+}
+
+/// World-frame axis-aligned bounding box `(min, max)` of a primitive at `world`.
+pub(crate) fn aabb(shape: &Primitive, world: &Pose) -> (Point3<f64>, Point3<f64>) {
+    let r = world.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    let c = Point3::from(world.translation.vector);
+    let ext = match shape {
+        Primitive::Block { size } => {
+            let h = size / 2.0;
+            m.abs() * h
+        }
+        Primitive::Cylinder { radius, height } => {
+            let a = m.column(2);
+            Vector3::from_fn(|i, _| {
+                let ai = a[i];
+                ai.abs() * height / 2.0 + radius * (1.0 - ai * ai).max(0.0).sqrt()
+            })
+        }
+    };
+    (c - ext, c + ext)
+}
+
+/// The parameter interval `[s0, s1]` where the line `p + s d` (in the primitive's frame at
+/// `world`, both given in the outer frame) lies inside the primitive, if any.
+pub(crate) fn clip_line(
+    shape: &Primitive,
+    world: &Pose,
+    p: &Point3<f64>,
+    d: &Vector3<f64>,
+) -> Option<(f64, f64)> {
+    let pl = world.inverse_transform_point(p);
+    let dl = world.inverse_transform_vector(d);
+    let h = half_extents(shape);
+    let mut lo = f64::NEG_INFINITY;
+    let mut hi = f64::INFINITY;
+    let slab = |i: usize, lo: &mut f64, hi: &mut f64| -> bool {
+        if dl[i].abs() < 1e-12 {
+            pl[i].abs() <= h[i]
+        } else {
+            let a = (-h[i] - pl[i]) / dl[i];
+            let b = (h[i] - pl[i]) / dl[i];
+            *lo = lo.max(a.min(b));
+            *hi = hi.min(a.max(b));
+            true
+        }
+    };
+    match shape {
+        Primitive::Block { .. } => {
+            for i in 0..3 {
+                if !slab(i, &mut lo, &mut hi) {
+                    return None;
+                }
+            }
+        }
+        Primitive::Cylinder { radius, .. } => {
+            if !slab(2, &mut lo, &mut hi) {
+                return None;
+            }
+            let a = dl.x * dl.x + dl.y * dl.y;
+            let b = 2.0 * (pl.x * dl.x + pl.y * dl.y);
+            let c = pl.x * pl.x + pl.y * pl.y - radius * radius;
+            if a < 1e-12 {
+                if c > 0.0 {
+                    return None;
+                }
+            } else {
+                let disc = b * b - 4.0 * a * c;
+                if disc < 0.0 {
+                    return None;
+                }
+                let sq = disc.sqrt();
+                lo = lo.max((-b - sq) / (2.0 * a));
+                hi = hi.min((-b + sq) / (2.0 * a));
+            }
+        }
+    }
+    (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+/// Points on the boundary of a primitive (box corners, cylinder rim circles), in the outer frame.
+pub(crate) fn hull_points(shape: &Primitive, pose: &Pose) -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    match shape {
+        Primitive::Block { size } => {
+            let h = size / 2.0;
+            for sx in [-1.0, 1.0] {
+                for sy in [-1.0, 1.0] {
+                    for sz in [-1.0, 1.0] {
+                        out.push(pose * Point3::new(sx * h.x, sy * h.y, sz * h.z));
+                    }
+                }
+            }
+        }
+        Primitive::Cylinder { radius, height } => {
+            for sz in [-1.0, 1.0] {
+                for k in 0..16 {
+                    let a = k as f64 * std::f64::consts::PI / 8.0;
+                    out.push(pose * Point3::new(radius * a.cos(), radius * a.sin(), sz * height / 2.0));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The parry shape of a primitive and the offset from the primitive frame to the shape frame
+/// (parry's cylinders stand on Y, ours on Z).
+fn parry_shape(shape: &Primitive) -> (Box<dyn Shape>, Isometry3<f64>) {
+    match shape {
+        Primitive::Block { size } => {
+            let h = (size / 2.0).cast::<f32>();
+            (Box::new(Cuboid::new(h)), Isometry3::identity())
+        }
+        Primitive::Cylinder { radius, height } => (
+            Box::new(Cylinder::new((height / 2.0) as f32, *radius as f32)),
+            Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+            ),
+        ),
+    }
+}
+
+/// Signed distance between two primitives at world poses: negative is the penetration depth
+/// (the shortest translation that separates them); positive a lower bound of the gap.
+/// Exact for block-block (separating axes), for parallel cylinders and for a cylinder whose
+/// axis is parallel to a block's edge; otherwise parry's contact query (f32, GJK/EPA), run
+/// in the first shape's frame. `None` when parry cannot answer.
+pub(crate) fn signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> Option<f64> {
+    if let Some(d) = exact_signed_distance(a, wa, b, wb) {
+        return Some(d);
+    }
+    let (sa, oa) = parry_shape(a);
+    let (sb, ob) = parry_shape(b);
+    let rel = (wa * oa).inv_mul(&(wb * ob)).cast::<f32>();
+    match parry3d::query::contact(&Isometry3::identity(), sa.as_ref(), &rel, sb.as_ref(), 0.0) {
+        Ok(Some(c)) => Some(c.dist as f64),
+        Ok(None) => Some(f64::INFINITY),
+        Err(_) => None,
+    }
+}
+
+/// Whether two primitives at world poses touch or overlap.
+pub(crate) fn intersects(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> bool {
+    signed_distance(a, wa, b, wb).is_none_or(|d| d <= 1e-9)
+}
+
+/// Cosine above which two axes count as parallel for the exact cases.
+const PARALLEL: f64 = 1.0 - 1e-12;
+
+/// Combine per-direction overlaps (positive = overlapping) into a signed distance.
+fn from_overlaps(overlaps: &[f64]) -> f64 {
+    let min = overlaps.iter().copied().fold(f64::INFINITY, f64::min);
+    -min
+}
+
+fn exact_signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> Option<f64> {
+    let rel = wa.inv_mul(wb);
+    match (a, b) {
+        (Primitive::Block { size: sa }, Primitive::Block { size: sb }) => Some(sat_box_box(&(sa / 2.0), &(sb / 2.0), &rel)),
+        (Primitive::Cylinder { radius: ra, height: ha }, Primitive::Cylinder { radius: rb, height: hb }) => {
+            let zb = rel.rotation * Vector3::z();
+            if zb.z.abs() < PARALLEL {
+                return None;
+            }
+            let c = rel.translation.vector;
+            let axial = ha / 2.0 + hb / 2.0 - c.z.abs();
+            let radial = ra + rb - c.x.hypot(c.y);
+            Some(from_overlaps(&[axial, radial]))
+        }
+        (Primitive::Block { size }, Primitive::Cylinder { radius, height }) => {
+            cyl_box(&(size / 2.0), *radius, *height, &rel)
+        }
+        (Primitive::Cylinder { radius, height }, Primitive::Block { size }) => {
+            cyl_box(&(size / 2.0), *radius, *height, &rel.inverse())
+        }
+    }
+}
+
+/// Separating-axis signed distance of two boxes (half extents), `rel` = pose of b in a's frame.
+fn sat_box_box(ha: &Vector3<f64>, hb: &Vector3<f64>, rel: &Pose) -> f64 {
+    let rb = rel.rotation.to_rotation_matrix();
+    let bm = rb.matrix();
+    let t = rel.translation.vector;
+    let a_axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+    let b_axes = [bm.column(0).into_owned(), bm.column(1).into_owned(), bm.column(2).into_owned()];
+    let mut axes: Vec<Vector3<f64>> = Vec::with_capacity(15);
+    axes.extend(a_axes);
+    axes.extend(b_axes);
+    for u in &a_axes {
+        for v in &b_axes {
+            let c = u.cross(v);
+            let n = c.norm();
+            if n > 1e-9 {
+                axes.push(c / n);
+            }
+        }
+    }
+    let mut overlaps = Vec::with_capacity(axes.len());
+    for l in &axes {
+        let ra: f64 = (0..3).map(|i| ha[i] * a_axes[i].dot(l).abs()).sum();
+        let rbv: f64 = (0..3).map(|i| hb[i] * b_axes[i].dot(l).abs()).sum();
+        overlaps.push(ra + rbv - t.dot(l).abs());
+    }
+    from_overlaps(&overlaps)
+}
+
+/// Exact signed distance of a box (half extents `h`, at the origin) and a cylinder at `rel`
+/// whose axis is parallel to one of the box's axes; `None` otherwise.
+fn cyl_box(h: &Vector3<f64>, r: f64, height: f64, rel: &Pose) -> Option<f64> {
+    let z = rel.rotation * Vector3::z();
+    let k = (0..3).find(|&i| z[i].abs() >= PARALLEL)?;
+    let (u, v) = ((k + 1) % 3, (k + 2) % 3);
+    let c = rel.translation.vector;
+    let axial = h[k] + height / 2.0 - c[k].abs();
+    let (qu, qv) = (c[u].abs() - h[u], c[v].abs() - h[v]);
+    let outside = qu.max(0.0).hypot(qv.max(0.0));
+    let sd_rect = outside + qu.max(qv).min(0.0);
+    let radial = r - sd_rect;
+    Some(from_overlaps(&[axial, radial]))
+}
+
+/// Sample points on the surface of a primitive grown by `grow` (shrunk when negative), in
+/// the outer frame: for a cylinder a 73 x 65 grid on its side and 6 rings of 36 points on
+/// each cap; for a block a 25 x 25 grid on each face.
+pub(crate) fn surface_points(shape: &Primitive, pose: &Pose, grow: f64) -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    match shape {
+        Primitive::Cylinder { radius, height } => {
+            let (r, hz) = (radius + grow, height / 2.0 + grow);
+            let (na, nz) = (72, 64);
+            for k in 0..=nz {
+                let z = -hz + 2.0 * hz * k as f64 / nz as f64;
+                for j in 0..na {
+                    let a = j as f64 * std::f64::consts::TAU / na as f64;
+                    out.push(pose * Point3::new(r * a.cos(), r * a.sin(), z));
+                }
+            }
+            for z in [-hz, hz] {
+                for ring in 0..6 {
+                    let rr = r * ring as f64 / 5.0;
+                    for j in 0..36 {
+                        let a = j as f64 * std::f64::consts::TAU / 36.0;
+                        out.push(pose * Point3::new(rr * a.cos(), rr * a.sin(), z));
+                    }
+                }
+            }
+        }
+        Primitive::Block { size } => {
+            let h = size / 2.0 + Vector3::repeat(grow);
+            let n = 24;
+            for axis in 0..3 {
+                for side in [-1.0, 1.0] {
+                    for u in 0..=n {
+                        for v in 0..=n {
+                            let mut p = Vector3::zeros();
+                            p[axis] = side * h[axis];
+                            let (ua, va) = ((axis + 1) % 3, (axis + 2) % 3);
+                            p[ua] = -h[ua] + 2.0 * h[ua] * u as f64 / n as f64;
+                            p[va] = -h[va] + 2.0 * h[va] * v as f64 / n as f64;
+                            out.push(pose * Point3::from(p));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Sample points along the rims of a cylindrical hole (at `hole_pose`) in a base primitive
+/// (at `base_pose`): circles of radius r + `t`, 360 points each, at hole-axis heights just
+/// inside where the axis leaves the base (`t` plus 0 to 0.4 mm). Empty for a block hole or
+/// when the axis misses the base.
+pub(crate) fn rim_points(
+    hole: &Primitive,
+    hole_pose: &Pose,
+    base: &Primitive,
+    base_pose: &Pose,
+    t: f64,
+) -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    let Primitive::Cylinder { radius, .. } = hole else { return out };
+    let origin = hole_pose * Point3::origin();
+    let axis = hole_pose * Vector3::z();
+    let Some((b0, b1)) = clip_line(base, base_pose, &origin, &axis) else { return out };
+    let r = radius + t;
+    for inset in [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4] {
+        for z in [b1 - t - inset, b0 + t + inset] {
+            for j in 0..360 {
+                let a = (j as f64).to_radians();
+                out.push(hole_pose * Point3::new(r * a.cos(), r * a.sin(), z));
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,429 @@
+//! Geometric queries on posed pieces: interpenetration (holes honoured or filled), support,
+//! guarded sweeps, facing, coaxiality, fits, insertion depth, travel, width and containment.
+
+use nalgebra::{Point3, Translation3, Unit, Vector3};
+
+use super::csg::Cell;
+use super::prim::{self, Prim};
+use super::{BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Shaft, Sweep, Travel};
+use crate::world::{PieceId, Pose, Tolerances};
+
+/// Interior sampling grid: (N + 1)^3 points.
+const GRID_INTERIOR: usize = 12;
+/// Face sampling grid: (M + 1)^2 points on each of six faces.
+const GRID_FACE: usize = 24;
+/// Slack of the sampled depth comparisons (mm).
+const EPS: f64 = 1e-9;
+/// Coarse step of guarded sweeps (mm), before bisection.
+const SWEEP_STEP: f64 = 1.0;
+/// Most coarse steps of one sweep (longer sweeps take longer steps).
+const SWEEP_MAX_STEPS: f64 = 4096.0;
+/// Bisection stops at this resolution (mm) or after `BISECT_MAX` halvings.
+const BISECT_RES: f64 = 1e-9;
+const BISECT_MAX: usize = 64;
+
+/// Whether a frame's Z axis faces up, down or sideways (within `align_angle_deg` of world ±Z).
+pub fn facing_frame(frame: &Pose, tol: &Tolerances) -> Facing {
+    let z = frame.rotation * Vector3::z();
+    let c = tol.align_angle_deg.to_radians().cos();
+    if z.z >= c {
+        Facing::Up
+    } else if z.z <= -c {
+        Facing::Down
+    } else {
+        Facing::Side
+    }
+}
+
+/// Whether two world axis frames (Z = axis direction) are coaxial: directions parallel or
+/// anti-parallel within `align_angle_deg`, and each origin within `align_offset` of the
+/// other's axis line.
+pub fn coaxial_axis_axis(a: &Pose, b: &Pose, tol: &Tolerances) -> bool {
+    let za = a.rotation * Vector3::z();
+    let zb = b.rotation * Vector3::z();
+    if za.dot(&zb).abs() < tol.align_angle_deg.to_radians().cos() {
+        return false;
+    }
+    let off = |o: &Vector3<f64>, p: &Vector3<f64>, z: &Vector3<f64>| {
+        let d = p - o;
+        (d - z * d.dot(z)).norm()
+    };
+    let (oa, ob) = (a.translation.vector, b.translation.vector);
+    off(&oa, &ob, &za).max(off(&ob, &oa, &zb)) <= tol.align_offset
+}
+
+/// How a shaft fits a hole: clearance = hole radius - shaft radius; < 0 too big,
+/// <= snug_clearance snug, >= loose_clearance loose, otherwise uncertain.
+pub fn fit_shaft_hole(shaft: &Shaft, hole: &Hole, tol: &Tolerances) -> Fit {
+    let c = hole.radius - shaft.radius;
+    if c < 0.0 {
+        Fit::TooBig
+    } else if c <= tol.snug_clearance {
+        Fit::Snug
+    } else if c >= tol.loose_clearance {
+        Fit::Loose
+    } else {
+        Fit::Uncertain
+    }
+}
+
+fn shift(pose: &Pose, v: Vector3<f64>) -> Pose {
+    Translation3::from(v) * pose
+}
+
+impl Model {
+    fn tol_contact(&self) -> f64 {
+        self.tol.contact.max(0.0)
+    }
+
+    /// Whether pieces `p` at `pose_p` and `q` at `pose_q` overlap by more than the contact
+    /// tolerance, with holes honoured or filled.
+    pub fn interpenetrate_piece_piece(
+        &self,
+        p: PieceId,
+        pose_p: &Pose,
+        q: PieceId,
+        pose_q: &Pose,
+        holes: Holes,
+    ) -> bool {
+        let (Some(a), Some(b)) = (self.piece(p), self.piece(q)) else { return false };
+        a.cells.iter().any(|ca| {
+            b.cells.iter().any(|cb| self.interpenetrate_cell_cell(a, pose_p, ca, b, pose_q, cb, holes))
+        })
+    }
+
+    /// Whether piece `p` at `pose` reaches below the table top by more than the contact tolerance.
+    pub fn interpenetrate_piece_table(&self, p: PieceId, pose: &Pose) -> bool {
+        self.lowest_point_piece(p, pose).is_some_and(|z| z < -self.tol_contact())
+    }
+
+    /// The lowest world z of piece `p` at `pose` (holes filled).
+    pub fn lowest_point_piece(&self, p: PieceId, pose: &Pose) -> Option<f64> {
+        let a = self.piece(p)?;
+        a.prims.iter().map(|pr| prim::aabb(&pr.shape, &(pose * pr.pose)).0.z).reduce(f64::min)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn interpenetrate_cell_cell(
+        &self,
+        a: &PieceModel,
+        wa: &Pose,
+        ca: &Cell,
+        b: &PieceModel,
+        wb: &Pose,
+        cb: &Cell,
+        holes: Holes,
+    ) -> bool {
+        let tol = self.tol_contact();
+        let (Some(pa), Some(pb)) = (a.prims.get(ca.prim), b.prims.get(cb.prim)) else { return false };
+        let (wpa, wpb) = (wa * pa.pose, wb * pb.pose);
+        let dist = prim::signed_distance(&pa.shape, &wpa, &pb.shape, &wpb);
+        if dist.is_some_and(|d| d >= -tol) {
+            return false;
+        }
+        let mut ha: Vec<(&Prim, Pose)> = Vec::new();
+        let mut hb: Vec<(&Prim, Pose)> = Vec::new();
+        if holes == Holes::Honoured {
+            for h in ca.holes.iter().filter_map(|&i| a.negs.get(i)) {
+                let wh = wa * h.pose;
+                if prim::intersects(&h.shape, &wh, &pb.shape, &wpb) {
+                    ha.push((h, wh));
+                }
+            }
+            for h in cb.holes.iter().filter_map(|&i| b.negs.get(i)) {
+                let wh = wb * h.pose;
+                if prim::intersects(&h.shape, &wh, &pa.shape, &wpa) {
+                    hb.push((h, wh));
+                }
+            }
+        }
+        if dist.is_some() && ha.is_empty() && hb.is_empty() {
+            return true;
+        }
+        sample_overlap(pa, &wpa, pb, &wpb, &ha, &hb, tol / 2.0)
+    }
+
+    /// What piece `p` rests on, given every piece's pose: the table when its lowest point is
+    /// within the contact tolerance of z = 0, and each other piece it would interpenetrate
+    /// (holes honoured) if lowered by twice the contact tolerance (and does not already).
+    pub fn support_piece_pieces(&self, p: PieceId, poses: &[Pose]) -> Vec<Obstacle> {
+        let mut out = Vec::new();
+        let Some(pose) = poses.get(p.index()) else { return out };
+        let tol = self.tol_contact();
+        if self.lowest_point_piece(p, pose).is_some_and(|z| z <= tol) {
+            out.push(Obstacle::Table);
+        }
+        let lowered = shift(pose, Vector3::new(0.0, 0.0, -2.0 * tol.max(1e-6)));
+        for (i, qpose) in poses.iter().enumerate() {
+            let q = PieceId(i as u32);
+            if q == p {
+                continue;
+            }
+            if self.interpenetrate_piece_piece(p, &lowered, q, qpose, Holes::Honoured)
+                && !self.interpenetrate_piece_piece(p, pose, q, qpose, Holes::Honoured)
+            {
+                out.push(Obstacle::Piece(q));
+            }
+        }
+        out
+    }
+
+    /// A guarded straight move of piece `p` from `poses[p]` along `dir` for up to `distance`:
+    /// coarse steps of 1 mm (longer when more than 4096 would be needed), then bisection to
+    /// 1e-9 mm of the first step that makes `p` interpenetrate (holes honoured) another piece
+    /// or the table; the piece is then backed off by the contact tolerance along the move
+    /// (never behind its start) so that it ends touching. Obstacles that `p` already
+    /// interpenetrates at the start are ignored.
+    pub fn sweep_piece_pieces(
+        &self,
+        p: PieceId,
+        poses: &[Pose],
+        dir: &Unit<Vector3<f64>>,
+        distance: f64,
+    ) -> Sweep {
+        let free = Sweep { travelled: 0.0, blocker: None };
+        let Some(start) = poses.get(p.index()) else { return free };
+        if !(distance.is_finite() && distance > 0.0 && dir.iter().all(|x| x.is_finite())) {
+            return free;
+        }
+        let mut obstacles = Vec::new();
+        if !self.interpenetrate_piece_table(p, start) {
+            obstacles.push(Obstacle::Table);
+        }
+        for (i, qpose) in poses.iter().enumerate() {
+            let q = PieceId(i as u32);
+            if q != p && !self.interpenetrate_piece_piece(p, start, q, qpose, Holes::Honoured) {
+                obstacles.push(Obstacle::Piece(q));
+            }
+        }
+        let hit = |s: f64| -> Option<Obstacle> {
+            let pose = shift(start, dir.into_inner() * s);
+            obstacles.iter().copied().find(|o| match o {
+                Obstacle::Table => self.interpenetrate_piece_table(p, &pose),
+                Obstacle::Piece(q) => poses
+                    .get(q.index())
+                    .is_some_and(|qp| self.interpenetrate_piece_piece(p, &pose, *q, qp, Holes::Honoured)),
+            })
+        };
+        let step = SWEEP_STEP.max(distance / SWEEP_MAX_STEPS);
+        let mut lo = 0.0;
+        while lo < distance {
+            let s = (lo + step).min(distance);
+            if let Some(mut blocker) = hit(s) {
+                let mut hi = s;
+                for _ in 0..BISECT_MAX {
+                    if hi - lo <= BISECT_RES {
+                        break;
+                    }
+                    let mid = (lo + hi) / 2.0;
+                    match hit(mid) {
+                        Some(b) => {
+                            hi = mid;
+                            blocker = b;
+                        }
+                        None => lo = mid,
+                    }
+                }
+                let travelled = (lo - self.tol_contact()).max(0.0);
+                return Sweep { travelled, blocker: Some(blocker) };
+            }
+            lo = s;
+        }
+        Sweep { travelled: distance, blocker: None }
+    }
+
+    /// Which way each flat surface and each feature of piece `p` at `pose` faces: a surface by
+    /// its outward normal, a hole by its opening (a bore also by its other opening, so it is
+    /// listed twice), a shaft by its tip (a two-ended shaft also by its other end).
+    pub fn facing_piece(&self, p: PieceId, pose: &Pose) -> Vec<(&str, Facing)> {
+        let mut out = Vec::new();
+        let Some(a) = self.piece(p) else { return out };
+        let flip = |f: Facing| match f {
+            Facing::Up => Facing::Down,
+            Facing::Down => Facing::Up,
+            Facing::Side => Facing::Side,
+        };
+        for s in a.surfaces.iter().filter(|s| s.flat) {
+            out.push((s.name.as_str(), facing_frame(&(pose * s.frame), &self.tol)));
+        }
+        let features = a
+            .holes
+            .iter()
+            .map(|h| (h.name.as_str(), &h.axis, h.kind == super::HoleKind::Bore))
+            .chain(a.shafts.iter().map(|s| (s.name.as_str(), &s.axis, s.two_ended)));
+        for (name, axis, both) in features {
+            let f = facing_frame(&(pose * axis), &self.tol);
+            out.push((name, f));
+            if both {
+                out.push((name, flip(f)));
+            }
+        }
+        out
+    }
+
+    /// Depth of a world point inside piece `p`'s filled solid at `pose` (positive inside;
+    /// the best over its positive primitives). `None` for an unknown piece.
+    pub fn depth_piece_point(&self, p: PieceId, pose: &Pose, x: &Point3<f64>) -> Option<f64> {
+        let a = self.piece(p)?;
+        a.prims.iter().map(|pr| prim::depth_at(&pr.shape, &(pose * pr.pose), x)).reduce(f64::max)
+    }
+
+    /// Whether a world point lies inside piece `p`'s filled solid (within the contact tolerance).
+    pub fn contains_piece_point(&self, p: PieceId, pose: &Pose, x: &Point3<f64>) -> bool {
+        self.depth_piece_point(p, pose, x).is_some_and(|d| d >= -self.tol_contact())
+    }
+
+    /// Width of piece `p`'s filled solid along the world line through `x` with direction
+    /// `dir`: the extent from the first entry to the last exit. `None` when the line misses.
+    pub fn width_piece_line(
+        &self,
+        p: PieceId,
+        pose: &Pose,
+        x: &Point3<f64>,
+        dir: &Unit<Vector3<f64>>,
+    ) -> Option<f64> {
+        let a = self.piece(p)?;
+        let mut span: Option<(f64, f64)> = None;
+        for pr in &a.prims {
+            if let Some((s0, s1)) = prim::clip_line(&pr.shape, &(pose * pr.pose), x, dir) {
+                span = Some(match span {
+                    None => (s0, s1),
+                    Some((a0, a1)) => (a0.min(s0), a1.max(s1)),
+                });
+            }
+        }
+        span.map(|(s0, s1)| s1 - s0)
+    }
+
+    /// How deep shaft `shaft` of the piece at `pose_p` sits in hole `hole` of the piece at
+    /// `pose_q`: when the axes are coaxial and the shaft is not too big, the length of the
+    /// overlap of the shaft's and the hole's axial segments, if more than the contact tolerance.
+    pub fn inserted_shaft_hole(
+        &self,
+        shaft: &Shaft,
+        pose_p: &Pose,
+        hole: &Hole,
+        pose_q: &Pose,
+    ) -> Option<f64> {
+        let (sa, ha) = (pose_p * shaft.axis, pose_q * hole.axis);
+        if !coaxial_axis_axis(&sa, &ha, &self.tol) || shaft.radius > hole.radius + self.tol_contact() {
+            return None;
+        }
+        let (h0, h1) = hole_interval(&sa, hole, &ha);
+        let overlap = h1.min(shaft.length) - h0.max(0.0);
+        (overlap > self.tol_contact()).then_some(overlap)
+    }
+
+    /// How far piece `p`, whose hole `hole` surrounds shaft `shaft` of piece `q` (coaxial,
+    /// shaft not too big, overlapping axially), can slide along the shaft's axis each way.
+    /// Coordinates run from the shaft's tip toward its root. Each bound is the nearer of the
+    /// hard stop (a guarded sweep of `p` against every other piece and the table) and the
+    /// soft one (the hole coming off the shaft's end).
+    pub fn travel_hole_shaft(
+        &self,
+        p: PieceId,
+        hole: &Hole,
+        q: PieceId,
+        shaft: &Shaft,
+        poses: &[Pose],
+    ) -> Option<Travel> {
+        let (pose_p, pose_q) = (poses.get(p.index())?, poses.get(q.index())?);
+        if p == q {
+            return None;
+        }
+        self.inserted_shaft_hole(shaft, pose_q, hole, pose_p)?;
+        let (sa, ha) = (pose_q * shaft.axis, pose_p * hole.axis);
+        let (h0, h1) = hole_interval(&sa, hole, &ha);
+        let toward_root = Unit::new_normalize(-(sa.rotation * Vector3::z()));
+        let toward_tip = -toward_root;
+        let soft_hi = (shaft.length - h0).max(0.0);
+        let soft_lo = h1.max(0.0);
+        let bound = |dir: &Unit<Vector3<f64>>, soft: f64| {
+            let s = self.sweep_piece_pieces(p, poses, dir, soft);
+            if s.blocker.is_some() {
+                (s.travelled, BoundKind::Hard)
+            } else {
+                (soft, BoundKind::Soft)
+            }
+        };
+        let (hi, hi_kind) = bound(&toward_root, soft_hi);
+        let (lo, lo_kind) = bound(&toward_tip, soft_lo);
+        Some(Travel { lo: -lo, lo_kind, hi, hi_kind })
+    }
+}
+
+/// The hole's axial interval in the shaft's coordinate (0 at the tip, growing toward the root).
+fn hole_interval(sa: &Pose, hole: &Hole, ha: &Pose) -> (f64, f64) {
+    let tip = sa.translation.vector;
+    let u_dir = -(sa.rotation * Vector3::z());
+    let u = |x: Vector3<f64>| (x - tip).dot(&u_dir);
+    let open = ha.translation.vector;
+    let inner = open - (ha.rotation * Vector3::z()) * hole.depth;
+    let (a, b) = (u(open), u(inner));
+    (a.min(b), a.max(b))
+}
+
+/// Sampled decision of whether cells `a` (with holes `ha`) and `b` (with holes `hb`) share a
+/// point at least `t` inside both positives and at least `t` outside every hole.
+fn sample_overlap(
+    a: &Prim,
+    wa: &Pose,
+    b: &Prim,
+    wb: &Pose,
+    ha: &[(&Prim, Pose)],
+    hb: &[(&Prim, Pose)],
+    t: f64,
+) -> bool {
+    let (amin, amax) = prim::aabb(&a.shape, wa);
+    let (bmin, bmax) = prim::aabb(&b.shape, wb);
+    let lo = Vector3::from_fn(|i, _| amin[i].max(bmin[i]) + t);
+    let hi = Vector3::from_fn(|i, _| amax[i].min(bmax[i]) - t);
+    if (0..3).any(|i| lo[i] > hi[i]) {
+        return false;
+    }
+    let solid = |x: &Point3<f64>| {
+        prim::depth_at(&a.shape, wa, x) >= t - EPS
+            && prim::depth_at(&b.shape, wb, x) >= t - EPS
+            && ha.iter().chain(hb).all(|(h, wh)| prim::depth_at(&h.shape, wh, x) <= -t + EPS)
+    };
+    let at = |f: [f64; 3]| Point3::from(Vector3::from_fn(|i, _| lo[i] + (hi[i] - lo[i]) * f[i]));
+    let n = GRID_INTERIOR as f64;
+    for i in 0..=GRID_INTERIOR {
+        for j in 0..=GRID_INTERIOR {
+            for k in 0..=GRID_INTERIOR {
+                if solid(&at([i as f64 / n, j as f64 / n, k as f64 / n])) {
+                    return true;
+                }
+            }
+        }
+    }
+    let m = GRID_FACE as f64;
+    for axis in 0..3 {
+        for side in [0.0, 1.0] {
+            for u in 0..=GRID_FACE {
+                for v in 0..=GRID_FACE {
+                    let mut f = [0.0; 3];
+                    f[axis] = side;
+                    f[(axis + 1) % 3] = u as f64 / m;
+                    f[(axis + 2) % 3] = v as f64 / m;
+                    if solid(&at(f)) {
+                        return true;
+                    }
+                }
+            }
+        }
+    }
+    // Thin slivers left beside a hole lie along its wall, its cap, or its rim (where the
+    // wall leaves the cell's base primitive).
+    let in_box = |x: &Point3<f64>| (0..3).all(|i| x[i] >= lo[i] - EPS && x[i] <= hi[i] + EPS);
+    let with_base = ha.iter().map(|h| (h, a, wa)).chain(hb.iter().map(|h| (h, b, wb)));
+    for ((h, wh), base, wbase) in with_base {
+        if prim::surface_points(&h.shape, wh, t).iter().any(|x| in_box(x) && solid(x)) {
+            return true;
+        }
+        if prim::rim_points(&h.shape, wh, &base.shape, wbase, t).iter().any(|x| in_box(x) && solid(x)) {
+            return true;
+        }
+    }
+    false
+}

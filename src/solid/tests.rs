@@ -1,0 +1,458 @@
+//! Tests of the solid model: normalisation errors, features, and each query on the paper's
+//! pieces and on an assembly of our own (plinth, ring, pin), plus shared world fixtures.
+
+use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use super::*;
+use crate::world::{GripperSpec, GripperStart, PieceDef, Primitive, Solid, Table};
+
+// ---- fixture builders -------------------------------------------------------------------
+
+pub(crate) fn block(x: f64, y: f64, z: f64) -> Solid {
+    Solid::Primitive { prim: Primitive::Block { size: Vector3::new(x, y, z) }, name: None }
+}
+pub(crate) fn cyl(r: f64, h: f64) -> Solid {
+    Solid::Primitive { prim: Primitive::Cylinder { radius: r, height: h }, name: None }
+}
+pub(crate) fn named(name: &str, s: Solid) -> Solid {
+    match s {
+        Solid::Primitive { prim, .. } => Solid::Primitive { prim, name: Some(name.to_string()) },
+        other => other,
+    }
+}
+pub(crate) fn at(s: Solid, x: f64, y: f64, z: f64) -> Solid {
+    Solid::Placed { solid: Box::new(s), pose: pos(x, y, z) }
+}
+pub(crate) fn minus(base: Solid, holes: Vec<Solid>) -> Solid {
+    Solid::Difference { base: Box::new(base), minus: holes }
+}
+pub(crate) fn pos(x: f64, y: f64, z: f64) -> Pose {
+    Pose::translation(x, y, z)
+}
+/// A pose at (x, y, z) rotated by `deg` about the world axis `axis`.
+pub(crate) fn rot_pose(x: f64, y: f64, z: f64, axis: Vector3<f64>, deg: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), deg.to_radians()),
+    )
+}
+/// The hotspot approaching straight down (180 deg about X) at (x, y, z).
+pub(crate) fn down(x: f64, y: f64, z: f64) -> Pose {
+    rot_pose(x, y, z, Vector3::x(), 180.0)
+}
+
+pub(crate) fn tolerances() -> Tolerances {
+    Tolerances {
+        contact: 0.05,
+        snug_clearance: 0.5,
+        loose_clearance: 1.0,
+        align_offset: 0.5,
+        align_angle_deg: 2.0,
+    }
+}
+
+pub(crate) fn world_of(pieces: Vec<(&str, Solid, Pose)>) -> World {
+    World {
+        placements: pieces.iter().map(|p| p.2).collect(),
+        pieces: pieces.into_iter().map(|(n, s, _)| PieceDef { name: n.to_string(), solid: s }).collect(),
+        gripper: GripperSpec { max_opening: 100.0 },
+        start: GripperStart { hotspot: down(0.0, 0.0, 400.0), open: true },
+        tolerances: tolerances(),
+        table: Table { x_min: -300.0, x_max: 300.0, y_min: -300.0, y_max: 300.0 },
+    }
+}
+
+pub(crate) fn paper_a() -> Solid {
+    minus(block(60.0, 60.0, 40.0), vec![at(cyl(10.0, 20.0), 0.0, 0.0, 10.0)])
+}
+pub(crate) fn paper_c() -> Solid {
+    minus(cyl(40.0, 20.0), vec![cyl(12.0, 20.0)])
+}
+pub(crate) fn paper_d() -> Solid {
+    Solid::Union(vec![
+        at(named("shaft", cyl(10.0, 45.0)), 0.0, 0.0, 22.5),
+        at(named("head", cyl(18.0, 10.0)), 0.0, 0.0, 50.0),
+    ])
+}
+
+/// The paper's four pieces at their initial placements (paper-example.md).
+pub(crate) fn paper_world() -> World {
+    world_of(vec![
+        ("A", paper_a(), rot_pose(-150.0, 0.0, 30.0, Vector3::x(), -90.0)),
+        ("B", block(80.0, 80.0, 40.0), pos(-125.0, 250.0, 20.0)),
+        ("C", paper_c(), pos(0.0, 150.0, 10.0)),
+        ("D", paper_d(), pos(25.0, 150.0, 20.0)),
+    ])
+}
+
+/// The paper's pieces assembled: A upright at the origin, C on A, D through C into A.
+pub(crate) fn paper_assembled() -> World {
+    world_of(vec![
+        ("A", paper_a(), pos(0.0, 0.0, 20.0)),
+        ("B", block(80.0, 80.0, 40.0), pos(150.0, 150.0, 20.0)),
+        ("C", paper_c(), pos(0.0, 0.0, 50.0)),
+        ("D", paper_d(), pos(0.0, 0.0, 20.0)),
+    ])
+}
+
+/// Our own assembly. plinth: 90 x 70 x 24 block with a blind `well` (r 6, depth 15) on its
+/// top face at x = +20; ring: cylinder r 25, h 12 with a through `hub` (r 8); pin: a `stem`
+/// (r 5.8, z 0..40) under a square `cap` block (20 x 20 x 6, z 40..46); dowel: a plain
+/// cylinder r 9, h 30 (too thick for the hub); slab: a 50 x 50 x 10 block.
+pub(crate) fn plinth() -> Solid {
+    minus(block(90.0, 70.0, 24.0), vec![at(named("well", cyl(6.0, 15.0)), 20.0, 0.0, 4.5)])
+}
+pub(crate) fn ring() -> Solid {
+    minus(cyl(25.0, 12.0), vec![named("hub", cyl(8.0, 14.0))])
+}
+pub(crate) fn pin() -> Solid {
+    Solid::Union(vec![
+        at(named("stem", cyl(5.8, 40.0)), 0.0, 0.0, 20.0),
+        at(named("cap", block(20.0, 20.0, 6.0)), 0.0, 0.0, 43.0),
+    ])
+}
+
+/// Our own pieces scattered: plinth upright at (100, -50), ring flat at (-80, -120), pin
+/// standing at (-60, 80), dowel lying on its side at (150, 120), slab at (-150, 150).
+pub(crate) fn own_world() -> World {
+    world_of(vec![
+        ("plinth", plinth(), pos(100.0, -50.0, 12.0)),
+        ("ring", ring(), pos(-80.0, -120.0, 6.0)),
+        ("pin", pin(), pos(-60.0, 80.0, 0.0)),
+        ("dowel", cyl(9.0, 30.0), rot_pose(150.0, 120.0, 9.0, Vector3::y(), 90.0)),
+        ("slab", block(50.0, 50.0, 10.0), pos(-150.0, 150.0, 5.0)),
+    ])
+}
+
+/// Our own assembly built: ring on the plinth around the well, pin through the hub on the
+/// well's floor (plinth top z = 24, floor z = 9, ring z 24..36, cap z 49..55).
+pub(crate) fn own_assembled() -> World {
+    let mut w = own_world();
+    w.placements[1] = pos(120.0, -50.0, 30.0);
+    w.placements[2] = pos(120.0, -50.0, 9.0);
+    w
+}
+
+fn id(w: &World, name: &str) -> PieceId {
+    w.find(name).expect("fixture piece")
+}
+
+// ---- normalisation and features ---------------------------------------------------------
+
+fn check_build_error(solid: Solid, expected: SolidErrorKind) {
+    let w = world_of(vec![("X1", solid, pos(0.0, 0.0, 0.0))]);
+    let err = Model::build(&w).expect_err("should not build");
+    assert_eq!(err.piece, "X1");
+    assert_eq!(err.kind, expected);
+}
+
+#[test]
+fn build_rejects_bad_solids() {
+    check_build_error(block(10.0, 0.0, 10.0), SolidErrorKind::BadDimension);
+    check_build_error(cyl(f64::NAN, 3.0), SolidErrorKind::BadDimension);
+    check_build_error(cyl(-1.0, 3.0), SolidErrorKind::BadDimension);
+    check_build_error(
+        minus(block(10.0, 10.0, 10.0), vec![minus(cyl(2.0, 20.0), vec![cyl(1.0, 30.0)])]),
+        SolidErrorKind::NotSubtractable,
+    );
+    check_build_error(minus(cyl(2.0, 4.0), vec![block(10.0, 10.0, 10.0)]), SolidErrorKind::EmptyDifference);
+    check_build_error(Solid::Union(vec![]), SolidErrorKind::NoCells);
+    check_build_error(
+        Solid::Placed { solid: Box::new(block(1.0, 1.0, 1.0)), pose: pos(f64::INFINITY, 0.0, 0.0) },
+        SolidErrorKind::BadPose,
+    );
+    let mut deep = block(1.0, 1.0, 1.0);
+    for _ in 0..500 {
+        deep = Solid::Union(vec![deep]);
+    }
+    check_build_error(deep, SolidErrorKind::TooDeep(200));
+    let mut w = paper_world();
+    w.placements.pop();
+    assert!(matches!(
+        Model::build(&w).map_err(|e| e.kind),
+        Err(SolidErrorKind::PlacementCount { pieces: 4, placements: 3 })
+    ));
+}
+
+#[test]
+fn difference_of_union_distributes() {
+    let s = minus(
+        Solid::Union(vec![at(block(10.0, 10.0, 10.0), -5.0, 0.0, 0.0), at(block(10.0, 10.0, 10.0), 5.0, 0.0, 0.0)]),
+        vec![cyl(2.0, 10.0)],
+    );
+    let m = Model::build(&world_of(vec![("bar", s, pos(0.0, 0.0, 5.0))])).expect("builds");
+    let pm = m.piece(PieceId(0)).expect("piece");
+    assert_eq!(pm.cell_count(), 2);
+    assert!(pm.cells.iter().all(|c| c.holes.len() == 1));
+    assert_eq!(pm.surfaces().iter().filter(|s| s.name.starts_with("p1_")).count(), 6);
+    // The bore runs through both halves: one feature, through.
+    assert_eq!(pm.holes().len(), 1);
+    assert_eq!(pm.holes().first().map(|h| h.kind), Some(HoleKind::Bore));
+}
+
+/// (piece, hole name, kind, radius, depth, axis origin, axis Z) in the piece frame.
+fn check_hole(solid: Solid, name: &str, kind: HoleKind, radius: f64, depth: f64, origin: [f64; 3], z: [f64; 3]) {
+    let m = Model::build(&world_of(vec![("X1", solid, pos(0.0, 0.0, 0.0))])).expect("builds");
+    let pm = m.piece(PieceId(0)).expect("piece");
+    let h = pm.hole(name).unwrap_or_else(|| panic!("no hole {name}: {:?}", pm.holes()));
+    assert_eq!(h.kind, kind);
+    assert!((h.radius - radius).abs() < 1e-9);
+    assert!((h.depth - depth).abs() < 1e-6, "depth {}", h.depth);
+    assert!((h.axis.translation.vector - Vector3::from(origin)).norm() < 1e-6, "{:?}", h.axis);
+    assert!((h.axis.rotation * Vector3::z() - Vector3::from(z)).norm() < 1e-6);
+}
+
+#[test]
+fn holes_are_found() {
+    check_hole(paper_a(), "socket", HoleKind::Socket, 10.0, 20.0, [0.0, 0.0, 20.0], [0.0, 0.0, 1.0]);
+    check_hole(paper_c(), "bore", HoleKind::Bore, 12.0, 20.0, [0.0, 0.0, 10.0], [0.0, 0.0, 1.0]);
+    check_hole(plinth(), "well", HoleKind::Socket, 6.0, 15.0, [20.0, 0.0, 12.0], [0.0, 0.0, 1.0]);
+    check_hole(ring(), "hub", HoleKind::Bore, 8.0, 12.0, [0.0, 0.0, 6.0], [0.0, 0.0, 1.0]);
+    // A socket drilled up from the bottom face opens downward.
+    let under = minus(block(30.0, 30.0, 30.0), vec![at(cyl(4.0, 10.0), 0.0, 0.0, -10.0)]);
+    check_hole(under, "socket", HoleKind::Socket, 4.0, 10.0, [0.0, 0.0, -15.0], [0.0, 0.0, -1.0]);
+    // Two unnamed sockets are numbered.
+    let two = minus(
+        block(60.0, 30.0, 30.0),
+        vec![at(cyl(4.0, 10.0), -15.0, 0.0, 10.0), at(cyl(3.0, 10.0), 15.0, 0.0, 10.0)],
+    );
+    check_hole(two, "socket2", HoleKind::Socket, 3.0, 10.0, [15.0, 0.0, 15.0], [0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn cavities_and_side_cuts_are_not_features() {
+    let cavity = minus(block(30.0, 30.0, 30.0), vec![cyl(4.0, 10.0)]);
+    let side_cut = minus(block(30.0, 30.0, 30.0), vec![at(cyl(6.0, 40.0), 15.0, 0.0, 0.0)]);
+    for s in [cavity, side_cut] {
+        let m = Model::build(&world_of(vec![("X1", s, pos(0.0, 0.0, 15.0))])).expect("builds");
+        assert!(m.piece(PieceId(0)).expect("piece").holes().is_empty());
+    }
+}
+
+#[test]
+fn shafts_and_surfaces() {
+    let m = Model::build(&paper_world()).expect("builds");
+    let d = m.piece(PieceId(3)).expect("D");
+    let shaft = d.shaft("shaft").expect("shaft");
+    assert!(shaft.axis.translation.vector.norm() < 1e-9, "tip at the frame origin");
+    assert!((shaft.axis.rotation * Vector3::z() + Vector3::z()).norm() < 1e-9, "tip points down");
+    assert!(!shaft.two_ended && (shaft.length - 45.0).abs() < 1e-9);
+    let head = d.shaft("head").expect("head");
+    assert!((head.axis.translation.vector.z - 55.0).abs() < 1e-9);
+    assert!(d.surfaces().iter().any(|s| s.name == "head_bottom"));
+    let c = m.piece(PieceId(2)).expect("C");
+    assert!(c.shaft("cylinder").is_some_and(|s| s.two_ended));
+    let b = m.piece(PieceId(1)).expect("B");
+    let names: Vec<&str> = b.surfaces().iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["top", "bottom", "right", "left", "back", "front"]);
+    for (s, n) in b.surfaces().iter().zip([[0., 0., 1.], [0., 0., -1.], [1., 0., 0.], [-1., 0., 0.], [0., 1., 0.], [0., -1., 0.]]) {
+        let normal = s.frame.rotation * Vector3::z();
+        assert!((normal - Vector3::from(n)).norm() < 1e-9, "{}", s.name);
+        assert!((s.frame.translation.vector.normalize() - normal).norm() < 1e-9, "{} centred", s.name);
+    }
+    let own = Model::build(&own_world()).expect("builds");
+    let p = own.piece(PieceId(2)).expect("pin");
+    assert!(p.shaft("stem").is_some_and(|s| !s.two_ended && s.axis.translation.vector.norm() < 1e-9));
+    assert!(p.shaft("cap").is_none(), "a block is no shaft");
+}
+
+// ---- queries ----------------------------------------------------------------------------
+
+/// Interpenetration of named pieces at given poses, holes honoured and filled.
+fn check_pen(w: &World, p: &str, pp: Pose, q: &str, qp: Pose, honoured: bool, filled: bool) {
+    let m = Model::build(w).expect("builds");
+    let (a, b) = (id(w, p), id(w, q));
+    assert_eq!(m.interpenetrate_piece_piece(a, &pp, b, &qp, Holes::Honoured), honoured, "{p} vs {q} honoured");
+    assert_eq!(m.interpenetrate_piece_piece(b, &qp, a, &pp, Holes::Honoured), honoured, "{q} vs {p} honoured");
+    assert_eq!(m.interpenetrate_piece_piece(a, &pp, b, &qp, Holes::Filled), filled, "{p} vs {q} filled");
+}
+
+#[test]
+fn interpenetration_honours_holes() {
+    let w = paper_world();
+    let a = pos(0.0, 0.0, 20.0);
+    // D snug in A's socket, bottom on the floor: not a collision; with holes filled it is.
+    check_pen(&w, "D", pos(0.0, 0.0, 20.0), "A", a, false, true);
+    // Pushed 1 mm (and 0.2 mm) past the floor: a collision.
+    check_pen(&w, "D", pos(0.0, 0.0, 19.0), "A", a, true, true);
+    check_pen(&w, "D", pos(0.0, 0.0, 19.8), "A", a, true, true);
+    // Within the contact tolerance: touching.
+    check_pen(&w, "D", pos(0.0, 0.0, 19.97), "A", a, false, true);
+    // D through C's bore: fine; 4 mm off the axis it cuts C.
+    check_pen(&w, "D", pos(0.0, 0.0, 0.0), "C", pos(0.0, 0.0, 30.0), false, true);
+    check_pen(&w, "D", pos(4.0, 0.0, 0.0), "C", pos(0.0, 0.0, 30.0), true, true);
+    // D's head sitting on C's top: touching; 1 mm into it: collision.
+    check_pen(&w, "D", pos(0.0, 0.0, -5.0), "C", pos(0.0, 0.0, 30.0), false, true);
+    check_pen(&w, "D", pos(0.0, 0.0, -6.0), "C", pos(0.0, 0.0, 30.0), true, true);
+    // Blocks: stacked (touching), 1 mm overlap, far apart, tilted corner.
+    check_pen(&w, "A", a, "B", pos(0.0, 0.0, 60.0), false, false);
+    check_pen(&w, "A", a, "B", pos(0.0, 0.0, 59.0), true, true);
+    check_pen(&w, "A", a, "B", pos(200.0, 0.0, 20.0), false, false);
+    check_pen(&w, "A", a, "B", rot_pose(0.0, 0.0, 60.0 + 40.0 * 2f64.sqrt() / 2.0 * 0.98 + 20.0 - 40.0 * 2f64.sqrt() / 2.0, Vector3::y(), 45.0), true, true);
+
+    let own = own_world();
+    let pl = pos(100.0, -50.0, 12.0);
+    check_pen(&own, "pin", pos(120.0, -50.0, 9.0), "plinth", pl, false, true);
+    check_pen(&own, "pin", pos(120.0, -50.0, 8.0), "plinth", pl, true, true);
+    check_pen(&own, "pin", pos(121.0, -50.0, 9.0), "plinth", pl, true, true);
+    check_pen(&own, "pin", pos(120.0, -50.0, 0.0), "ring", pos(120.0, -50.0, 30.0), false, true);
+    check_pen(&own, "dowel", pos(120.0, -50.0, 30.0), "ring", pos(120.0, -50.0, 30.0), true, true);
+    let m = Model::build(&own).expect("builds");
+    assert!(m.interpenetrate_piece_table(id(&own, "slab"), &pos(0.0, 0.0, 4.0)));
+    assert!(!m.interpenetrate_piece_table(id(&own, "slab"), &pos(0.0, 0.0, 4.97)));
+}
+
+fn check_support(w: &World, piece: &str, expected: &[&str]) {
+    let m = Model::build(w).expect("builds");
+    let got: Vec<String> = m
+        .support_piece_pieces(id(w, piece), &w.placements)
+        .into_iter()
+        .map(|o| match o {
+            Obstacle::Table => "table".to_string(),
+            Obstacle::Piece(q) => w.name(q).to_string(),
+        })
+        .collect();
+    assert_eq!(got, expected, "support of {piece}");
+}
+
+#[test]
+fn supports() {
+    let w = paper_assembled();
+    check_support(&w, "A", &["table"]);
+    check_support(&w, "C", &["A"]);
+    check_support(&w, "D", &["A"]);
+    check_support(&paper_world(), "D", &["C"]);
+    check_support(&paper_world(), "A", &["table"]);
+    let own = own_assembled();
+    check_support(&own, "ring", &["plinth"]);
+    check_support(&own, "pin", &["plinth"]);
+    check_support(&own, "dowel", &["table"]);
+    let mut floating = own_world();
+    floating.placements[4] = pos(0.0, 0.0, 50.0);
+    check_support(&floating, "slab", &[]);
+}
+
+#[test]
+fn facing_coaxial_and_fit() {
+    let tol = tolerances();
+    let w = paper_world();
+    let m = Model::build(&w).expect("builds");
+    let a = m.piece(id(&w, "A")).expect("A");
+    let socket = a.hole("socket").expect("socket");
+    assert_eq!(facing_frame(&(w.placements[0] * socket.axis), &tol), Facing::Side);
+    assert_eq!(facing_frame(&(pos(0.0, 0.0, 20.0) * socket.axis), &tol), Facing::Up);
+    assert_eq!(facing_frame(&(rot_pose(0.0, 0.0, 20.0, Vector3::x(), 180.0) * socket.axis), &tol), Facing::Down);
+    assert_eq!(facing_frame(&(rot_pose(0.0, 0.0, 20.0, Vector3::x(), 1.5) * socket.axis), &tol), Facing::Up);
+    assert_eq!(facing_frame(&(rot_pose(0.0, 0.0, 20.0, Vector3::x(), 3.0) * socket.axis), &tol), Facing::Side);
+
+    let d = m.piece(id(&w, "D")).expect("D");
+    let c = m.piece(id(&w, "C")).expect("C");
+    let (shaft, bore) = (d.shaft("shaft").expect("shaft"), c.hole("bore").expect("bore"));
+    let check_coax = |dp: Pose, cp: Pose, expected: bool| {
+        assert_eq!(coaxial_axis_axis(&(dp * shaft.axis), &(cp * bore.axis), &tol), expected, "{dp:?}");
+    };
+    check_coax(pos(0.0, 0.0, 70.0), pos(0.0, 0.0, 10.0), true);
+    check_coax(pos(0.4, 0.0, 70.0), pos(0.0, 0.0, 10.0), true);
+    check_coax(pos(0.6, 0.0, 70.0), pos(0.0, 0.0, 10.0), false);
+    check_coax(rot_pose(0.0, 0.0, 70.0, Vector3::y(), 5.0), pos(0.0, 0.0, 10.0), false);
+
+    assert_eq!(fit_shaft_hole(shaft, socket, &tol), Fit::Snug);
+    assert_eq!(fit_shaft_hole(shaft, bore, &tol), Fit::Loose);
+    let c_shaft = c.shaft("cylinder").expect("C shaft");
+    assert_eq!(fit_shaft_hole(c_shaft, socket, &tol), Fit::TooBig);
+    let own = own_world();
+    let om = Model::build(&own).expect("builds");
+    let stem = om.piece(id(&own, "pin")).and_then(|p| p.shaft("stem")).expect("stem");
+    let well = om.piece(id(&own, "plinth")).and_then(|p| p.hole("well")).expect("well");
+    let hub = om.piece(id(&own, "ring")).and_then(|p| p.hole("hub")).expect("hub");
+    let dowel = om.piece(id(&own, "dowel")).and_then(|p| p.shaft("cylinder")).expect("dowel");
+    assert_eq!(fit_shaft_hole(stem, well, &tol), Fit::Snug);
+    assert_eq!(fit_shaft_hole(stem, hub, &tol), Fit::Loose);
+    assert_eq!(fit_shaft_hole(dowel, hub, &tol), Fit::TooBig);
+    let wide = Tolerances { snug_clearance: 0.1, ..tol.clone() };
+    assert_eq!(fit_shaft_hole(stem, well, &wide), Fit::Uncertain);
+}
+
+fn check_travel(w: &World, p: &str, hole: &str, q: &str, shaft: &str, expected: Option<(f64, BoundKind, f64, BoundKind)>) {
+    let m = Model::build(w).expect("builds");
+    let (pi, qi) = (id(w, p), id(w, q));
+    let h = m.piece(pi).and_then(|x| x.hole(hole)).expect("hole");
+    let s = m.piece(qi).and_then(|x| x.shaft(shaft)).expect("shaft");
+    let got = m.travel_hole_shaft(pi, h, qi, s, &w.placements);
+    match (got, expected) {
+        (None, None) => {}
+        (Some(t), Some((lo, lk, hi, hk))) => {
+            assert!((t.lo - lo).abs() < 1e-3 && (t.hi - hi).abs() < 1e-3, "{t:?}");
+            assert_eq!((t.lo_kind, t.hi_kind), (lk, hk), "{t:?}");
+        }
+        (g, e) => panic!("travel of {p}: got {g:?}, expected {e:?}"),
+    }
+}
+
+#[test]
+fn travel_along_shafts() {
+    use BoundKind::{Hard, Soft};
+    check_travel(&paper_assembled(), "C", "bore", "D", "shaft", Some((0.0, Hard, 5.0, Hard)));
+    check_travel(&paper_assembled(), "A", "socket", "D", "shaft", Some((0.0, Hard, 0.0, Hard)));
+    check_travel(&paper_world(), "C", "bore", "D", "shaft", None);
+    check_travel(&own_assembled(), "ring", "hub", "pin", "stem", Some((0.0, Hard, 13.0, Hard)));
+    // A ring threaded on a pin standing on the table: the cap stops it 14 mm up, the table
+    // 14 mm down (both hard).
+    let mut w = own_world();
+    w.placements[2] = pos(0.0, 0.0, 0.0);
+    w.placements[1] = pos(0.0, 0.0, 20.0);
+    check_travel(&w, "ring", "hub", "pin", "stem", Some((-14.0, Hard, 14.0, Hard)));
+    // The dowel is too thick for the hub: no travel.
+    let mut w = own_world();
+    w.placements[3] = pos(0.0, 0.0, 100.0);
+    w.placements[1] = pos(0.0, 0.0, 100.0);
+    check_travel(&w, "ring", "hub", "dowel", "cylinder", None);
+    // A washer on a plain spindle held in the air slides off either end (soft bounds).
+    let mut w = world_of(vec![
+        ("spindle", cyl(5.0, 60.0), pos(0.0, 0.0, 100.0)),
+        ("washer", minus(cyl(15.0, 4.0), vec![cyl(6.0, 4.0)]), pos(0.0, 0.0, 110.0)),
+    ]);
+    check_travel(&w, "washer", "bore", "spindle", "cylinder", Some((-22.0, Soft, 42.0, Soft)));
+    w.placements[1] = pos(0.0, 0.0, 200.0);
+    check_travel(&w, "washer", "bore", "spindle", "cylinder", None);
+}
+
+#[test]
+fn width_and_containment() {
+    let w = paper_world();
+    let m = Model::build(&w).expect("builds");
+    let (a, d) = (id(&w, "A"), id(&w, "D"));
+    let centre = Point3::new(-150.0, 0.0, 30.0);
+    assert!(m.contains_piece_point(a, &w.placements[0], &centre), "the socket floor counts (filled)");
+    let y = Unit::new_normalize(Vector3::y());
+    let x = Unit::new_normalize(Vector3::x());
+    let width = |p, pose: &Pose, at: Point3<f64>, dir| m.width_piece_line(p, pose, &at, dir);
+    assert!(width(a, &w.placements[0], centre, &y).is_some_and(|v| (v - 40.0).abs() < 1e-9));
+    assert!(width(a, &w.placements[0], centre, &x).is_some_and(|v| (v - 60.0).abs() < 1e-9));
+    assert!(width(d, &w.placements[3], Point3::new(25.0, 150.0, 70.0), &x).is_some_and(|v| (v - 36.0).abs() < 1e-9));
+    assert!(width(d, &w.placements[3], Point3::new(25.0, 150.0, 200.0), &x).is_none());
+    assert!(!m.contains_piece_point(d, &w.placements[3], &Point3::new(25.0, 150.0, 90.0)));
+    let own = own_world();
+    let om = Model::build(&own).expect("builds");
+    let pin = id(&own, "pin");
+    let diag = Unit::new_normalize(Vector3::new(1.0, 1.0, 0.0));
+    assert!(om.width_piece_line(pin, &own.placements[2], &Point3::new(-60.0, 80.0, 43.0), &diag)
+        .is_some_and(|v| (v - 20.0 * 2f64.sqrt()).abs() < 1e-9));
+}
+
+#[test]
+fn sweeps_stop_at_contact() {
+    let w = paper_assembled();
+    let m = Model::build(&w).expect("builds");
+    let d = id(&w, "D");
+    let mut poses = w.placements.clone();
+    poses[d.index()] = pos(0.0, 0.0, 70.0);
+    let down = Unit::new_normalize(-Vector3::z());
+    let s = m.sweep_piece_pieces(d, &poses, &down, 100.0);
+    assert!((s.travelled - 50.0).abs() < 1e-6, "{s:?}");
+    assert_eq!(s.blocker, Some(Obstacle::Piece(id(&w, "A"))));
+    // Without C and D, B falls on the table the whole way.
+    poses[id(&w, "B").index()] = pos(150.0, 150.0, 70.0);
+    let s = m.sweep_piece_pieces(id(&w, "B"), &poses, &down, 50.0);
+    assert_eq!(s, Sweep { travelled: 50.0, blocker: None });
+}

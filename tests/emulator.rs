@@ -1,0 +1,175 @@
+//! The emulator through `robbie simulate --json`: the paper's episode step by step, a second assembly, negative physics.
+
+use crate::support::*;
+use serde_json::Value;
+
+/// Simulate `file` (relative to the repo, or absolute) on a fresh store; the JSON and exit code.
+fn simulate(file: &str) -> (Value, i32, String) {
+    let dir = scratch();
+    let run = robbie_at(&dir.path().join("store"), &["simulate", file, "--json"]);
+    let json = serde_json::from_str(&run.stdout).unwrap_or(Value::Null);
+    (json, run.code, run.stderr)
+}
+
+/// After command `step`, the state holds every fact of `present` and none of `absent`
+/// (facts written without their time argument).
+fn check(json: &Value, step: usize, present: &[&str], absent: &[&str]) {
+    let s = &json["steps"][step - 1];
+    assert_eq!(s["index"], step);
+    let facts: Vec<String> = s["facts"].as_array().unwrap().iter().map(|f| f.as_str().unwrap().to_string()).collect();
+    let untimed: Vec<String> = facts
+        .iter()
+        .map(|f| {
+            let (pred, rest) = f.split_once('(').unwrap();
+            match rest.split_once(", ") {
+                Some((_, tail)) => format!("{pred}({tail}"),
+                None => pred.to_string(),
+            }
+        })
+        .collect();
+    for p in present {
+        assert!(untimed.iter().any(|f| f == p), "after {step}: {p} missing; state: {untimed:#?}");
+    }
+    for a in absent {
+        assert!(!untimed.iter().any(|f| f == a), "after {step}: {a} should not hold");
+    }
+}
+
+fn outcome(json: &Value, step: usize) -> String {
+    json["steps"][step - 1]["outcome"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn the_papers_episode_step_by_step() {
+    let (j, code, err) = simulate("facts/paper/fig4.robbie");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(j["steps"].as_array().unwrap().len(), 19);
+    for i in 1..=19 {
+        assert_eq!(outcome(&j, i), if i == 10 { "done; D fell 20.000 mm onto piece B" } else { "done" }, "command {i}");
+    }
+    check(&j, 2, &["holding(A)"], &["empty"]);
+    check(&j, 4, &["on(A, table)", "facing(A, socket, up)", "upright(A)", "empty"], &["holding(A)"]);
+    check(&j, 6, &["holding(D)"], &["on(D, C)"]);
+    check(&j, 10, &["on(D, B)", "empty"], &[]);
+    check(&j, 14, &["on(C, A)", "coaxial(C, bore, A, socket)", "coaxial(A, socket, C, bore)"], &[]);
+    check(&j, 17, &["coaxial(D, shaft, A, socket)", "coaxial(D, shaft, C, bore)"], &["inserted(D, shaft, A, socket, 20)"]);
+    check(
+        &j,
+        19,
+        &[
+            "inserted(D, shaft, A, socket, 20)",
+            "inserted(D, shaft, C, bore, 20)",
+            "on(C, A)",
+            "on(A, table)",
+            "empty",
+            "gripper(open)",
+            "travel(C, bore, D, shaft, 0, hard, 5, hard)",
+            "fit(D, shaft, A, socket, snug)",
+            "fit(D, shaft, C, bore, loose)",
+        ],
+        &["holding(D)"],
+    );
+    assert_eq!(j["steps"][18]["holding"], Value::Null);
+    assert_eq!(j["steps"][15]["holding"], "D");
+}
+
+#[test]
+fn a_second_assembly_with_other_names_and_sizes() {
+    let (j, code, err) = simulate("facts/examples/axle.robbie");
+    assert_eq!(code, 0, "{err}");
+    check(&j, 4, &["on(Pulley, Plate)", "coaxial(Pulley, hub, Plate, pocket)"], &[]);
+    check(&j, 7, &["coaxial(Pin, stem, Pulley, hub)"], &["inserted(Pin, stem, Pulley, hub, 12)"]);
+    check(
+        &j,
+        9,
+        &[
+            "inserted(Pin, stem, Plate, pocket, 15)",
+            "inserted(Pin, stem, Pulley, hub, 12)",
+            "travel(Pulley, hub, Pin, stem, 0, hard, 3, hard)",
+            "on(Pulley, Plate)",
+            "empty",
+        ],
+        &[],
+    );
+}
+
+/// A small world of our own: a base with a socket, a ring with a bore on it, and a peg.
+fn world(peg_radius: f64, peg_x: f64, commands: &str) -> String {
+    format!(
+        "shape(base2, difference(block(50, 50, 20), named(well, at(cylinder(5, 14), pose([0, 0, 7]))))).\n\
+         shape(ring2, difference(cylinder(20, 10), named(eye, cylinder(6, 14)))).\n\
+         episode neg {{\n\
+             piece(Base, base2).\n\
+             piece(Ring, ring2).\n\
+             piece(Peg, union(named(rod, at(cylinder({peg_radius}, 25), pose([0, 0, 12.5]))), named(knob, at(cylinder(9, 5), pose([0, 0, 27.5]))))).\n\
+             place(Base, pose([0, 0, 10])).\n\
+             place(Ring, pose([0, 0, 25])).\n\
+             place(Peg, pose([120, 0, 0])).\n\
+             command(1, move_to(pose([120, 0, 27.5], rot(x, 180)))).\n\
+             command(2, close).\n\
+             command(3, move_to(pose([{peg_x}, 0, 62.5], rot(x, 180)))).\n\
+             {commands}\n\
+         }}\n"
+    )
+}
+
+fn simulate_text(text: &str) -> (Value, i32, String) {
+    let dir = scratch();
+    let f = dir.path().join("neg.robbie");
+    std::fs::write(&f, text).unwrap();
+    let run = robbie_at(&dir.path().join("store"), &["simulate", &f.display().to_string(), "--json"]);
+    (serde_json::from_str(&run.stdout).unwrap_or(Value::Null), run.code, run.stderr)
+}
+
+#[test]
+fn a_fitting_peg_goes_in_by_translate() {
+    // peg bottom at 35 (ring top 30): 25 down puts it on the well floor (z 10)
+    let (j, code, err) = simulate_text(&world(5.0, 0.0, "command(4, translate([0, 0, -1], 25)).\ncommand(5, open)."));
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(outcome(&j, 4), "done");
+    check(&j, 5, &["inserted(Peg, rod, Base, well, 10)", "inserted(Peg, rod, Ring, eye, 10)", "on(Peg, Base)"], &[]);
+}
+
+#[test]
+fn a_peg_too_thick_for_the_bore_stops_on_the_rim() {
+    let (j, code, err) = simulate_text(&world(6.5, 0.0, "command(4, translate([0, 0, -1], 25))."));
+    assert_eq!(code, 0, "{err}");
+    assert!(outcome(&j, 4).starts_with("stopped at contact with piece Ring after 5.000 of 25"), "{}", outcome(&j, 4));
+    check(&j, 4, &["holding(Peg)"], &["inserted(Peg, rod, Ring, eye, 10)"]);
+}
+
+#[test]
+fn a_misaligned_insertion_is_stopped() {
+    let (j, code, err) = simulate_text(&world(5.0, 3.0, "command(4, translate([0, 0, -1], 25))."));
+    assert_eq!(code, 0, "{err}");
+    assert!(outcome(&j, 4).starts_with("stopped at contact with piece Ring"), "{}", outcome(&j, 4));
+    assert!(!outcome(&j, 4).contains("after 25"));
+}
+
+#[test]
+fn move_to_cannot_end_in_an_inserted_pose() {
+    let (j, code, err) = simulate_text(&world(5.0, 0.0, "command(4, move_to(pose([0, 0, 37.5], rot(x, 180))))."));
+    assert_eq!(code, 5, "a refused command exits 5");
+    assert!(err.contains("command 4 (move_to(pose([0, 0, 37.5], rot(x, 180)))) could not be executed"), "{err}");
+    assert!(outcome(&j, 4).starts_with("refused"), "{}", outcome(&j, 4));
+    check(&j, 4, &["holding(Peg)"], &["inserted(Peg, rod, Base, well, 10)"]);
+}
+
+#[test]
+fn a_released_piece_lands_on_the_highest_support_below_it() {
+    // released high above the ring, off the bore: it lands on the ring, not the base or table
+    let text = world(5.0, 10.0, "command(4, open).").replace("pose([10, 0, 62.5]", "pose([12, 0, 120]");
+    let (j, code, err) = simulate_text(&text);
+    assert_eq!(code, 0, "{err}");
+    check(&j, 4, &["on(Peg, Ring)", "empty"], &["on(Peg, Base)", "on(Peg, table)"]);
+    assert!(outcome(&j, 4).contains("Peg fell"), "{}", outcome(&j, 4));
+}
+
+#[test]
+fn closing_on_a_piece_wider_than_the_gripper_grasps_nothing() {
+    let text = "episode wide {\n piece(Slab, block(150, 40, 10)).\n place(Slab, pose([0, 0, 5])).\n command(1, move_to(pose([0, 0, 5], rot(x, 180)))).\n command(2, close).\n}\n";
+    let (j, code, err) = simulate_text(text);
+    assert_eq!(code, 0, "{err}");
+    assert!(outcome(&j, 2).starts_with("closed on nothing"), "{}", outcome(&j, 2));
+    check(&j, 2, &["empty", "gripper(closed)", "on(Slab, table)"], &["holding(Slab)"]);
+}
