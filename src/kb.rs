@@ -2,7 +2,7 @@
 //!
 //! Layout (keys are UTF-8): `format` holds the format marker; `k/<clause text>` one clause of
 //! top-level knowledge (the key dedupes); `e/<episode name>` an episode's block text and its
-//! source file. A load validates everything it would store, together with what is stored,
+//! source file; `s/<schema name>` likewise for a schema. A load validates everything it would store, together with what is stored,
 //! and writes one atomic batch; a failed load writes nothing.
 
 use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src};
@@ -43,6 +43,9 @@ pub struct LoadReport {
     pub episodes_added: Vec<String>,
     pub episodes_replaced: Vec<String>,
     pub episodes_unchanged: Vec<String>,
+    pub schemata_added: Vec<String>,
+    pub schemata_replaced: Vec<String>,
+    pub schemata_unchanged: Vec<String>,
 }
 
 /// A validated load, not yet written. `episodes` are the episodes it adds or replaces, read
@@ -93,14 +96,31 @@ impl Kb {
         self.storage.flush()
     }
 
-    /// The stored top-level knowledge, as one document named `store:knowledge`.
+    /// The stored top-level knowledge and schemata, as one document named `store:knowledge`.
     pub fn knowledge(&self) -> Result<Doc, LoadError> {
         let mut text = String::new();
         for (k, _) in self.storage.scan_prefix(b"k/")? {
             text.push_str(&String::from_utf8_lossy(&k[2..]));
             text.push('\n');
         }
+        for (_, v) in self.storage.scan_prefix(b"s/")? {
+            let rec: EpisodeRecord = serde_json::from_slice(&v)
+                .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })?;
+            text.push_str(&rec.text);
+        }
         Ok(Doc::parse("store:knowledge", &text)?)
+    }
+
+    /// Names of the stored schemata, sorted, with the file each came from.
+    pub fn schema_records(&self) -> Result<Vec<EpisodeRecord>, StoreError> {
+        self.storage
+            .scan_prefix(b"s/")?
+            .into_iter()
+            .map(|(_, v)| {
+                serde_json::from_slice(&v)
+                    .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })
+            })
+            .collect()
     }
 
     /// Names of the stored episodes, sorted.
@@ -150,6 +170,35 @@ impl Kb {
                 }
                 report.knowledge_added += 1;
                 batch.put(format!("k/{text}"), serde_json::json!({ "file": d.file }).to_string());
+            }
+        }
+
+        // Schemata: read (validated) against each other and the stored ones.
+        let stored_schemata = crate::schema::read_schemata(&[&stored])?;
+        crate::schema::read_schemata(&docs.iter().collect::<Vec<_>>())?;
+        for d in docs {
+            for b in d.schema_blocks() {
+                let text = crate::lang::print(&Module { items: vec![Item::Block(b.clone())] });
+                match stored_schemata.iter().find(|s| s.id.0 == b.name) {
+                    Some(old) if old.block == *b => {
+                        report.schemata_unchanged.push(b.name.clone());
+                        continue;
+                    }
+                    Some(_) if !replace => {
+                        return Err(d
+                            .error(b.span, format!("schema {} is already stored with another definition; load with --replace to replace it", b.name))
+                            .into())
+                    }
+                    Some(_) => report.schemata_replaced.push(b.name.clone()),
+                    None => {
+                        if report.schemata_added.contains(&b.name) {
+                            continue;
+                        }
+                        report.schemata_added.push(b.name.clone())
+                    }
+                }
+                let rec = EpisodeRecord { name: b.name.clone(), file: d.file.clone(), text };
+                batch.put(format!("s/{}", b.name), serde_json::to_vec(&rec).unwrap_or_default());
             }
         }
 

@@ -68,8 +68,17 @@ impl Doc {
 
     /// The episode blocks.
     pub fn episodes(&self) -> impl Iterator<Item = &Block> {
-        self.module.items.iter().filter_map(|i| match i {
-            Item::Block(b) if b.kind == "episode" => Some(b),
+        self.blocks("episode")
+    }
+
+    /// The schema blocks.
+    pub fn schema_blocks(&self) -> impl Iterator<Item = &Block> {
+        self.blocks("schema")
+    }
+
+    fn blocks<'a>(&'a self, kind: &'a str) -> impl Iterator<Item = &'a Block> + 'a {
+        self.module.items.iter().filter_map(move |i| match i {
+            Item::Block(b) if b.kind == kind => Some(b),
             _ => None,
         })
     }
@@ -120,8 +129,8 @@ const EPISODE_PREDICATES: &[&str] = &[
 pub fn check_doc(doc: &Doc) -> Result<(), LangError> {
     for item in &doc.module.items {
         match item {
-            Item::Block(b) if b.kind != "episode" => {
-                return Err(doc.error(b.span, format!("unknown block kind `{}`; expected `episode NAME {{ ... }}`", b.kind)))
+            Item::Block(b) if b.kind != "episode" && b.kind != "schema" => {
+                return Err(doc.error(b.span, format!("unknown block kind `{}`; expected `episode NAME {{ ... }}` or `schema NAME {{ ... }}`", b.kind)))
             }
             Item::Query(q) => {
                 return Err(doc.error(q.span, "a query `?- ...` belongs in a query file (robbie query FILE), not in loaded knowledge"))

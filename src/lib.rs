@@ -11,13 +11,14 @@ mod embedded_files;
 mod emulator;
 mod kb;
 mod knowledge;
+mod schema;
 mod solid;
 mod storage;
 mod world;
 
 pub mod embedded {
     //! The facts files built into the binary.
-    pub use crate::embedded_files::{DOMAIN, PAPER};
+    pub use crate::embedded_files::{DOMAIN, PAPER, SCHEMATA};
 }
 
 pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad};
@@ -28,6 +29,7 @@ pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::check_solids;
+pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};
 pub use solid::{
     coaxial_axis_axis, facing_frame, fit_shaft_hole, BoundKind, Facing, Fit, Hole, HoleKind, Holes, Model, Obstacle, PieceModel, Shaft,

@@ -12,14 +12,17 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let docs = files.iter().map(|f| read_doc(f)).collect::<Result<Vec<_>, _>>()?;
             let report = load_checked(&kb, &docs, replace)?;
             println!(
-                "loaded {} file(s) into {}: {} new knowledge clause(s) ({} already stored); episodes added: [{}], replaced: [{}], unchanged: [{}]",
+                "loaded {} file(s) into {}: {} new knowledge clause(s) ({} already stored); episodes added: [{}], replaced: [{}], unchanged: [{}]; schemata added: [{}], replaced: [{}], unchanged: [{}]",
                 docs.len(),
                 cli.store.display(),
                 report.knowledge_added,
                 report.knowledge_unchanged,
                 report.episodes_added.join(", "),
                 report.episodes_replaced.join(", "),
-                report.episodes_unchanged.join(", ")
+                report.episodes_unchanged.join(", "),
+                report.schemata_added.join(", "),
+                report.schemata_replaced.join(", "),
+                report.schemata_unchanged.join(", ")
             );
             kb.flush()?;
             Ok(())
@@ -37,9 +40,15 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
                 None => {
                     let k = kb.knowledge()?;
                     let clauses: Vec<_> = k.clauses().collect();
+                    // schema blocks are listed by name below
                     println!("# knowledge: {} clause(s)", clauses.len());
                     for c in clauses {
                         println!("{c}");
+                    }
+                    let schemata = kb.schema_records()?;
+                    println!("# schemata: {}", schemata.len());
+                    for r in &schemata {
+                        println!("{} (from {})", r.name, r.file);
                     }
                     let names = kb.episode_names()?;
                     println!("# episodes: {}", names.len());
@@ -73,14 +82,20 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-/// Open the store; a new, empty store is seeded with the built-in domain knowledge.
+/// Open the store; a new, empty store is seeded with the built-in domain knowledge and
+/// schema library.
 pub fn open_kb(dir: &Path) -> Result<Kb, CliError> {
     let kb = Kb::open(dir)?;
-    if kb.knowledge()?.clauses().next().is_none() && kb.episode_names()?.is_empty() {
-        let (file, text) = robbie::embedded::DOMAIN;
-        let doc = Doc::parse(file, text)?;
-        kb.load(&[doc], false)?;
-        eprintln!("note: new store at {}, seeded with the built-in domain knowledge ({file})", dir.display());
+    if kb.knowledge()?.module.items.is_empty() && kb.episode_names()?.is_empty() {
+        let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1)?];
+        for (file, text) in robbie::embedded::SCHEMATA {
+            docs.push(Doc::parse(file, text)?);
+        }
+        kb.load(&docs, false)?;
+        eprintln!(
+            "note: new store at {}, seeded with the built-in domain knowledge and schema library (facts/domain.robbie, facts/schemata/)",
+            dir.display()
+        );
     }
     Ok(kb)
 }

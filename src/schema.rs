@@ -1,0 +1,256 @@
+//! Schemata as data: reads `schema NAME { ... }` blocks into [`Schema`] values and compiles each into its recognition rules.
+//!
+//! A task schema's instance is the atom `NAME(start, end, roles...)`: the commands
+//! `start..=end` it covers, and its role bindings. A joint schema's instance is
+//! `NAME(roles...)` and holds in the final state. A schema gives its recognition rule either
+//! directly (a rule whose head is `NAME(..)`) or declaratively, by `steps`, `pre`, `pre_not`,
+//! `effect` and `when`, which [`Schema::recognition_rules`] compiles:
+//!
+//! ```text
+//! NAME(?s0, ?e_n, roles) :- S1(?s0, ?e1, ..), S2(?s2, ?e2, ..), ?s2 = ?e1 + 1, ...,
+//!                          ?b = ?s0 - 1, fl(?b, PRE)..., not fl(?b, PRE_NOT)...,
+//!                          fl(?e_n, EFFECT)..., WHEN...
+//! ```
+
+use crate::knowledge::Doc;
+use crate::lang::ast::{ArithOp, Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Span, Term};
+use crate::lang::LangError;
+use std::collections::BTreeSet;
+
+/// Typed handle of a schema: its name.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub struct SchemaId(pub String);
+
+impl std::fmt::Display for SchemaId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Task schemata cover commands; joint schemata hold in the final state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum SchemaKind {
+    Task,
+    Joint,
+}
+
+/// One schema of the library.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Schema {
+    pub id: SchemaId,
+    pub kind: SchemaKind,
+    pub doc: String,
+    /// Role variable names, in order.
+    pub roles: Vec<String>,
+    /// Command kinds or schema names whose instances suggest this schema.
+    pub suggested_by: Vec<String>,
+    pub steps: Vec<Atom>,
+    pub pre: Vec<Term>,
+    pub pre_not: Vec<Term>,
+    pub effects: Vec<Term>,
+    pub when: Vec<Atom>,
+    /// Rules given directly in the block (heads named after the schema).
+    pub rules: Vec<Clause>,
+    /// The block as written.
+    pub block: Block,
+}
+
+const DECLS: &[&str] = &["doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when"];
+
+impl Schema {
+    /// Read a `schema NAME { ... }` block of `doc`.
+    pub fn read(doc: &Doc, b: &Block) -> Result<Schema, LangError> {
+        let err = |span: Span, msg: String| doc.error(span, msg);
+        let mut s = Schema {
+            id: SchemaId(b.name.clone()),
+            kind: SchemaKind::Task,
+            doc: String::new(),
+            roles: Vec::new(),
+            suggested_by: Vec::new(),
+            steps: Vec::new(),
+            pre: Vec::new(),
+            pre_not: Vec::new(),
+            effects: Vec::new(),
+            when: Vec::new(),
+            rules: Vec::new(),
+            block: b.clone(),
+        };
+        let mut saw_roles = false;
+        for item in &b.items {
+            let c = match item {
+                Item::Clause(c) => c,
+                Item::Query(q) => return Err(err(q.span, "a query does not belong in a schema".into())),
+                Item::Block(inner) => return Err(err(inner.span, "blocks do not nest inside a schema".into())),
+            };
+            if c.kind != ClauseKind::Fact {
+                if c.head.pred != b.name {
+                    return Err(err(c.head.span, format!("a rule in schema {} must define `{}(..)`, not `{}`", b.name, b.name, c.head.pred)));
+                }
+                s.rules.push(c.clone());
+                continue;
+            }
+            let args = &c.head.args;
+            match c.head.pred.as_str() {
+                "doc" => match args.as_slice() {
+                    [Term::Str(text, _)] => s.doc = text.clone(),
+                    _ => return Err(err(c.head.span, "expected doc(\"text\")".into())),
+                },
+                "kind" => match args.as_slice() {
+                    [Term::Sym(k, _)] if k == "task" => s.kind = SchemaKind::Task,
+                    [Term::Sym(k, _)] if k == "joint" => s.kind = SchemaKind::Joint,
+                    _ => return Err(err(c.head.span, "expected kind(task) or kind(joint)".into())),
+                },
+                "roles" => {
+                    saw_roles = true;
+                    for a in args {
+                        match a {
+                            Term::Var(v, _) => s.roles.push(v.clone()),
+                            other => return Err(err(other.span(), format!("expected a role variable such as ?p, found {}", other.describe()))),
+                        }
+                    }
+                }
+                "suggested_by" => {
+                    for a in args {
+                        match a {
+                            Term::Sym(k, _) => s.suggested_by.push(k.clone()),
+                            other => return Err(err(other.span(), format!("expected a command kind or schema name, found {}", other.describe()))),
+                        }
+                    }
+                }
+                "steps" => {
+                    for a in args {
+                        s.steps.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a step such as PickUp(?p), found {}", a.describe())))?);
+                    }
+                }
+                "pre" => s.pre.extend(args.iter().cloned()),
+                "pre_not" => s.pre_not.extend(args.iter().cloned()),
+                "effect" => s.effects.extend(args.iter().cloned()),
+                "when" => {
+                    for a in args {
+                        s.when.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a condition such as hole(?p, ?h), found {}", a.describe())))?);
+                    }
+                }
+                other => {
+                    return Err(err(
+                        c.head.span,
+                        format!("unknown schema declaration `{other}`; expected one of {}, or a rule defining {}(..)", DECLS.join(", "), b.name),
+                    ))
+                }
+            }
+        }
+        if !saw_roles {
+            return Err(err(b.span, format!("schema {} declares no roles(..)", b.name)));
+        }
+        if s.suggested_by.is_empty() {
+            return Err(err(b.span, format!("schema {} has no suggested_by(..): nothing would ever suggest it", b.name)));
+        }
+        if s.rules.is_empty() && s.steps.is_empty() {
+            return Err(err(b.span, format!("schema {} has neither steps(..) nor a recognition rule", b.name)));
+        }
+        if s.kind == SchemaKind::Joint && !s.steps.is_empty() {
+            return Err(err(b.span, format!("joint schema {} is recognised by a rule, not by steps", b.name)));
+        }
+        Ok(s)
+    }
+
+    /// The instance atom's arity: start and end for tasks, then the roles.
+    pub fn arity(&self) -> usize {
+        self.roles.len() + if self.kind == SchemaKind::Task { 2 } else { 0 }
+    }
+
+    /// The rules that recognise instances of this schema.
+    pub fn recognition_rules(&self) -> Vec<Clause> {
+        if !self.rules.is_empty() {
+            return self.rules.clone();
+        }
+        let var = |n: &str| Term::Var(n.to_string(), Span::default());
+        let fl = |t: &str, f: &Term| Atom::new("fl", vec![var(t), f.clone()]);
+        let mut body: Vec<Literal> = Vec::new();
+        let n = self.steps.len();
+        for (i, st) in self.steps.iter().enumerate() {
+            let (s, e) = (format!("__s{i}"), format!("__e{i}"));
+            let mut args = vec![var(&s), var(&e)];
+            args.extend(st.args.iter().cloned());
+            body.push(Literal::Pos(Atom::new(st.pred.clone(), args)));
+            if i > 0 {
+                let prev_end = var(&format!("__e{}", i - 1));
+                body.push(Literal::Cmp {
+                    op: CmpOp::Eq,
+                    left: var(&s),
+                    right: Term::Arith(ArithOp::Add, Box::new(prev_end), Box::new(Term::num(1.0)), Span::default()),
+                    span: Span::default(),
+                });
+            }
+        }
+        let start = "__s0".to_string();
+        let end = format!("__e{}", n.saturating_sub(1));
+        if !self.pre.is_empty() || !self.pre_not.is_empty() {
+            body.push(Literal::Cmp {
+                op: CmpOp::Eq,
+                left: var("__b"),
+                right: Term::Arith(ArithOp::Sub, Box::new(var(&start)), Box::new(Term::num(1.0)), Span::default()),
+                span: Span::default(),
+            });
+        }
+        for p in &self.pre {
+            body.push(Literal::Pos(fl("__b", p)));
+        }
+        for e in &self.effects {
+            body.push(Literal::Pos(fl(&end, e)));
+        }
+        for w in &self.when {
+            body.push(Literal::Pos(w.clone()));
+        }
+        // negations last, once their variables are bound
+        for p in &self.pre_not {
+            body.push(Literal::Neg(fl("__b", p)));
+        }
+        let mut head = vec![var(&start), var(&end)];
+        head.extend(self.roles.iter().map(|r| var(r)));
+        vec![Clause { kind: ClauseKind::Rule, head: Atom::new(self.id.0.clone(), head), body, span: self.block.span }]
+    }
+
+    /// Names this schema's recognition depends on (its steps' and rules' positive body atoms).
+    pub fn depends_on(&self) -> BTreeSet<String> {
+        let mut out = BTreeSet::new();
+        for c in self.recognition_rules() {
+            for l in &c.body {
+                if let Literal::Pos(a) = l {
+                    out.insert(a.pred.clone());
+                }
+            }
+        }
+        out
+    }
+}
+
+fn term_atom(t: &Term) -> Option<Atom> {
+    match t {
+        Term::Compound(f, args, sp) => Some(Atom { pred: f.clone(), args: args.clone(), span: *sp }),
+        Term::Sym(f, sp) => Some(Atom { pred: f.clone(), args: Vec::new(), span: *sp }),
+        _ => None,
+    }
+}
+
+/// Every schema block of `docs`, read; a name defined twice differently is an error.
+pub fn read_schemata(docs: &[&Doc]) -> Result<Vec<Schema>, LangError> {
+    let mut out: Vec<(Schema, &Doc)> = Vec::new();
+    for d in docs {
+        for item in &d.module.items {
+            if let Item::Block(b) = item {
+                if b.kind == "schema" {
+                    let s = Schema::read(d, b)?;
+                    if let Some((first, fd)) = out.iter().find(|(x, _)| x.id == s.id) {
+                        if first.block != s.block {
+                            let (l, c) = crate::lang::line_col(&fd.text, first.block.span.start);
+                            return Err(d.error(b.span, format!("schema {} is defined twice, differently (first in {} at line {l}, column {c})", s.id, fd.file)));
+                        }
+                        continue;
+                    }
+                    out.push((s, d));
+                }
+            }
+        }
+    }
+    Ok(out.into_iter().map(|(s, _)| s).collect())
+}
