@@ -270,6 +270,27 @@ impl Kb {
         Ok(p.report)
     }
 
+    /// Store an explanation as a graph (petgraph, serialized) under `x/<episode>`, replacing
+    /// an earlier one.
+    pub fn put_explanation(&self, x: &crate::explain::Explanation) -> Result<(), StoreError> {
+        let g = crate::explain::graph(x);
+        let bytes = serde_json::to_vec(&g).map_err(|e| StoreError::Io { dir: "the store".into(), detail: e.to_string() })?;
+        let mut b = Batch::default();
+        b.put(format!("x/{}", x.episode), bytes);
+        b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+        self.storage.apply(b)
+    }
+
+    /// The stored explanation graph of an episode.
+    pub fn explanation_graph(&self, episode: &str) -> Result<Option<crate::explain::ExplanationGraph>, StoreError> {
+        match self.storage.get(format!("x/{episode}").as_bytes())? {
+            None => Ok(None),
+            Some(v) => serde_json::from_slice(&v)
+                .map(Some)
+                .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("explanation `{episode}` is unreadable: {e}") }),
+        }
+    }
+
     /// Validate and write (no further checks).
     pub fn load(&self, docs: &[Doc], replace: bool) -> Result<LoadReport, LoadError> {
         let p = self.prepare_load(docs, replace)?;

@@ -71,9 +71,19 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         }
         Cmd::Simulate { target, episode, json, full } => {
             let kb = open_kb(&cli.store)?;
-            let ep = resolve_episode(&kb, &target, episode.as_deref())?;
+            let (ep, _) = resolve_episode(&kb, &target, episode.as_deref())?;
             kb.flush()?;
             super::simulate::run(&ep, json, full)
+        }
+        Cmd::Render { target, episode, step, view, storyboard, out } => {
+            let kb = open_kb(&cli.store)?;
+            let (ep, _) = resolve_episode(&kb, &target, episode.as_deref())?;
+            kb.flush()?;
+            super::render::run(&ep, &super::render::Request { step, view, storyboard, out })
+        }
+        Cmd::Explain { target, episode, json, dot } => super::explain::run_explain(&cli.store, &target, episode.as_deref(), json, dot),
+        Cmd::Why { target, command, piece, episode, json } => {
+            super::explain::run_why(&cli.store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;
@@ -114,8 +124,9 @@ pub fn load_checked(kb: &Kb, docs: &[Doc], replace: bool) -> Result<robbie::Load
     Ok(kb.commit(prepared)?)
 }
 
-/// A facts file (its one episode, or `--episode`), or else a stored episode's name.
-pub fn resolve_episode(kb: &Kb, target: &str, which: Option<&str>) -> Result<Episode, CliError> {
+/// A facts file (its one episode, or `--episode`), or else a stored episode's name; with
+/// the file's document when it came from a file (its own knowledge counts too).
+pub fn resolve_episode(kb: &Kb, target: &str, which: Option<&str>) -> Result<(Episode, Option<Doc>), CliError> {
     let path = Path::new(target);
     if path.exists() {
         let doc = read_doc(path)?;
@@ -131,10 +142,10 @@ pub fn resolve_episode(kb: &Kb, target: &str, which: Option<&str>) -> Result<Epi
         let globals = robbie::knowledge_srcs(&[&stored]);
         let ep = robbie::episode_of(&doc, &globals, &name)?;
         robbie::check_solids(&ep, &doc)?;
-        return Ok(ep);
+        return Ok((ep, Some(doc)));
     }
     match kb.episode(target)? {
-        Some(ep) => Ok(ep),
+        Some(ep) => Ok((ep, None)),
         None => Err(anyhow!(
             "`{target}` is neither a file nor a stored episode (stored: {})",
             kb.episode_names()?.join(", ")

@@ -6,6 +6,8 @@
 
 mod commands;
 mod demo;
+mod explain;
+mod render;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -53,8 +55,56 @@ pub enum Cmd {
         #[arg(long)]
         full: bool,
     },
+    /// Explain how an episode's commands reach its goal, with the stored schema library.
+    Explain {
+        /// A facts file, or the name of a stored episode.
+        target: String,
+        #[arg(long)]
+        episode: Option<String>,
+        /// Print JSON: goal, achieved, needed, not_needed, pieces, schemata, ...
+        #[arg(long)]
+        json: bool,
+        /// Print the explanation network as Graphviz DOT.
+        #[arg(long, conflicts_with = "json")]
+        dot: bool,
+    },
+    /// Why was command N (or piece P) needed for the episode's goal?
+    Why {
+        /// A facts file, or the name of a stored episode.
+        target: String,
+        /// The command number (from 1).
+        command: Option<u32>,
+        /// Ask about a piece instead of a command.
+        #[arg(long, conflicts_with = "command")]
+        piece: Option<String>,
+        #[arg(long)]
+        episode: Option<String>,
+        /// Print JSON: command, needed, chain.
+        #[arg(long)]
+        json: bool,
+    },
     /// Load the paper's training episode into the store, simulate it and tell what happens.
     Demo,
+    /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
+    Render {
+        /// A facts file, or the name of a stored episode.
+        target: String,
+        /// Which episode of the file (when it holds several).
+        #[arg(long)]
+        episode: Option<String>,
+        /// Draw the state after command N (0: the start; default: after the last command).
+        #[arg(long)]
+        step: Option<usize>,
+        /// The view: iso, front, top or side.
+        #[arg(long, default_value = "iso", value_parser = ["iso", "front", "top", "side"])]
+        view: String,
+        /// A storyboard of every step (OUT must end in .html).
+        #[arg(long)]
+        storyboard: bool,
+        /// The output file; its extension (.svg, .png, .html) picks the format.
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+    },
 }
 
 /// Errors the CLI distinguishes by exit code.

@@ -1,0 +1,64 @@
+//! `robbie explain` and `robbie why`: explain an episode with the stored schema library, store the explanation, answer why.
+
+use super::commands::{open_kb, resolve_episode};
+use super::CliError;
+use robbie::{explain, Doc, ExplainConfig, Explanation, Kb, Library};
+use std::path::Path;
+
+/// The library of the store (its knowledge clauses and schemata), plus a file's own.
+pub fn library(kb: &Kb, file: Option<&Doc>) -> Result<Library, CliError> {
+    let k: Doc = kb.knowledge()?;
+    let mut docs = vec![&k];
+    docs.extend(file);
+    Ok(Library::from_docs(&docs)?)
+}
+
+/// Explain TARGET (a file or a stored episode) and store the explanation graph.
+pub fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<(Kb, Explanation), CliError> {
+    let kb = open_kb(store)?;
+    let (ep, file) = resolve_episode(&kb, target, which)?;
+    let lib = library(&kb, file.as_ref())?;
+    let x = explain(&ep, &lib, ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
+    kb.put_explanation(&x)?;
+    kb.flush()?;
+    Ok((kb, x))
+}
+
+pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool) -> Result<(), CliError> {
+    let (_kb, x) = explanation(store, target, which)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&x.to_json()).unwrap_or_default());
+    } else if dot {
+        print!("{}", x.to_dot());
+    } else {
+        print!("{}", x.to_text());
+    }
+    Ok(())
+}
+
+pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<u32>, piece: Option<&str>, json: bool) -> Result<(), CliError> {
+    let (_kb, x) = explanation(store, target, which)?;
+    let why = match (command, piece) {
+        (Some(n), None) => x.why_command(n).ok_or_else(|| {
+            anyhow::anyhow!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())
+        })?,
+        (None, Some(p)) => x.why_piece(p),
+        _ => return Err(anyhow::anyhow!("give a command number N or --piece P (not both)").into()),
+    };
+    if json {
+        let out = serde_json::json!({
+            "episode": x.episode,
+            "command": command,
+            "piece": piece,
+            "needed": why.needed,
+            "chain": why.chain.iter().map(|s| s.text.clone()).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    } else {
+        println!("{} — {}", why.subject, if why.needed { "needed" } else { "not needed" });
+        for s in &why.chain {
+            println!("  {}", s.text);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! `robbie render`: draws an episode's state at one step as SVG or PNG, or its storyboard as HTML.
+
+use super::CliError;
+use anyhow::{anyhow, Context};
+use robbie::{Episode, SvgConfig, View};
+use std::path::{Path, PathBuf};
+
+/// What to draw and where.
+pub struct Request {
+    pub step: Option<usize>,
+    pub view: String,
+    pub storyboard: bool,
+    pub out: PathBuf,
+}
+
+/// Where the PNG labels' font is looked for (Debian's fonts-dejavu-core puts it in the first).
+const FONTS: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/local/share/fonts/DejaVuSans.ttf",
+    "/Library/Fonts/Arial.ttf",
+    "C:\\Windows\\Fonts\\arial.ttf",
+];
+
+pub fn run(ep: &Episode, req: &Request) -> Result<(), CliError> {
+    let view = View::from_name(&req.view).ok_or_else(|| anyhow!("unknown view `{}` (iso, front, top, side)", req.view))?;
+    let ext = req.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+    let bytes: Vec<u8> = match ext.as_str() {
+        "html" | "htm" => {
+            if req.step.is_some() {
+                return Err(anyhow!("--step does not apply to a storyboard, which shows every step").into());
+            }
+            let reasons = vec![None; ep.commands.len()];
+            robbie::storyboard(ep, &reasons, view).map_err(anyhow::Error::from)?.into_bytes()
+        }
+        "svg" | "png" if req.storyboard => {
+            return Err(anyhow!("a storyboard is an HTML file: give -o with a .html name").into());
+        }
+        "svg" | "png" => {
+            let step = req.step.unwrap_or(ep.commands.len());
+            let state = robbie::state_at(ep, step).map_err(|e| anyhow!("episode {}: {e}", ep.name))?;
+            let drawing = robbie::draw(&ep.world, &state, view);
+            let cfg = SvgConfig::default();
+            if ext == "svg" {
+                robbie::svg(&drawing, &cfg).into_bytes()
+            } else {
+                let font = find_font()?;
+                robbie::png(&drawing, &cfg, &font).map_err(anyhow::Error::from)?
+            }
+        }
+        "" => return Err(anyhow!("{} has no extension: use .svg, .png or .html", req.out.display()).into()),
+        other => return Err(anyhow!("unknown output extension `.{other}` of {}: use .svg, .png or .html", req.out.display()).into()),
+    };
+    write(&req.out, &bytes)?;
+    eprintln!("wrote {} ({} view, {} bytes)", req.out.display(), view, bytes.len());
+    Ok(())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// The font for PNG labels: `ROBBIE_FONT`, else the first of [`FONTS`] that exists.
+fn find_font() -> Result<Vec<u8>, CliError> {
+    let candidates: Vec<PathBuf> = std::env::var_os("ROBBIE_FONT")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain(FONTS.iter().map(PathBuf::from))
+        .collect();
+    for c in &candidates {
+        if let Ok(bytes) = std::fs::read(c) {
+            return Ok(bytes);
+        }
+    }
+    Err(anyhow!(
+        "no font for the PNG labels: set ROBBIE_FONT to a .ttf file or install DejaVu Sans (Debian: apt-get install fonts-dejavu-core); looked for {}",
+        FONTS[0]
+    )
+    .into())
+}

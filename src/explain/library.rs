@@ -1,0 +1,115 @@
+//! The schema library: schemata and knowledge clauses, indexed by what suggests each schema.
+
+use crate::knowledge::Doc;
+use crate::lang::ast::{Clause, Term};
+use crate::lang::LangError;
+use crate::schema::{read_schemata, Schema};
+use std::collections::{BTreeSet, HashMap};
+
+/// Schemata (built-in and learned alike) and the top-level knowledge clauses.
+#[derive(Clone, Debug)]
+pub struct Library {
+    schemata: Vec<Schema>,
+    by_name: HashMap<String, usize>,
+    /// suggested_by key (command kind or schema name) -> schemata it suggests.
+    by_trigger: HashMap<String, Vec<usize>>,
+    /// Depth of each schema in the depends-on order (primitives 0).
+    levels: Vec<u32>,
+    clauses: Vec<Clause>,
+    resources: Vec<Term>,
+}
+
+impl Library {
+    /// Every schema block and top-level clause of `docs`.
+    pub fn from_docs(docs: &[&Doc]) -> Result<Library, LangError> {
+        let schemata = read_schemata(docs)?;
+        let clauses = docs.iter().flat_map(|d| d.clauses().cloned().collect::<Vec<_>>()).collect();
+        Ok(Library::new(schemata, clauses))
+    }
+
+    pub fn new(schemata: Vec<Schema>, clauses: Vec<Clause>) -> Library {
+        let by_name: HashMap<String, usize> = schemata.iter().enumerate().map(|(i, s)| (s.id.0.clone(), i)).collect();
+        let mut by_trigger: HashMap<String, Vec<usize>> = HashMap::new();
+        for (i, s) in schemata.iter().enumerate() {
+            for t in &s.suggested_by {
+                by_trigger.entry(t.clone()).or_default().push(i);
+            }
+        }
+        let resources = clauses
+            .iter()
+            .filter(|c| c.head.pred == "resource" && c.head.args.len() == 1 && c.body.is_empty())
+            .map(|c| c.head.args[0].clone())
+            .collect();
+        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, resources };
+        for i in 0..lib.schemata.len() {
+            lib.level_of(i, &mut BTreeSet::new());
+        }
+        lib
+    }
+
+    fn level_of(&mut self, i: usize, visiting: &mut BTreeSet<usize>) -> u32 {
+        if self.levels[i] != u32::MAX {
+            return self.levels[i];
+        }
+        if !visiting.insert(i) {
+            return 0;
+        }
+        let deps: Vec<usize> = self.schemata[i].depends_on().iter().filter_map(|d| self.by_name.get(d).copied()).filter(|&d| d != i).collect();
+        let mut level = 0;
+        for d in deps {
+            level = level.max(self.level_of(d, visiting) + 1);
+        }
+        visiting.remove(&i);
+        self.levels[i] = level;
+        level
+    }
+
+    pub fn schemata(&self) -> &[Schema] {
+        &self.schemata
+    }
+    pub fn schema(&self, name: &str) -> Option<&Schema> {
+        self.by_name.get(name).map(|&i| &self.schemata[i])
+    }
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+    pub fn level(&self, name: &str) -> u32 {
+        self.by_name.get(name).map_or(0, |&i| self.levels[i])
+    }
+    pub fn clauses(&self) -> &[Clause] {
+        &self.clauses
+    }
+    /// Fluents that are the gripper's own state (`resource(F)` facts).
+    pub fn resources(&self) -> &[Term] {
+        &self.resources
+    }
+    /// The schemata suggested directly by `trigger` (a command kind or a schema name).
+    pub fn suggested_by(&self, trigger: &str) -> &[usize] {
+        self.by_trigger.get(trigger).map(Vec::as_slice).unwrap_or(&[])
+    }
+
+    /// The schemata reachable from `triggers` through suggestions, plus the schemata their
+    /// recognition depends on. Costs time in the number of schemata reached, not in the size
+    /// of the library.
+    pub fn suggestion_closure(&self, triggers: &BTreeSet<String>) -> BTreeSet<usize> {
+        let mut selected = BTreeSet::new();
+        let mut work: Vec<String> = triggers.iter().cloned().collect();
+        while let Some(t) = work.pop() {
+            let mut reached: Vec<usize> = self.suggested_by(&t).to_vec();
+            if let Some(&i) = self.by_name.get(&t) {
+                reached.push(i);
+            }
+            for i in reached {
+                if selected.insert(i) {
+                    work.push(self.schemata[i].id.0.clone());
+                    for d in self.schemata[i].depends_on() {
+                        if self.by_name.contains_key(&d) {
+                            work.push(d);
+                        }
+                    }
+                }
+            }
+        }
+        selected
+    }
+}

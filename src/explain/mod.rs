@@ -1,0 +1,408 @@
+//! The justification analyzer (section 4.4): explains how an observed episode's commands reach its goal, as a network of schema instances.
+//!
+//! [`explain`] runs the episode in the emulator, gives the rule engine the episode's base
+//! facts (`base.rs` documents each relation) and, command by command, the state after it.
+//! Each command suggests the schemata indexed by its kind, and each activated schema those
+//! indexed by its name ([`Library::suggestion_closure`]); only suggested schemata become
+//! rules, so the work for a command does not grow with the schemata it does not suggest.
+//! After the last command the goal fact is looked up. Reached: its proof becomes the
+//! explanation [`Network`] (`network.rs`); not reached: the closest unmet condition is found
+//! by descending the rule engine's why-not reports.
+
+mod base;
+mod library;
+mod network;
+mod report;
+
+pub use base::{command_kind, untimed_term};
+pub use library::Library;
+pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
+pub use report::{Why, WhyStep};
+
+use crate::emulator::{simulate, Trace};
+use crate::knowledge::Episode;
+use crate::lang::ast::{Atom, Term};
+use crate::rules::{Config, Engine, RulesError};
+use crate::schema::SchemaKind;
+use crate::solid::{Model, SolidError};
+use std::collections::BTreeSet;
+
+/// Why an episode could not be explained at all.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum ExplainError {
+    #[error("episode {episode} has no goal(..) fact: there is nothing to explain")]
+    NoGoal { episode: String },
+    #[error(transparent)]
+    Solid(#[from] SolidError),
+    #[error("the schema library's rules are not valid: {0}")]
+    Rules(#[from] RulesError),
+}
+
+/// What happened when command t was observed.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Observation {
+    pub command: u32,
+    /// Instances activated by this command (recognised with it as their last command).
+    pub activated: Vec<String>,
+    /// Suggestions that did not activate: "Schema (suggested by X)".
+    pub cancelled: Vec<String>,
+}
+
+/// The explanation of an episode.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Explanation {
+    pub episode: String,
+    pub goal: String,
+    pub achieved: bool,
+    /// When not achieved: the closest unmet condition.
+    pub unmet: Option<String>,
+    pub network: Network,
+    /// Command texts, index 0 = command 1.
+    pub commands: Vec<String>,
+    pub needed: Vec<u32>,
+    pub not_needed: Vec<u32>,
+    /// Pieces that are part of the result (in the goal's joints).
+    pub pieces: Vec<String>,
+    pub observations: Vec<Observation>,
+    /// The emulator's state facts after each step, untimed (index 0 = initial).
+    #[serde(skip)]
+    pub trace: Option<Trace>,
+    /// Schemata that became rules for this episode.
+    pub suggested_schemata: Vec<String>,
+}
+
+/// Settings of the analyzer.
+#[derive(Clone, Copy, Debug)]
+pub struct ExplainConfig {
+    /// Evaluate command by command (incremental) rather than once at the end.
+    pub incremental: bool,
+}
+
+impl Default for ExplainConfig {
+    fn default() -> ExplainConfig {
+        ExplainConfig { incremental: true }
+    }
+}
+
+/// Explain `ep` with the schemata and knowledge of `lib`.
+pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Explanation, ExplainError> {
+    let goal = ep.goal.clone().ok_or_else(|| ExplainError::NoGoal { episode: ep.name.clone() })?;
+    let model = Model::build(&ep.world)?;
+    let trace = simulate(&ep.world, &ep.commands)?;
+
+    // Suggestion: command kinds, then schemata through their `suggested_by` index.
+    let kinds: BTreeSet<String> = ep.commands.iter().map(|c| command_kind(c).to_string()).collect();
+    let selected: Vec<usize> = lib.suggestion_closure(&kinds).into_iter().collect();
+
+    let mut engine = Engine::new(Config::default());
+    let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
+    for &i in &selected {
+        clauses.extend(lib.schemata()[i].recognition_rules());
+    }
+    let refs: Vec<&crate::lang::ast::Clause> = clauses.iter().collect();
+    engine.add_clauses(&refs)?;
+
+    let mut first = base::static_facts(&ep.world, &model);
+    first.extend(base::holds_facts(0, &trace.initial));
+    engine.add_facts(&first)?;
+    engine.evaluate();
+
+    let instance_set = |engine: &Engine| -> BTreeSet<String> {
+        selected
+            .iter()
+            .flat_map(|&i| {
+                let name = &lib.schemata()[i].id.0;
+                engine.facts(name).into_iter().map(move |row| format!("{name}({})", row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")))
+            })
+            .collect()
+    };
+    let mut seen = instance_set(&engine);
+    let mut observations = Vec::new();
+    let n = ep.commands.len() as u32;
+    let mut pending: Vec<Atom> = Vec::new();
+    for (i, step) in trace.steps.iter().enumerate() {
+        let t = i as u32 + 1;
+        pending.extend(base::command_facts(t, &step.command));
+        pending.extend(base::holds_facts(t, &step.facts));
+        if t == n {
+            pending.push(Atom::new(base::LAST, vec![Term::num(n as f64)]));
+        }
+        if config.incremental || t == n {
+            engine.add_facts(&pending)?;
+            pending.clear();
+            engine.evaluate();
+            let now = instance_set(&engine);
+            let activated: Vec<String> = now.difference(&seen).cloned().collect();
+            observations.push(observe(lib, t, command_kind(&step.command), &activated));
+            seen = now;
+        }
+    }
+    if n == 0 {
+        engine.add_facts(&[Atom::new(base::LAST, vec![Term::num(0.0)])])?;
+        engine.evaluate();
+    }
+
+    let goal_text = goal.to_string();
+    let commands = ep.command_text.clone();
+    let suggested_schemata = selected.iter().map(|&i| lib.schemata()[i].id.0.clone()).collect();
+    let Some(proof) = engine.lookup(&goal).and_then(|id| engine.proof(id)) else {
+        let unmet = closest_unmet(&mut engine, &goal, 0);
+        return Ok(Explanation {
+            episode: ep.name.clone(),
+            goal: goal_text,
+            achieved: false,
+            unmet: Some(unmet),
+            network: Network::default(),
+            not_needed: (1..=n).collect(),
+            needed: Vec::new(),
+            commands,
+            pieces: Vec::new(),
+            observations,
+            trace: Some(trace),
+            suggested_schemata,
+        });
+    };
+    let network = network::build(&engine, lib, &proof, &selected);
+    let needed_map = network::needed_commands(&network);
+    let needed: Vec<u32> = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n).collect();
+    let not_needed = (1..=n).filter(|t| !needed_map.contains_key(t)).collect();
+    let mut pieces: BTreeSet<String> = BTreeSet::new();
+    for i in network.instances.iter().filter(|i| i.joint) {
+        for (_, v) in &i.bindings {
+            if ep.world.find(v).is_some() {
+                pieces.insert(v.clone());
+            }
+        }
+    }
+    for a in &goal.args {
+        if let Term::Sym(p, _) = a {
+            if ep.world.find(p).is_some() {
+                pieces.insert(p.clone());
+            }
+        }
+    }
+    Ok(Explanation {
+        episode: ep.name.clone(),
+        goal: goal_text,
+        achieved: true,
+        unmet: None,
+        network,
+        commands,
+        needed,
+        not_needed,
+        pieces: pieces.into_iter().collect(),
+        observations,
+        trace: Some(trace),
+        suggested_schemata,
+    })
+}
+
+/// What command t activated, and which of the suggestions it raised did not complete.
+fn observe(lib: &Library, t: u32, kind: &str, activated: &[String]) -> Observation {
+    let mut cancelled = Vec::new();
+    let names: BTreeSet<&str> = activated.iter().filter_map(|a| a.split('(').next()).collect();
+    let mut triggers: Vec<(String, String)> = vec![(kind.to_string(), format!("command {t} ({kind})"))];
+    for a in activated {
+        if let Some(name) = a.split('(').next() {
+            triggers.push((name.to_string(), a.clone()));
+        }
+    }
+    for (key, by) in &triggers {
+        for &i in lib.suggested_by(key) {
+            let s = &lib.schemata()[i];
+            if s.kind == SchemaKind::Task && !names.contains(s.id.0.as_str()) {
+                let line = format!("{} (suggested by {by})", s.id);
+                if !cancelled.contains(&line) {
+                    cancelled.push(line);
+                }
+            }
+        }
+    }
+    Observation { command: t, activated: activated.to_vec(), cancelled }
+}
+
+/// Descend the why-not reports from `atom` to the deepest literal that fails.
+fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
+    let Ok(w) = engine.why_not(atom) else { return format!("{atom} does not hold") };
+    if w.holds {
+        return format!("{atom} holds");
+    }
+    let Some(c) = w.candidates.iter().find(|c| c.literal_text.is_some()) else {
+        return format!("{atom} does not hold, and no rule can derive it");
+    };
+    let lit = c.literal_text.clone().unwrap_or_default();
+    let held: Vec<String> = engine
+        .rule(c.rule)
+        .map(|r| {
+            r.body
+                .iter()
+                .take(c.failed_literal.unwrap_or(0))
+                .filter_map(|l| match l {
+                    crate::lang::ast::Literal::Pos(a) if a.pred.chars().next().is_some_and(|ch| ch.is_uppercase()) => {
+                        Some(instantiate(a, &c.binding))
+                    }
+                    _ => None,
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    if depth < 6 {
+        if let Some((pred, args)) = parse_fact(&lit) {
+            let inner = Atom::new(pred.clone(), args);
+            if pred.chars().next().is_some_and(|ch| ch.is_uppercase()) {
+                let deeper = closest_unmet(engine, &inner, depth + 1);
+                return if held.is_empty() { deeper } else { format!("{} hold, but {deeper}", held.join(" and ")) };
+            }
+            let near = near_miss(engine, &inner);
+            let mut msg = format!("{atom} needs {lit}, which does not hold");
+            if !held.is_empty() {
+                msg = format!("{} hold, but {msg}", held.join(" and "));
+            }
+            if let Some(n) = near {
+                msg.push_str(&format!(" (the nearest fact is {n})"));
+            }
+            return msg;
+        }
+    }
+    format!("{atom} needs {lit}, which does not hold")
+}
+
+fn instantiate(a: &Atom, binding: &[(String, String)]) -> String {
+    let mut text = a.to_string();
+    for (v, val) in binding {
+        let var = if v.starts_with('?') { v.clone() } else { format!("?{v}") };
+        text = replace_var(&text, &var, val);
+    }
+    text
+}
+
+fn replace_var(text: &str, var: &str, val: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find(var) {
+        let after = &rest[i + var.len()..];
+        let boundary = after.chars().next().is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+        out.push_str(&rest[..i]);
+        out.push_str(if boundary { val } else { var });
+        rest = after;
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The fact of the same relation that differs from `pattern` in the fewest constant places.
+fn near_miss(engine: &Engine, pattern: &Atom) -> Option<String> {
+    let mut best: Option<(usize, String)> = None;
+    for row in engine.facts(&pattern.pred) {
+        if row.len() != pattern.args.len() {
+            continue;
+        }
+        let terms: Vec<Term> = row.iter().map(|v| v.to_term()).collect();
+        let cost: usize = pattern.args.iter().zip(&terms).map(|(p, g)| distance(p, g)).sum();
+        let text = format!("{}({})", pattern.pred, row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+        if cost > 0 && best.as_ref().is_none_or(|(c, _)| cost < *c) {
+            best = Some((cost, text));
+        }
+    }
+    best.filter(|(c, _)| *c <= 2).map(|(_, t)| t)
+}
+
+fn distance(p: &Term, g: &Term) -> usize {
+    match (p, g) {
+        (Term::Var(..), _) => 0,
+        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) if f == h && xs.len() == ys.len() => xs.iter().zip(ys).map(|(x, y)| distance(x, y)).sum(),
+        (Term::List(xs, _), Term::List(ys, _)) if xs.len() == ys.len() => xs.iter().zip(ys).map(|(x, y)| distance(x, y)).sum(),
+        _ => {
+            let mut b = std::collections::HashMap::new();
+            if match_term(p, g, &mut b) {
+                0
+            } else {
+                1 + if matches!(p, Term::Compound(..)) { 5 } else { 0 }
+            }
+        }
+    }
+}
+
+/// A node of the stored explanation graph.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum GraphNode {
+    Goal(String),
+    Instance { schema: String, text: String, commands: Vec<u32> },
+    Command { index: u32, text: String, needed: bool },
+    Given(String),
+}
+
+/// An edge of the stored explanation graph.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum GraphEdge {
+    /// The source instance is a part of the target.
+    PartOf,
+    /// The source made this fluent true for the target.
+    Achieves(String),
+    /// The command is covered by the instance.
+    Covers,
+    /// The instance is what the goal's definition rests on.
+    Defines,
+    /// A given fact used by the target.
+    Uses,
+}
+
+/// The explanation as a graph, as stored (`petgraph::StableGraph`, serde).
+pub type ExplanationGraph = petgraph::stable_graph::StableGraph<GraphNode, GraphEdge>;
+
+/// Build the stored graph of an explanation.
+pub fn graph(x: &Explanation) -> ExplanationGraph {
+    let mut g = ExplanationGraph::default();
+    let goal = g.add_node(GraphNode::Goal(x.goal.clone()));
+    let cmds: Vec<_> = x
+        .commands
+        .iter()
+        .enumerate()
+        .map(|(k, t)| g.add_node(GraphNode::Command { index: k as u32 + 1, text: t.clone(), needed: x.needed.contains(&(k as u32 + 1)) }))
+        .collect();
+    let nodes: Vec<_> = x
+        .network
+        .instances
+        .iter()
+        .map(|i| {
+            let commands = match i.interval {
+                Some((a, e)) if a <= e => (a..=e).collect(),
+                _ => Vec::new(),
+            };
+            g.add_node(GraphNode::Instance { schema: i.schema.0.clone(), text: i.text.clone(), commands })
+        })
+        .collect();
+    let mut givens: std::collections::BTreeMap<String, petgraph::stable_graph::NodeIndex> = Default::default();
+    for i in &x.network.instances {
+        let me = nodes[i.id.0 as usize];
+        for p in &i.parts {
+            g.add_edge(nodes[p.0 as usize], me, GraphEdge::PartOf);
+        }
+        for u in &i.uses {
+            match u.source {
+                Source::By(a) => {
+                    g.add_edge(nodes[a.0 as usize], me, GraphEdge::Achieves(u.fluent.clone()));
+                }
+                Source::Initial => {
+                    let n = *givens.entry(u.fluent.clone()).or_insert_with(|| g.add_node(GraphNode::Given(u.fluent.clone())));
+                    g.add_edge(n, me, GraphEdge::Uses);
+                }
+                _ => {}
+            }
+        }
+        if i.parts.is_empty() {
+            if let Some((a, e)) = i.interval {
+                for t in a..=e {
+                    if let Some(c) = cmds.get(t as usize - 1) {
+                        g.add_edge(*c, me, GraphEdge::Covers);
+                    }
+                }
+            }
+        }
+    }
+    for r in &x.network.roots {
+        g.add_edge(nodes[r.0 as usize], goal, GraphEdge::Defines);
+    }
+    g
+}

@@ -1,0 +1,380 @@
+//! Builds the explanation network from the goal's proof: schema instances, the parts each is made of, the fluents each uses, and who achieved them.
+//!
+//! The proof tree of the goal fact (from the rule engine's provenance) gives the instances the
+//! goal rests on and, inside each, the fluents its recognition used (`fl(t, F)` and
+//! `became(t, F)` premises). Each such use is then traced in time with `since(t, F, t0)`:
+//! made true inside the instance itself (internal), true from the start (given), the gripper's
+//! own state (a resource), or made true at `t0` by the outermost task instance covering `t0`
+//! whose schema lists a matching effect (its achiever), whose own proof is then explained the
+//! same way.
+
+use crate::lang::ast::Term;
+use crate::rules::{Engine, Proof};
+use crate::schema::{SchemaId, SchemaKind};
+use std::collections::{BTreeMap, HashMap};
+
+use super::library::Library;
+
+/// Typed handle of an instance in a [`Network`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub struct InstanceId(pub u32);
+
+/// Where a used fluent came from.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Source {
+    /// Made true inside the using instance's own commands.
+    Internal,
+    /// True in the initial state.
+    Initial,
+    /// The gripper's own state, handed back by every task.
+    Resource,
+    /// Made true by this instance.
+    By(InstanceId),
+    /// Made true by this command, which no schema accounts for.
+    Unexplained(u32),
+}
+
+/// A fluent an instance's recognition relied on.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FluentUse {
+    /// The fluent, as text (`on(C, A)`).
+    pub fluent: String,
+    /// The step at which it was checked.
+    pub at: u32,
+    /// The step since which it had held.
+    pub since: u32,
+    pub source: Source,
+}
+
+/// One schema instance of the explanation.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Instance {
+    pub id: InstanceId,
+    pub schema: SchemaId,
+    pub joint: bool,
+    /// Commands covered, `start..=end` (tasks); none for joints and definitions.
+    pub interval: Option<(u32, u32)>,
+    /// Role name (without `?`) and value.
+    pub bindings: Vec<(String, String)>,
+    /// The instance fact, `Stack(11, 14, C, A)`.
+    pub text: String,
+    /// Sub-instances its recognition used, in proof order.
+    pub parts: Vec<InstanceId>,
+    pub uses: Vec<FluentUse>,
+    /// Static conditions it checked (features, fits, comparisons), instantiated.
+    pub conditions: Vec<String>,
+}
+
+/// The explanation network.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Network {
+    pub instances: Vec<Instance>,
+    /// Instances the goal's definition rests on directly.
+    pub roots: Vec<InstanceId>,
+}
+
+impl Network {
+    pub fn get(&self, id: InstanceId) -> &Instance {
+        &self.instances[id.0 as usize]
+    }
+    /// Instances whose parts include `id`.
+    pub fn parents(&self, id: InstanceId) -> Vec<InstanceId> {
+        self.instances.iter().filter(|i| i.parts.contains(&id)).map(|i| i.id).collect()
+    }
+    /// Instances that use a fluent achieved by `id`, with the fluent.
+    pub fn consumers(&self, id: InstanceId) -> Vec<(InstanceId, String)> {
+        let mut out = Vec::new();
+        for i in &self.instances {
+            for u in &i.uses {
+                if u.source == Source::By(id) {
+                    out.push((i.id, u.fluent.clone()));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A recognised task instance (any, not only those in the network).
+#[derive(Clone, Debug)]
+struct Candidate {
+    schema: usize,
+    start: u32,
+    end: u32,
+    args: Vec<Term>,
+    text: String,
+}
+
+/// Parse a fact's text into its predicate and argument terms.
+pub fn parse_fact(text: &str) -> Option<(String, Vec<Term>)> {
+    match crate::lang::parse_term(text, "fact").ok()? {
+        Term::Compound(f, args, _) => Some((f, args)),
+        Term::Sym(f, _) => Some((f, Vec::new())),
+        _ => None,
+    }
+}
+
+fn as_u32(t: &Term) -> Option<u32> {
+    match t {
+        Term::Num(x, _) if *x >= 0.0 && x.fract() == 0.0 => Some(*x as u32),
+        _ => None,
+    }
+}
+
+/// Does ground `g` match `pattern` (variables bind consistently)?
+pub fn match_term(pattern: &Term, g: &Term, b: &mut HashMap<String, Term>) -> bool {
+    match (pattern, g) {
+        (Term::Var(v, _), _) => match b.get(v) {
+            Some(bound) => bound == g,
+            None => {
+                b.insert(v.clone(), g.clone());
+                true
+            }
+        },
+        (Term::Num(a, _), Term::Num(c, _)) => a == c,
+        (Term::Sym(a, _), Term::Sym(c, _)) | (Term::Str(a, _), Term::Str(c, _)) => a == c,
+        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) => f == h && xs.len() == ys.len() && xs.iter().zip(ys).all(|(x, y)| match_term(x, y, b)),
+        (Term::List(xs, _), Term::List(ys, _)) => xs.len() == ys.len() && xs.iter().zip(ys).all(|(x, y)| match_term(x, y, b)),
+        _ => false,
+    }
+}
+
+/// Relations whose facts, used by a recognition, count as static conditions.
+const STATIC: &[&str] = &["hole", "hole_kind", "shaft", "piece", "revolute_max_travel", "motion", "command"];
+
+struct Builder<'a> {
+    engine: &'a Engine,
+    lib: &'a Library,
+    net: Network,
+    by_text: HashMap<String, InstanceId>,
+    since: HashMap<(u32, String), u32>,
+    candidates: Vec<Candidate>,
+    /// Instances whose uses still need resolving.
+    pending: Vec<InstanceId>,
+}
+
+/// Build the network for the goal fact's proof. `selected` are the schemata in the program.
+pub fn build(engine: &Engine, lib: &Library, goal: &Proof, selected: &[usize]) -> Network {
+    let mut since = HashMap::new();
+    for row in engine.facts("since") {
+        if let [t, f, t0] = row.as_slice() {
+            if let (Some(t), Some(t0)) = (as_u32(&t.to_term()), as_u32(&t0.to_term())) {
+                since.insert((t, f.to_string()), t0);
+            }
+        }
+    }
+    let mut candidates = Vec::new();
+    for &i in selected {
+        let s = &lib.schemata()[i];
+        if s.kind != SchemaKind::Task {
+            continue;
+        }
+        for row in engine.facts(&s.id.0) {
+            let terms: Vec<Term> = row.iter().map(|v| v.to_term()).collect();
+            if let (Some(a), Some(e)) = (terms.first().and_then(as_u32), terms.get(1).and_then(as_u32)) {
+                let text = format!("{}({})", s.id.0, row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+                candidates.push(Candidate { schema: i, start: a, end: e, args: terms[2..].to_vec(), text });
+            }
+        }
+    }
+    let mut b = Builder { engine, lib, net: Network::default(), by_text: HashMap::new(), since, candidates, pending: Vec::new() };
+    let mut roots = Vec::new();
+    b.walk(goal, None, &mut roots);
+    b.net.roots = roots;
+    while let Some(id) = b.pending.pop() {
+        b.resolve(id);
+    }
+    b.net
+}
+
+impl<'a> Builder<'a> {
+    /// Walk a proof node; instances found directly below `current` are pushed to `found`.
+    fn walk(&mut self, p: &Proof, current: Option<InstanceId>, found: &mut Vec<InstanceId>) {
+        let Some((pred, args)) = parse_fact(&p.fact) else { return };
+        if let Some(schema) = self.lib.schema(&pred) {
+            let joint = schema.kind == SchemaKind::Joint;
+            let (interval, values) = if !joint && args.len() >= 2 {
+                (as_u32(&args[0]).zip(as_u32(&args[1])), args[2..].to_vec())
+            } else {
+                (None, args.clone())
+            };
+            if let Some(cur) = current {
+                let outer = &self.net.instances[cur.0 as usize];
+                // A recursive step of the same schema (Carry(7, 9) from Carry(7, 8)) is the
+                // same instance growing: merge it.
+                if outer.schema == schema.id {
+                    for c in &p.conditions {
+                        let cs = &mut self.net.instances[cur.0 as usize].conditions;
+                        if !cs.contains(c) {
+                            cs.push(c.clone());
+                        }
+                    }
+                    for q in &p.premises {
+                        self.walk(q, current, found);
+                    }
+                    return;
+                }
+                // An instance outside the current one's commands is an anchor (the grasp a
+                // carry starts from), not a part.
+                if let (Some((a, e)), Some((s, t))) = (outer.interval, interval) {
+                    if s < a || t > e.max(a) {
+                        return;
+                    }
+                }
+            }
+            if let Some(&id) = self.by_text.get(&p.fact) {
+                found.push(id);
+                return;
+            }
+            let bindings = schema.roles.iter().cloned().zip(values.iter().map(|v| v.to_string())).collect();
+            let id = InstanceId(self.net.instances.len() as u32);
+            self.net.instances.push(Instance {
+                id,
+                schema: schema.id.clone(),
+                joint,
+                interval,
+                bindings,
+                text: p.fact.clone(),
+                parts: Vec::new(),
+                uses: Vec::new(),
+                conditions: p.conditions.clone(),
+            });
+            self.by_text.insert(p.fact.clone(), id);
+            self.pending.push(id);
+            found.push(id);
+            let mut parts = Vec::new();
+            for q in &p.premises {
+                self.walk(q, Some(id), &mut parts);
+            }
+            parts.dedup();
+            self.net.instances[id.0 as usize].parts = parts;
+            return;
+        }
+        if pred == "fl" || pred == "became" {
+            if let (Some(cur), [t, f]) = (current, args.as_slice()) {
+                if let Some(t) = as_u32(t) {
+                    let fluent = f.to_string();
+                    let since = if pred == "became" { t } else { self.since.get(&(t, fluent.clone())).copied().unwrap_or(t) };
+                    let inst = &mut self.net.instances[cur.0 as usize];
+                    if !inst.uses.iter().any(|u| u.fluent == fluent && u.at == t) {
+                        inst.uses.push(FluentUse { fluent, at: t, since, source: Source::Internal });
+                    }
+                }
+            }
+            return;
+        }
+        if p.premises.is_empty() && STATIC.contains(&pred.as_str()) && pred != "command" && pred != "motion" {
+            if let Some(cur) = current {
+                let c = &mut self.net.instances[cur.0 as usize].conditions;
+                if !c.contains(&p.fact) {
+                    c.push(p.fact.clone());
+                }
+            }
+            return;
+        }
+        for q in &p.premises {
+            self.walk(q, current, found);
+        }
+    }
+
+    /// Decide the source of each fluent an instance used, adding achievers to the network.
+    fn resolve(&mut self, id: InstanceId) {
+        let inst = self.net.instances[id.0 as usize].clone();
+        let mut uses = inst.uses.clone();
+        for u in &mut uses {
+            let Ok(fluent) = crate::lang::parse_term(&u.fluent, "fluent") else { continue };
+            u.source = if self.lib.resources().iter().any(|r| r == &fluent) {
+                Source::Resource
+            } else if inst.interval.is_some_and(|(s, _)| u.since >= s) {
+                Source::Internal
+            } else if u.since == 0 {
+                Source::Initial
+            } else {
+                match self.achiever(&fluent, u.since, &inst.text) {
+                    Some(c) => Source::By(self.add_candidate(&c)),
+                    None => Source::Unexplained(u.since),
+                }
+            };
+        }
+        self.net.instances[id.0 as usize].uses = uses;
+    }
+
+    /// The outermost recognised task instance covering `t0` whose schema has an effect that
+    /// matches `fluent` (ties: the higher schema level).
+    fn achiever(&self, fluent: &Term, t0: u32, user: &str) -> Option<Candidate> {
+        let mut best: Option<(&Candidate, (u32, u32))> = None;
+        for c in &self.candidates {
+            if c.start > t0 || t0 > c.end || c.text == user {
+                continue;
+            }
+            let s = &self.lib.schemata()[c.schema];
+            let matches = s.effects.iter().any(|e| {
+                let mut b: HashMap<String, Term> = s.roles.iter().cloned().zip(c.args.iter().cloned()).collect();
+                match_term(e, fluent, &mut b)
+            });
+            if !matches {
+                continue;
+            }
+            let key = (c.end - c.start, self.lib.level(&s.id.0));
+            if best.as_ref().is_none_or(|(_, k)| key > *k) {
+                best = Some((c, key));
+            }
+        }
+        best.map(|(c, _)| c.clone())
+    }
+
+    fn add_candidate(&mut self, c: &Candidate) -> InstanceId {
+        if let Some(&id) = self.by_text.get(&c.text) {
+            return id;
+        }
+        let atom = crate::lang::ast::Atom::new(self.lib.schemata()[c.schema].id.0.clone(), {
+            let mut a = vec![Term::num(c.start as f64), Term::num(c.end as f64)];
+            a.extend(c.args.iter().cloned());
+            a
+        });
+        let proof = self.engine.lookup(&atom).and_then(|f| self.engine.proof(f));
+        match proof {
+            Some(p) => {
+                let mut found = Vec::new();
+                self.walk(&p, None, &mut found);
+                self.by_text.get(&c.text).copied().unwrap_or_else(|| found.first().copied().unwrap_or(InstanceId(0)))
+            }
+            None => {
+                // No proof (provenance off): keep the instance without parts.
+                let s = &self.lib.schemata()[c.schema];
+                let id = InstanceId(self.net.instances.len() as u32);
+                self.net.instances.push(Instance {
+                    id,
+                    schema: s.id.clone(),
+                    joint: false,
+                    interval: Some((c.start, c.end)),
+                    bindings: s.roles.iter().cloned().zip(c.args.iter().map(|v| v.to_string())).collect(),
+                    text: c.text.clone(),
+                    parts: Vec::new(),
+                    uses: Vec::new(),
+                    conditions: Vec::new(),
+                });
+                self.by_text.insert(c.text.clone(), id);
+                id
+            }
+        }
+    }
+}
+
+/// Every command covered by an instance of the network, or made a used fluent true.
+pub fn needed_commands(net: &Network) -> BTreeMap<u32, Vec<InstanceId>> {
+    let mut out: BTreeMap<u32, Vec<InstanceId>> = BTreeMap::new();
+    for i in &net.instances {
+        if let Some((s, e)) = i.interval {
+            for t in s..=e {
+                out.entry(t).or_default().push(i.id);
+            }
+        }
+        for u in &i.uses {
+            if let Source::Unexplained(t) = u.source {
+                out.entry(t).or_default();
+            }
+        }
+    }
+    out
+}
