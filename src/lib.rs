@@ -8,9 +8,13 @@ pub mod lang;
 
 mod checks;
 mod embedded_files;
+mod explain;
 mod emulator;
 mod kb;
+mod mechanism;
 mod knowledge;
+mod render;
+mod rules;
 mod schema;
 mod solid;
 mod storage;
@@ -29,9 +33,15 @@ pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::check_solids;
+pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Library, Network, Observation, Source, Why, WhyStep};
+pub use rules::{
+    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
+};
+pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};
 pub use solid::{
     coaxial_axis_axis, facing_frame, fit_shaft_hole, BoundKind, Facing, Fit, Hole, HoleKind, Holes, Model, Obstacle, PieceModel, Shaft,
     SolidError, SolidErrorKind, Surface, Sweep, Travel,
 };
+pub use render::{draw, png, replay, state_at, storyboard, svg, ArmState, Bounds, Drawing, PieceDrawing, Point2, RenderError, Stroke, StoryFrame, SvgConfig, View};

@@ -49,13 +49,22 @@ pub struct Schema {
     pub pre_not: Vec<Term>,
     pub effects: Vec<Term>,
     pub when: Vec<Atom>,
+    /// Joint schemata: `transform(from(?a, ?f), to(?b, ?g), given(F, ...))`: the hooks, found
+    /// by matching the fluents `F` against what the instance (and its parts) used.
+    pub transform: Option<(Term, Term, Vec<Term>)>,
+    /// Joint schemata: `offset(tz, ...)`: variables fixed at their observed value (the others
+    /// that are not free must be zero).
+    pub offsets: Vec<String>,
+    /// Joint schemata: `bounds(VAR, travel(?q, ?h, ?p, ?s, ?lo, ?lk, ?hi, ?hk))`: a free
+    /// variable's range from a travel fluent.
+    pub bounds: Vec<(String, Term)>,
     /// Rules given directly in the block (heads named after the schema).
     pub rules: Vec<Clause>,
     /// The block as written.
     pub block: Block,
 }
 
-const DECLS: &[&str] = &["doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when"];
+const DECLS: &[&str] = &["doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds"];
 
 impl Schema {
     /// Read a `schema NAME { ... }` block of `doc`.
@@ -72,6 +81,9 @@ impl Schema {
             pre_not: Vec::new(),
             effects: Vec::new(),
             when: Vec::new(),
+            transform: None,
+            offsets: Vec::new(),
+            bounds: Vec::new(),
             rules: Vec::new(),
             block: b.clone(),
         };
@@ -130,6 +142,26 @@ impl Schema {
                         s.when.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a condition such as hole(?p, ?h), found {}", a.describe())))?);
                     }
                 }
+                "transform" => match args.as_slice() {
+                    [from @ Term::Compound(f, fa, _), to @ Term::Compound(t, ta, _), Term::Compound(g, given, _)]
+                        if f == "from" && t == "to" && g == "given" && fa.len() == 2 && ta.len() == 2 =>
+                    {
+                        s.transform = Some((from.clone(), to.clone(), given.clone()))
+                    }
+                    _ => return Err(err(c.head.span, "expected transform(from(?piece, ?feature), to(?piece, ?feature), given(FLUENT, ...))".into())),
+                },
+                "offset" => {
+                    for a in args {
+                        match a {
+                            Term::Sym(v, _) if ["tx", "ty", "tz", "rx", "ry", "rz"].contains(&v.as_str()) => s.offsets.push(v.clone()),
+                            other => return Err(err(other.span(), format!("expected a joint variable tx, ty, tz, rx, ry or rz, found `{other}`"))),
+                        }
+                    }
+                }
+                "bounds" => match args.as_slice() {
+                    [Term::Sym(v, _), pat @ Term::Compound(f, fa, _)] if f == "travel" && fa.len() == 8 => s.bounds.push((v.clone(), pat.clone())),
+                    _ => return Err(err(c.head.span, "expected bounds(VARIABLE, travel(?q, ?h, ?p, ?s, ?lo, ?lo_kind, ?hi, ?hi_kind))".into())),
+                },
                 other => {
                     return Err(err(
                         c.head.span,

@@ -2,7 +2,10 @@
 
 mod bad_input;
 mod emulator;
+mod explain;
 mod lang;
+mod query;
+mod render;
 mod store;
 mod tidy;
 mod support;

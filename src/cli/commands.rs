@@ -77,14 +77,16 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         }
         Cmd::Render { target, episode, step, view, storyboard, out } => {
             let kb = open_kb(&cli.store)?;
-            let (ep, _) = resolve_episode(&kb, &target, episode.as_deref())?;
+            let (ep, file) = resolve_episode(&kb, &target, episode.as_deref())?;
+            let done = super::render::run(&kb, &ep, file.as_ref(), &super::render::Request { step, view, storyboard, out });
             kb.flush()?;
-            super::render::run(&ep, &super::render::Request { step, view, storyboard, out })
+            done
         }
         Cmd::Explain { target, episode, json, dot } => super::explain::run_explain(&cli.store, &target, episode.as_deref(), json, dot),
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(&cli.store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
+        Cmd::Query { file, episode, why, json } => super::query::run(&cli.store, &file, episode.as_deref(), why, json),
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;
             super::demo::run(&kb, &cli.store)

@@ -7,6 +7,7 @@
 mod commands;
 mod demo;
 mod explain;
+mod query;
 mod render;
 mod simulate;
 
@@ -80,6 +81,21 @@ pub enum Cmd {
         #[arg(long)]
         episode: Option<String>,
         /// Print JSON: command, needed, chain.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run the rules and queries of FILE over the store's knowledge and an episode's facts.
+    Query {
+        /// A facts file with rules and `?- ...` queries.
+        file: PathBuf,
+        /// The stored episode whose facts and emulated states to query (else the file's
+        /// `episode(NAME)` fact).
+        #[arg(long)]
+        episode: Option<String>,
+        /// Print each answer's proof.
+        #[arg(long)]
+        why: bool,
+        /// Print JSON: [{"query", "answers": [{"bindings", "proofs"?}]}].
         #[arg(long)]
         json: bool,
     },

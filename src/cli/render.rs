@@ -1,8 +1,9 @@
-//! `robbie render`: draws an episode's state at one step as SVG or PNG, or its storyboard as HTML.
+//! `robbie render`: draws an episode's state at one step as SVG or PNG, or its storyboard as
+//! HTML with each command's reason from the explanation (`robbie why`) when there is one.
 
 use super::CliError;
 use anyhow::{anyhow, Context};
-use robbie::{Episode, SvgConfig, View};
+use robbie::{Doc, Episode, Kb, SvgConfig, View};
 use std::path::{Path, PathBuf};
 
 /// What to draw and where.
@@ -23,7 +24,7 @@ const FONTS: &[&str] = &[
     "C:\\Windows\\Fonts\\arial.ttf",
 ];
 
-pub fn run(ep: &Episode, req: &Request) -> Result<(), CliError> {
+pub fn run(kb: &Kb, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(), CliError> {
     let view = View::from_name(&req.view).ok_or_else(|| anyhow!("unknown view `{}` (iso, front, top, side)", req.view))?;
     let ext = req.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
     let bytes: Vec<u8> = match ext.as_str() {
@@ -31,7 +32,7 @@ pub fn run(ep: &Episode, req: &Request) -> Result<(), CliError> {
             if req.step.is_some() {
                 return Err(anyhow!("--step does not apply to a storyboard, which shows every step").into());
             }
-            let reasons = vec![None; ep.commands.len()];
+            let reasons = reasons(kb, ep, file)?;
             robbie::storyboard(ep, &reasons, view).map_err(anyhow::Error::from)?.into_bytes()
         }
         "svg" | "png" if req.storyboard => {
@@ -55,6 +56,34 @@ pub fn run(ep: &Episode, req: &Request) -> Result<(), CliError> {
     write(&req.out, &bytes)?;
     eprintln!("wrote {} ({} view, {} bytes)", req.out.display(), view, bytes.len());
     Ok(())
+}
+
+/// Why each command is there, from the explanation with the store's library (and the
+/// file's own clauses); none when the episode cannot be explained (no goal, say), with a note.
+/// The explanation is not stored: rendering changes nothing.
+fn reasons(kb: &Kb, ep: &Episode, file: Option<&Doc>) -> Result<Vec<Option<String>>, CliError> {
+    let knowledge = kb.knowledge()?;
+    let mut docs = vec![&knowledge];
+    docs.extend(file);
+    let lib = robbie::Library::from_docs(&docs)?;
+    match robbie::explain(ep, &lib, robbie::ExplainConfig::default()) {
+        Ok(x) => Ok((1..=ep.commands.len() as u32)
+            .map(|t| {
+                x.why_command(t).map(|w| {
+                    let mut text = String::from(if w.needed { "needed" } else { "not needed" });
+                    for step in &w.chain {
+                        text.push('\n');
+                        text.push_str(&step.text);
+                    }
+                    text
+                })
+            })
+            .collect()),
+        Err(e) => {
+            eprintln!("note: the storyboard has no reasons: {e}");
+            Ok(vec![None; ep.commands.len()])
+        }
+    }
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), CliError> {

@@ -10,13 +10,16 @@
 //! by descending the rule engine's why-not reports.
 
 mod base;
+mod joints;
 mod library;
 mod network;
+mod query;
 mod report;
 
 pub use base::{command_kind, untimed_term};
 pub use library::Library;
 pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
+pub use query::episode_engine;
 pub use report::{Why, WhyStep};
 
 use crate::emulator::{simulate, Trace};
@@ -70,6 +73,8 @@ pub struct Explanation {
     pub trace: Option<Trace>,
     /// Schemata that became rules for this episode.
     pub suggested_schemata: Vec<String>,
+    /// The result's joints as mechanism schemata (hooks, variables, bounds), checked.
+    pub joints: Vec<crate::mechanism::Joint>,
 }
 
 /// Settings of the analyzer.
@@ -161,9 +166,11 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
             observations,
             trace: Some(trace),
             suggested_schemata,
+            joints: Vec::new(),
         });
     };
     let network = network::build(&engine, lib, &proof, &selected);
+    let joints = joints::joints(&network, lib, &ep.world, &model, &trace);
     let needed_map = network::needed_commands(&network);
     let needed: Vec<u32> = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n).collect();
     let not_needed = (1..=n).filter(|t| !needed_map.contains_key(t)).collect();
@@ -195,6 +202,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         observations,
         trace: Some(trace),
         suggested_schemata,
+        joints,
     })
 }
 
@@ -305,13 +313,16 @@ fn near_miss(engine: &Engine, pattern: &Atom) -> Option<String> {
             best = Some((cost, text));
         }
     }
-    best.filter(|(c, _)| *c <= 2).map(|(_, t)| t)
+    best.map(|(_, t)| t)
 }
 
 fn distance(p: &Term, g: &Term) -> usize {
     match (p, g) {
         (Term::Var(..), _) => 0,
-        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) if f == h && xs.len() == ys.len() => xs.iter().zip(ys).map(|(x, y)| distance(x, y)).sum(),
+        // an earlier argument (the subject) counts more than a later one (a detail)
+        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) if f == h && xs.len() == ys.len() => {
+            xs.iter().zip(ys).enumerate().map(|(i, (x, y))| distance(x, y) * (xs.len() - i)).sum()
+        }
         (Term::List(xs, _), Term::List(ys, _)) if xs.len() == ys.len() => xs.iter().zip(ys).map(|(x, y)| distance(x, y)).sum(),
         _ => {
             let mut b = std::collections::HashMap::new();

@@ -65,6 +65,12 @@ impl Explanation {
         let _ = writeln!(s, "needed commands: {}", list(&self.needed));
         let _ = writeln!(s, "not needed: {}", if self.not_needed.is_empty() { "none".into() } else { list(&self.not_needed) });
         let _ = writeln!(s, "pieces of the result: {}", self.pieces.join(", "));
+        if !self.joints.is_empty() {
+            let _ = writeln!(s, "joints (T = Trans(tx, ty, tz) * Rot(z, rz) * Rot(y, ry) * Rot(x, rx), mm and degrees):");
+            for j in &self.joints {
+                let _ = writeln!(s, "  {j}");
+            }
+        }
         s
     }
 
@@ -94,6 +100,7 @@ impl Explanation {
             "pieces": self.pieces,
             "schemata": schemata,
             "observations": self.observations,
+            "joints": self.joints.iter().map(|j| j.to_string()).collect::<Vec<_>>(),
             "network": self.network,
         })
     }

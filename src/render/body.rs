@@ -1,0 +1,235 @@
+//! The solids to draw as cells at world poses (a convex primitive minus its holes), and the
+//! exact point and line queries on them: signed depth and the material a line passes through.
+//!
+//! The tree is normalised as the solid model does (`difference(union(a, b), h)` gives the
+//! cells `a - h` and `b - h`); the renderer keeps its own copy because it needs the cells'
+//! primitives at world poses, and the line clipping with a grown or shrunk primitive.
+
+use nalgebra::{Point3, Translation3, Vector3};
+
+use crate::world::{PieceId, Pose, Primitive, Solid, World};
+
+/// A primitive at its world pose.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Prim {
+    pub shape: Primitive,
+    pub pose: Pose,
+}
+
+/// One positive primitive minus its holes; `piece` is `None` for the gripper's parts.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Cell {
+    pub piece: Option<PieceId>,
+    pub base: Prim,
+    pub holes: Vec<Prim>,
+}
+
+/// The cells of every piece of `world` at `poses`, in piece order.
+pub(crate) fn cells(world: &World, poses: &[Pose]) -> Vec<Cell> {
+    let mut out = Vec::new();
+    for (id, pose) in world.piece_ids().zip(poses) {
+        let first = out.len();
+        walk(&world.piece(id).solid, pose, &mut out);
+        for c in &mut out[first..] {
+            c.piece = Some(id);
+        }
+    }
+    out
+}
+
+/// Adds the cells of `solid` placed at `pose`; returns the range of their indices.
+fn walk(solid: &Solid, pose: &Pose, out: &mut Vec<Cell>) -> std::ops::Range<usize> {
+    let first = out.len();
+    match solid {
+        Solid::Primitive { prim, .. } => {
+            out.push(Cell { piece: None, base: Prim { shape: prim.clone(), pose: *pose }, holes: Vec::new() });
+        }
+        Solid::Placed { solid, pose: child } => {
+            walk(solid, &(pose * child), out);
+        }
+        Solid::Union(parts) => {
+            for part in parts {
+                walk(part, pose, out);
+            }
+        }
+        Solid::Difference { base, minus } => {
+            let range = walk(base, pose, out);
+            let mut holes = Vec::new();
+            for m in minus {
+                subtrahend(m, pose, &mut holes);
+            }
+            for c in &mut out[range] {
+                c.holes.extend(holes.iter().cloned());
+            }
+        }
+    }
+    first..out.len()
+}
+
+/// The primitives of a subtrahend (a primitive or a union of placed primitives).
+fn subtrahend(solid: &Solid, pose: &Pose, out: &mut Vec<Prim>) {
+    match solid {
+        Solid::Primitive { prim, .. } => out.push(Prim { shape: prim.clone(), pose: *pose }),
+        Solid::Placed { solid, pose: child } => subtrahend(solid, &(pose * child), out),
+        Solid::Union(parts) => parts.iter().for_each(|p| subtrahend(p, pose, out)),
+        // rejected by the solid model before anything is drawn
+        Solid::Difference { .. } => {}
+    }
+}
+
+/// Signed depth of a world point in a primitive: positive inside (distance to the nearest
+/// face), negative outside.
+pub(crate) fn depth_prim_point(p: &Prim, x: &Point3<f64>) -> f64 {
+    let l = p.pose.inverse_transform_point(x);
+    match &p.shape {
+        Primitive::Block { size } => {
+            let h = size / 2.0;
+            (h.x - l.x.abs()).min(h.y - l.y.abs()).min(h.z - l.z.abs())
+        }
+        Primitive::Cylinder { radius, height } => (radius - l.x.hypot(l.y)).min(height / 2.0 - l.z.abs()),
+    }
+}
+
+/// The parameter interval where the line `a + s d` lies inside the primitive grown by `grow`
+/// on every face (shrunk when negative), if any.
+pub(crate) fn clip_prim_line(p: &Prim, a: &Point3<f64>, d: &Vector3<f64>, grow: f64) -> Option<(f64, f64)> {
+    let pl = p.pose.inverse_transform_point(a);
+    let dl = p.pose.inverse_transform_vector(d);
+    let (h, radius) = match &p.shape {
+        Primitive::Block { size } => (size / 2.0 + Vector3::repeat(grow), None),
+        Primitive::Cylinder { radius, height } => {
+            (Vector3::new(0.0, 0.0, height / 2.0 + grow), Some(radius + grow))
+        }
+    };
+    if h.z <= 0.0 || radius.is_some_and(|r| r <= 0.0) || (radius.is_none() && (h.x <= 0.0 || h.y <= 0.0)) {
+        return None;
+    }
+    let mut lo = f64::NEG_INFINITY;
+    let mut hi = f64::INFINITY;
+    let axes: &[usize] = if radius.is_some() { &[2] } else { &[0, 1, 2] };
+    for &i in axes {
+        if dl[i].abs() < 1e-12 {
+            if pl[i].abs() > h[i] {
+                return None;
+            }
+        } else {
+            let s0 = (-h[i] - pl[i]) / dl[i];
+            let s1 = (h[i] - pl[i]) / dl[i];
+            lo = lo.max(s0.min(s1));
+            hi = hi.min(s0.max(s1));
+        }
+    }
+    if let Some(r) = radius {
+        let qa = dl.x * dl.x + dl.y * dl.y;
+        let qb = 2.0 * (pl.x * dl.x + pl.y * dl.y);
+        let qc = pl.x * pl.x + pl.y * pl.y - r * r;
+        if qa < 1e-12 {
+            if qc > 0.0 {
+                return None;
+            }
+        } else {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc < 0.0 {
+                return None;
+            }
+            let sq = disc.sqrt();
+            lo = lo.max((-qb - sq) / (2.0 * qa));
+            hi = hi.min((-qb + sq) / (2.0 * qa));
+        }
+    }
+    (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+/// The intervals of the line `a + s d` inside a cell's material: its primitive grown by
+/// `grow` minus its holes grown by `hole_grow`, in increasing order.
+pub(crate) fn material_cell_line(
+    c: &Cell,
+    a: &Point3<f64>,
+    d: &Vector3<f64>,
+    grow: f64,
+    hole_grow: f64,
+) -> Vec<(f64, f64)> {
+    let Some(base) = clip_prim_line(&c.base, a, d, grow) else { return Vec::new() };
+    let mut cuts: Vec<(f64, f64)> = c.holes.iter().filter_map(|h| clip_prim_line(h, a, d, hole_grow)).collect();
+    cuts.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    let mut from = base.0;
+    for (c0, c1) in cuts {
+        if c1 <= from {
+            continue;
+        }
+        if c0 >= base.1 {
+            break;
+        }
+        if c0 > from {
+            out.push((from, c0));
+        }
+        from = from.max(c1);
+    }
+    if from < base.1 {
+        out.push((from, base.1));
+    }
+    out
+}
+
+/// Whether a world point is strictly inside a cell's material (deeper than `eps` in its
+/// primitive and not within `eps` of any of its holes).
+pub(crate) fn inside_cell_point(c: &Cell, x: &Point3<f64>, eps: f64) -> bool {
+    depth_prim_point(&c.base, x) > eps && c.holes.iter().all(|h| depth_prim_point(h, x) < -eps)
+}
+
+/// Width of a piece along the line through the hotspot's X (closing) axis: the extent of
+/// the material of its cells on that line.
+pub(crate) fn width_piece_line(cells: &[Cell], id: PieceId, hotspot: &Pose) -> f64 {
+    let a = Point3::from(hotspot.translation.vector);
+    let d = hotspot.rotation * Vector3::x();
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for c in cells.iter().filter(|c| c.piece == Some(id)) {
+        for (s0, s1) in material_cell_line(c, &a, &d, 0.0, 0.0) {
+            lo = lo.min(s0);
+            hi = hi.max(s1);
+        }
+    }
+    if lo <= hi {
+        hi - lo
+    } else {
+        0.0
+    }
+}
+
+/// The gripper as cells in the world: two fingers `gap` apart along the hotspot's X, a palm
+/// behind them (toward the hotspot's -Z) and a cylindrical wrist. Proportions are drawing
+/// choices, scaled by the maximum opening `m`.
+pub(crate) fn gripper_cells(hotspot: &Pose, gap: f64, m: f64) -> Vec<Cell> {
+    let t = 0.08 * m; // finger thickness
+    let len = 0.6 * m; // finger length, from the palm to the tips
+    let depth = 0.25 * m; // fingers and palm along Y
+    let palm = 0.12 * m;
+    let part = |size: Vector3<f64>, at: Vector3<f64>| Cell {
+        piece: None,
+        base: Prim { shape: Primitive::Block { size }, pose: hotspot * Pose::from_parts(Translation3::from(at), Default::default()) },
+        holes: Vec::new(),
+    };
+    let tip = 0.5 * t; // the tips reach a little past the hotspot
+    let finger_z = tip - len / 2.0;
+    let x = gap / 2.0 + t / 2.0;
+    let wrist_len = 0.4 * m;
+    vec![
+        part(Vector3::new(t, depth, len), Vector3::new(-x, 0.0, finger_z)),
+        part(Vector3::new(t, depth, len), Vector3::new(x, 0.0, finger_z)),
+        part(Vector3::new(gap + 2.0 * t, depth, palm), Vector3::new(0.0, 0.0, tip - len - palm / 2.0)),
+        Cell {
+            piece: None,
+            base: Prim {
+                shape: Primitive::Cylinder { radius: 0.1 * m, height: wrist_len },
+                pose: hotspot
+                    * Pose::from_parts(
+                        Translation3::new(0.0, 0.0, tip - len - palm - wrist_len / 2.0),
+                        Default::default(),
+                    ),
+            },
+            holes: Vec::new(),
+        },
+    ]
+}
