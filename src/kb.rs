@@ -272,12 +272,17 @@ impl Kb {
 
     /// Store an explanation as a graph (petgraph, serialized) under `x/<episode>`, replacing
     /// an earlier one.
+    /// An explanation that does not reach its goal is not recorded (and removes an earlier one).
     pub fn put_explanation(&self, x: &crate::explain::Explanation) -> Result<(), StoreError> {
-        let g = crate::explain::graph(x);
-        let bytes = serde_json::to_vec(&g).map_err(|e| StoreError::Io { dir: "the store".into(), detail: e.to_string() })?;
         let mut b = Batch::default();
-        b.put(format!("x/{}", x.episode), bytes);
-        b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+        if x.achieved {
+            let g = crate::explain::graph(x);
+            let bytes = serde_json::to_vec(&g).map_err(|e| StoreError::Io { dir: "the store".into(), detail: e.to_string() })?;
+            b.put(format!("x/{}", x.episode), bytes);
+            b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+        } else {
+            b.remove(format!("x/{}", x.episode));
+        }
         self.storage.apply(b)
     }
 

@@ -209,3 +209,75 @@ pub fn feature_frame(world: &World, model: &Model, piece: &str, feature: &str, p
     }
     pm.shaft(feature).map(|s| (pose * s.axis, false))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    fn tol() -> Tolerances {
+        Tolerances { contact: 0.01, snug_clearance: 0.5, loose_clearance: 1.0, align_offset: 0.1, align_angle_deg: 0.5 }
+    }
+
+    fn pose(x: f64, y: f64, z: f64, rz_deg: f64, rx_deg: f64) -> Pose {
+        Pose::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), rz_deg.to_radians()) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), rx_deg.to_radians()),
+        )
+    }
+
+    fn hook(p: &str, frame: Pose) -> Hook {
+        Hook { piece: p.into(), feature: "f".into(), frame }
+    }
+
+    /// Build a joint of `name` with `free` variables between `from` and `to`; `offsets` fixed
+    /// at their observed value; expect it to hold or not.
+    fn check(free: &[Var], offsets: &[Var], ranges: &[(Var, Range)], from: Pose, to: Pose, holds: bool) {
+        let ty = JointType { name: "TestJoint".into(), free: free.to_vec() };
+        let zero: Vec<Var> = Var::ALL.into_iter().filter(|v| !offsets.contains(v)).collect();
+        let j = Joint::new(&ty, hook("P", from), hook("Q", to), &zero, ranges, &tol());
+        assert_eq!(j.holds.is_ok(), holds, "{j}");
+    }
+
+    #[test]
+    fn a_cylindrical_joint_allows_sliding_and_turning_only() {
+        let cyl = [Var::Tz, Var::Rz];
+        let base = pose(10.0, 20.0, 30.0, 0.0, 0.0);
+        check(&cyl, &[], &[], base, base * pose(0.0, 0.0, -12.0, 73.0, 0.0), true);
+        check(&cyl, &[], &[], base, base * pose(0.5, 0.0, -12.0, 0.0, 0.0), false); // off the axis
+        check(&cyl, &[], &[], base, base * pose(0.0, 0.0, -12.0, 0.0, 3.0), false); // tilted
+    }
+
+    #[test]
+    fn bounds_are_checked_with_their_kinds_printed() {
+        let r = Range { lo: Some(End { value: -10.0, hard: true }), hi: Some(End { value: -5.0, hard: false }) };
+        let base = pose(0.0, 0.0, 0.0, 0.0, 0.0);
+        check(&[Var::Tz, Var::Rz], &[], &[(Var::Tz, r)], base, pose(0.0, 0.0, -7.0, 0.0, 0.0), true);
+        check(&[Var::Tz, Var::Rz], &[], &[(Var::Tz, r)], base, pose(0.0, 0.0, -2.0, 0.0, 0.0), false);
+        let ty = JointType { name: "CylindricalJoint".into(), free: vec![Var::Tz, Var::Rz] };
+        let j = Joint::new(&ty, hook("P", base), hook("Q", pose(0.0, 0.0, -7.0, 0.0, 0.0)), &[Var::Tx, Var::Ty, Var::Rx, Var::Ry], &[(Var::Tz, r)], &tol());
+        assert_eq!(
+            j.to_string(),
+            "CylindricalJoint: hooks P.f -> Q.f; tz free in [-10 hard, -5 soft], rz free, unbounded; fixed tx = 0, ty = 0, rx = 0, ry = 0; the observed pose fits this transform"
+        );
+    }
+
+    #[test]
+    fn a_rigid_joint_keeps_its_observed_offsets() {
+        let base = pose(0.0, 0.0, 0.0, 0.0, 0.0);
+        check(&[], &[Var::Tz, Var::Rz], &[], base, pose(0.0, 0.0, -20.0, 40.0, 0.0), true);
+        check(&[], &[Var::Tz, Var::Rz], &[], base, pose(2.0, 0.0, -20.0, 40.0, 0.0), false);
+    }
+
+    #[test]
+    fn the_eight_joint_types_are_read_from_facts() {
+        let text = include_str!("../facts/schemata/joints.robbie");
+        let m = crate::lang::parse(text, "joints.robbie").unwrap();
+        let clauses: Vec<Clause> = m.items.iter().filter_map(|i| if let crate::lang::ast::Item::Clause(c) = i { Some(c.clone()) } else { None }).collect();
+        let types = joint_types(&clauses);
+        let names: Vec<&str> = types.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ["RigidJoint", "PrismaticJoint", "RevoluteJoint", "CylindricalJoint", "ScrewJoint", "UniversalJoint", "SphericalJoint", "NullJoint"]);
+        let dof: Vec<usize> = types.iter().map(|t| t.free.len()).collect();
+        assert_eq!(dof, [0, 1, 1, 2, 2, 2, 3, 6]);
+    }
+}

@@ -86,7 +86,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(&cli.store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
-        Cmd::Query { file, episode, why, json } => super::query::run(&cli.store, &file, episode.as_deref(), why, json),
+        Cmd::Query { file, episode, why, json, dot } => super::query::run(&cli.store, &file, episode.as_deref(), why, json, dot),
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;
             super::demo::run(&kb, &cli.store)

@@ -1,4 +1,4 @@
-//! `robbie demo`: loads the paper's example into the store, simulates the training episode and tells what happened.
+//! `robbie demo`: loads the paper's example into the store, simulates the training episode, explains it and tells what happened.
 
 use super::commands::load_checked;
 use super::simulate::{diff, untimed};
@@ -84,6 +84,38 @@ pub fn run(kb: &Kb, dir: &std::path::Path) -> Result<(), CliError> {
         return Err(CliError::Refused(format!("{refused} command(s) of {} could not be executed", ep.name)));
     }
     println!();
-    println!("Next: `robbie simulate {} --json` for every state fact, `robbie facts` for the store.", ep.name);
+    let lib = super::explain::library(kb, None)?;
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
+    kb.put_explanation(&x)?;
+    kb.flush()?;
+    println!("Explaining why the commands were there (the justification analyzer):");
+    if !x.achieved {
+        println!("  the goal {} is not reached: {}", x.goal, x.unmet.clone().unwrap_or_default());
+        return Ok(());
+    }
+    let net = &x.network;
+    let mut tasks: Vec<&robbie::Instance> = net.instances.iter().filter(|i| !i.joint && net.parents(i.id).is_empty()).collect();
+    tasks.sort_by_key(|i| i.interval.map(|(a, _)| a).unwrap_or(0));
+    for t in tasks {
+        let (a, e) = t.interval.unwrap_or((0, 0));
+        let made: Vec<String> = net.consumers(t.id).into_iter().map(|(_, f)| f).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+        println!("  commands {a:>2}-{e:<2} {}: makes {}", t.text, made.join(", "));
+    }
+    for j in &x.joints {
+        println!("  {j}");
+    }
+    println!("  the goal {} holds; needed commands: {} of {}; pieces of the result: {}", x.goal, x.needed.len(), x.commands.len(), x.pieces.join(", "));
+    if let Some(w) = x.why_command(x.commands.len().saturating_sub(1) as u32) {
+        println!();
+        println!("Why was {} needed?", w.subject);
+        for s in &w.chain {
+            println!("  {}", s.text);
+        }
+    }
+    println!();
+    println!(
+        "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie simulate {0} --json`, `robbie query queries/resting.robbie`.",
+        ep.name
+    );
     Ok(())
 }

@@ -98,6 +98,9 @@ pub enum Cmd {
         /// Print JSON: [{"query", "answers": [{"bindings", "proofs"?}]}].
         #[arg(long)]
         json: bool,
+        /// Print each answer's proof as a Graphviz digraph.
+        #[arg(long, conflicts_with_all = ["json", "why"])]
+        dot: bool,
     },
     /// Load the paper's training episode into the store, simulate it and tell what happens.
     Demo,

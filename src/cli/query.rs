@@ -14,7 +14,7 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
     CliError::Facts(LangError::meaning(span, e.to_string()).in_file(&doc.file, &doc.text))
 }
 
-pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool) -> Result<(), CliError> {
+pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool) -> Result<(), CliError> {
     let kb = open_kb(store)?;
     let doc = read_doc(file)?;
     // the episode: --episode, else an `episode(NAME)` fact of the file
@@ -39,7 +39,13 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
     let mut out = Vec::new();
     for q in queries {
         let answers = engine.query(q).map_err(|e| located(&doc, e))?;
-        if json {
+        if dot {
+            for a in &answers {
+                for p in engine.answer_proofs(a) {
+                    print!("{}", p.to_dot());
+                }
+            }
+        } else if json {
             let rows: Vec<serde_json::Value> = answers
                 .iter()
                 .map(|a| {

@@ -4,9 +4,9 @@
 //! goal rests on and, inside each, the fluents its recognition used (`fl(t, F)` and
 //! `became(t, F)` premises). Each such use is then traced in time with `since(t, F, t0)`:
 //! made true inside the instance itself (internal), true from the start (given), the gripper's
-//! own state (a resource), or made true at `t0` by the outermost task instance covering `t0`
-//! whose schema lists a matching effect (its achiever), whose own proof is then explained the
-//! same way.
+//! own state (a resource), or made true at `t0` by a task instance covering `t0` whose schema
+//! lists a matching effect (its achiever: one already in the explanation if any, else the
+//! outermost), whose own proof is then explained the same way.
 
 use crate::lang::ast::Term;
 use crate::rules::{Engine, Proof};
@@ -302,7 +302,7 @@ impl<'a> Builder<'a> {
     /// The outermost recognised task instance covering `t0` whose schema has an effect that
     /// matches `fluent` (ties: the higher schema level).
     fn achiever(&self, fluent: &Term, t0: u32, user: &str) -> Option<Candidate> {
-        let mut best: Option<(&Candidate, (u32, u32))> = None;
+        let mut best: Option<(&Candidate, (u32, u32, u32))> = None;
         for c in &self.candidates {
             if c.start > t0 || t0 > c.end || c.text == user {
                 continue;
@@ -315,7 +315,9 @@ impl<'a> Builder<'a> {
             if !matches {
                 continue;
             }
-            let key = (c.end - c.start, self.lib.level(&s.id.0));
+            // an instance already in the explanation first, then the outermost, then the
+            // higher schema level
+            let key = (u32::from(self.by_text.contains_key(&c.text)), c.end - c.start, self.lib.level(&s.id.0));
             if best.as_ref().is_none_or(|(_, k)| key > *k) {
                 best = Some((c, key));
             }

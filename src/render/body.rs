@@ -212,20 +212,24 @@ pub(crate) fn gripper_cells(hotspot: &Pose, gap: f64, m: f64) -> Vec<Cell> {
         holes: Vec::new(),
     };
     let tip = 0.5 * t; // the tips reach a little past the hotspot
-    let finger_z = tip - len / 2.0;
     let x = gap / 2.0 + t / 2.0;
     let wrist_len = 0.4 * m;
+    // fingers and wrist reach halfway into the (wider and deeper) palm, so that their ends
+    // there lie strictly inside it and are hidden
+    let finger = len + palm / 2.0;
+    let finger_z = tip - finger / 2.0;
+    let wrist = wrist_len + palm / 2.0;
     vec![
-        part(Vector3::new(t, depth, len), Vector3::new(-x, 0.0, finger_z)),
-        part(Vector3::new(t, depth, len), Vector3::new(x, 0.0, finger_z)),
-        part(Vector3::new(gap + 2.0 * t, depth, palm), Vector3::new(0.0, 0.0, tip - len - palm / 2.0)),
+        part(Vector3::new(t, 0.8 * depth, finger), Vector3::new(-x, 0.0, finger_z)),
+        part(Vector3::new(t, 0.8 * depth, finger), Vector3::new(x, 0.0, finger_z)),
+        part(Vector3::new(gap + 2.5 * t, depth, palm), Vector3::new(0.0, 0.0, tip - len - palm / 2.0)),
         Cell {
             piece: None,
             base: Prim {
-                shape: Primitive::Cylinder { radius: 0.1 * m, height: wrist_len },
+                shape: Primitive::Cylinder { radius: 0.1 * m, height: wrist },
                 pose: hotspot
                     * Pose::from_parts(
-                        Translation3::new(0.0, 0.0, tip - len - palm - wrist_len / 2.0),
+                        Translation3::new(0.0, 0.0, tip - len - palm / 2.0 - wrist / 2.0),
                         Default::default(),
                     ),
             },

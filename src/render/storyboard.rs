@@ -82,7 +82,8 @@ figcaption span {{ display: block; }}
     for (i, f) in frames.iter().enumerate() {
         let hidden = if i == 0 { "" } else { " hidden" };
         let _ = writeln!(s, r#"<figure class="frame" id="frame-{i}" data-step="{i}"{hidden}>"#);
-        s.push_str(&f.svg);
+        // ids are unique in a page: each frame's piece groups get the frame's prefix
+        s.push_str(&f.svg.replace(r#" id="piece-"#, &format!(r#" id="f{i}-piece-"#)));
         s.push_str("<figcaption>");
         match &f.command {
             Some(c) => {
