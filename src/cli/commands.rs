@@ -82,7 +82,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             kb.flush()?;
             done
         }
-        Cmd::Explain { target, episode, json, dot } => super::explain::run_explain(&cli.store, &target, episode.as_deref(), json, dot),
+        Cmd::Explain { target, episode, json, dot, svg } => super::explain::run_explain(&cli.store, &target, episode.as_deref(), json, dot, svg.as_deref()),
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(&cli.store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }

@@ -24,7 +24,12 @@ pub fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<(K
     Ok((kb, x))
 }
 
-pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool) -> Result<(), CliError> {
+pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {
+    if let Some(out) = svg {
+        if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+            return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; name the file OUT.svg", out.display()).into());
+        }
+    }
     let (_kb, x) = explanation(store, target, which)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&x.to_json()).unwrap_or_default());
@@ -32,6 +37,10 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
         print!("{}", x.to_dot());
     } else {
         print!("{}", x.to_text());
+    }
+    if let Some(out) = svg {
+        std::fs::write(out, robbie::explanation_svg(&x)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
+        eprintln!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -68,6 +68,9 @@ pub enum Cmd {
         /// Print the explanation network as Graphviz DOT.
         #[arg(long, conflicts_with = "json")]
         dot: bool,
+        /// Draw the explanation network as SVG to this file.
+        #[arg(long, value_name = "OUT.svg")]
+        svg: Option<PathBuf>,
     },
     /// Why was command N (or piece P) needed for the episode's goal?
     Why {

@@ -1,8 +1,9 @@
 //! The base facts the justification analyzer gives the rules: the episode's timeline, its pieces' features and its emulated states.
 
 use crate::lang::ast::{Atom, Term};
-use crate::solid::{HoleKind, Model};
-use crate::world::{Command, World};
+use crate::solid::{fit_shaft_hole, HoleKind, Model, Shaft};
+use crate::world::{Command, Primitive, Solid, World};
+use nalgebra::{Point3, Vector3};
 
 /// step(t): t is 0 (the initial state) or the index of a command.
 pub const STEP: &str = "step";
@@ -22,6 +23,20 @@ pub const HOLE_KIND: &str = "hole_kind";
 pub const SHAFT: &str = "shaft";
 /// holds(t, F): the emulator reports F after command t (F is a state fact without its t).
 pub const HOLDS: &str = "holds";
+/// shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q).
+pub const SHAFT_FIT: &str = "shaft_fit";
+/// shaft_length(p, s, l) and shaft_radius(p, s, r), mm.
+pub const SHAFT_LENGTH: &str = "shaft_length";
+pub const SHAFT_RADIUS: &str = "shaft_radius";
+/// hole_depth(q, h, d) and hole_radius(q, h, r), mm.
+pub const HOLE_DEPTH: &str = "hole_depth";
+pub const HOLE_RADIUS: &str = "hole_radius";
+/// shaft_stop(p, s, r): shaft s of p ends, at its root, against a coaxial cylinder of p of
+/// radius r > s's (a head).
+pub const SHAFT_STOP: &str = "shaft_stop";
+/// graspable(p): p is no wider than the gripper's opening across some horizontal axis of its
+/// own frame (its bounding box).
+pub const GRASPABLE: &str = "graspable";
 
 /// The kind of a command, as `command/2` names it.
 pub fn command_kind(c: &Command) -> &'static str {
@@ -49,12 +64,93 @@ pub fn static_facts(world: &World, model: &Model) -> Vec<Atom> {
                 };
                 out.push(Atom::new(HOLE_KIND, vec![name.clone(), Term::sym(&h.name), Term::sym(kind)]));
             }
+            for h in pm.holes() {
+                out.push(Atom::new(HOLE_DEPTH, vec![name.clone(), Term::sym(&h.name), num(h.depth)]));
+                out.push(Atom::new(HOLE_RADIUS, vec![name.clone(), Term::sym(&h.name), num(h.radius)]));
+            }
             for s in pm.shafts() {
                 out.push(Atom::new(SHAFT, vec![name.clone(), Term::sym(&s.name)]));
+                out.push(Atom::new(SHAFT_LENGTH, vec![name.clone(), Term::sym(&s.name), num(s.length)]));
+                out.push(Atom::new(SHAFT_RADIUS, vec![name.clone(), Term::sym(&s.name), num(s.radius)]));
+                if let Some(r) = stop_radius(s, pm.shafts()) {
+                    out.push(Atom::new(SHAFT_STOP, vec![name.clone(), Term::sym(&s.name), num(r)]));
+                }
+                for q in world.piece_ids().filter(|&q| q != id) {
+                    for h in model.piece(q).map(|m| m.holes()).unwrap_or(&[]) {
+                        let fit = fit_shaft_hole(s, h, &world.tolerances).symbol();
+                        out.push(Atom::new(
+                            SHAFT_FIT,
+                            vec![name.clone(), Term::sym(&s.name), Term::sym(world.name(q)), Term::sym(&h.name), Term::sym(fit)],
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some((dx, dy)) = footprint(&world.piece(id).solid) {
+            if dx.min(dy) <= world.gripper.max_opening {
+                out.push(Atom::new(GRASPABLE, vec![name.clone()]));
             }
         }
     }
     out
+}
+
+fn num(x: f64) -> Term {
+    let y = (x * 1e6).round() / 1e6;
+    Term::num(if y == 0.0 { 0.0 } else { y })
+}
+
+/// The radius of a wider coaxial cylinder that `s`'s root end rests against, if any.
+fn stop_radius(s: &Shaft, all: &[Shaft]) -> Option<f64> {
+    let z = s.axis.rotation * Vector3::z();
+    let root = s.axis * Point3::new(0.0, 0.0, -s.length);
+    all.iter()
+        .filter(|o| o.name != s.name && o.radius > s.radius)
+        .filter(|o| {
+            let oz = o.axis.rotation * Vector3::z();
+            let tip = o.axis.translation.vector;
+            let other_end = tip - oz * o.length;
+            // parallel axes on one line, one end of o at s's root, o lying beyond the root
+            let on_line = |p: &Vector3<f64>| (p - root.coords - z * z.dot(&(p - root.coords))).norm() < 1e-6;
+            oz.cross(&z).norm() < 1e-6
+                && on_line(&tip)
+                && [tip, other_end].iter().any(|e| (e - root.coords).norm() < 1e-6)
+                && [tip, other_end].iter().all(|e| z.dot(&(e - root.coords)) <= 1e-6)
+        })
+        .map(|o| o.radius)
+        .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))))
+}
+
+/// Extent of a solid along its own X and Y axes (bounding box of its positive primitives).
+fn footprint(s: &Solid) -> Option<(f64, f64)> {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    bounds(s, &crate::world::Pose::identity(), &mut lo, &mut hi);
+    (lo.x.is_finite() && hi.x.is_finite()).then(|| (hi.x - lo.x, hi.y - lo.y))
+}
+
+fn bounds(s: &Solid, at: &crate::world::Pose, lo: &mut Vector3<f64>, hi: &mut Vector3<f64>) {
+    match s {
+        Solid::Primitive { prim, .. } => {
+            let h = match prim {
+                Primitive::Block { size } => size / 2.0,
+                Primitive::Cylinder { radius, height } => Vector3::new(*radius, *radius, height / 2.0),
+            };
+            for corner in 0..8 {
+                let c = Vector3::new(
+                    if corner & 1 == 0 { -h.x } else { h.x },
+                    if corner & 2 == 0 { -h.y } else { h.y },
+                    if corner & 4 == 0 { -h.z } else { h.z },
+                );
+                let w = at * Point3::from(c);
+                *lo = lo.inf(&w.coords);
+                *hi = hi.sup(&w.coords);
+            }
+        }
+        Solid::Placed { solid, pose } => bounds(solid, &(at * pose), lo, hi),
+        Solid::Union(parts) => parts.iter().for_each(|p| bounds(p, at, lo, hi)),
+        Solid::Difference { base, .. } => bounds(base, at, lo, hi),
+    }
 }
 
 /// `holds(t, F)` for each state fact `rel(t, args...)`.

@@ -15,12 +15,14 @@ mod library;
 mod network;
 mod query;
 mod report;
+mod svg;
 
 pub use base::{command_kind, untimed_term};
 pub use library::Library;
 pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
 pub use report::{Why, WhyStep};
+pub use svg::to_svg;
 
 use crate::emulator::{simulate, Trace};
 use crate::knowledge::Episode;
@@ -258,17 +260,35 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
     if depth < 6 {
         if let Some((pred, args)) = parse_fact(&lit) {
             let inner = Atom::new(pred.clone(), args);
-            if pred.chars().next().is_some_and(|ch| ch.is_uppercase()) {
+            if pred.chars().next().is_some_and(|ch| ch.is_uppercase()) && inner.args.iter().all(|a| !matches!(a, Term::Var(..))) {
                 let deeper = closest_unmet(engine, &inner, depth + 1);
                 return if held.is_empty() { deeper } else { format!("{} hold, but {deeper}", held.join(" and ")) };
             }
-            let near = near_miss(engine, &inner);
-            let mut msg = format!("{atom} needs {lit}, which does not hold");
+            // every positive literal of the rule that has no match under the binding
+            let mut failing: Vec<(String, Atom)> = Vec::new();
+            if let Some(rule) = engine.rule(c.rule).cloned() {
+                for l in &rule.body {
+                    if let crate::lang::ast::Literal::Pos(a) = l {
+                        let text = instantiate(a, &c.binding);
+                        let Some((p, args)) = parse_fact(&text) else { continue };
+                        let probe = crate::lang::ast::Query { body: vec![crate::lang::ast::Literal::Pos(Atom::new(p.clone(), args.clone()))], span: Default::default() };
+                        if engine.query(&probe).map(|a| a.is_empty()).unwrap_or(false) {
+                            failing.push((text, Atom::new(p, args)));
+                        }
+                    }
+                }
+            }
+            if failing.is_empty() {
+                failing.push((lit.clone(), inner));
+            }
+            let texts: Vec<&str> = failing.iter().map(|(t, _)| t.as_str()).collect();
+            let mut msg = format!("{atom} needs {}, which {}", texts.join(" and "), if texts.len() > 1 { "do not hold" } else { "does not hold" });
             if !held.is_empty() {
                 msg = format!("{} hold, but {msg}", held.join(" and "));
             }
-            if let Some(n) = near {
-                msg.push_str(&format!(" (the nearest fact is {n})"));
+            let nears: Vec<String> = failing.iter().filter_map(|(_, a)| near_miss(engine, a)).collect();
+            if !nears.is_empty() {
+                msg.push_str(&format!(" (nearest: {})", nears.join("; ")));
             }
             return msg;
         }

@@ -47,6 +47,8 @@ pub struct Proof {
     pub height: u32,
     pub conditions: Vec<String>,
     pub premises: Vec<Proof>,
+    /// For each premise, the index (in the rule body as written) of the literal it matched.
+    pub premise_literals: Vec<usize>,
     /// The node budget ran out (or provenance was off): premises are missing.
     pub truncated: bool,
 }
@@ -201,6 +203,7 @@ impl Engine {
             height: origin.height,
             conditions: Vec::new(),
             premises: Vec::new(),
+            premise_literals: Vec::new(),
             truncated: false,
         };
         if origin.rule == BASE {
@@ -228,6 +231,7 @@ impl Engine {
             let pid = FactId { rel: rule.slot_rels[s], row };
             if let Some(p) = self.proof_node(pid, budget) {
                 node.premises.push(p);
+                node.premise_literals.push(rule.slot_lits.get(s).copied().unwrap_or(usize::MAX));
             }
         }
         Some(node)

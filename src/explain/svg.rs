@@ -1,0 +1,681 @@
+//! Draws an explanation network as a layered, byte-stable SVG: commands at the bottom, task instances above them (innermost lowest), joints above those, the goal on top.
+//!
+//! Rows, bottom to top: the episode's commands (needed ones filled and bold, the others
+//! dashed and grey); the task instances by height (a task with no task parts is on the
+//! first row, a task on the row above its highest part); the joint instances the same way;
+//! the goal. Given facts (fluents true from the start) are small ellipses in a band just
+//! below their lowest user. A task's preferred place is over the middle of its commands;
+//! a joint's and the goal's, the mean of what feeds them. Each row is ordered by preferred
+//! place (then first command, then text) and boxes are pushed apart as little as possible
+//! (isotonic regression over the row's order, so the result depends on nothing but the
+//! input). Edges: command -> the innermost instances covering it; part -> whole (dashed);
+//! achiever -> user (a curve labelled with the fluent); given -> user; roots -> goal.
+//! Text widths are estimated per character; every number is rounded to 0.1 px.
+
+use super::network::{InstanceId, Source};
+use super::Explanation;
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+
+/// The explanation network of `x` as a self-contained SVG document.
+pub fn to_svg(x: &Explanation) -> String {
+    let mut d = Diagram::default();
+    d.build(x);
+    d.place();
+    d.write(x)
+}
+
+const FONT: f64 = 11.0;
+/// Estimated advance of one character at `FONT` (bold: `CHAR_W_BOLD`).
+const CHAR_W: f64 = 6.5;
+const CHAR_W_BOLD: f64 = 7.1;
+const LINE_H: f64 = 14.0;
+const PAD_X: f64 = 8.0;
+const PAD_Y: f64 = 6.0;
+const MARGIN: f64 = 20.0;
+const HEADER: f64 = 44.0;
+/// Horizontal gap between boxes of one row, and vertical gap between rows.
+const GAP_X: f64 = 16.0;
+const GAP_Y: f64 = 84.0;
+/// Height of a given-fact ellipse.
+const BAND: f64 = 22.0;
+/// Space between a given-fact ellipse and the box it feeds.
+const GIVEN_GAP: f64 = 14.0;
+const WRAP_COMMAND: usize = 28;
+const WRAP_INSTANCE: usize = 36;
+
+#[derive(Clone, Debug, PartialEq)]
+enum Kind {
+    Command { index: u32, needed: bool },
+    Task(InstanceId),
+    Joint(InstanceId),
+    Given,
+    Goal,
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    kind: Kind,
+    /// Visible lines; the first is the heading.
+    lines: Vec<String>,
+    /// Full text (a tooltip).
+    title: String,
+    row: usize,
+    /// Order key within the row after the preferred place.
+    key: (u32, String),
+    /// Commands covered (tasks).
+    span: Option<(u32, u32)>,
+    w: f64,
+    h: f64,
+    /// Centre.
+    x: f64,
+    y: f64,
+}
+
+impl Node {
+    fn left(&self) -> f64 {
+        self.x - self.w / 2.0
+    }
+    fn right(&self) -> f64 {
+        self.x + self.w / 2.0
+    }
+    fn top(&self) -> f64 {
+        self.y - self.h / 2.0
+    }
+    fn bottom(&self) -> f64 {
+        self.y + self.h / 2.0
+    }
+    /// A point on the top (or bottom) side, as near `toward` as the corners allow.
+    fn side(&self, toward: f64, top: bool) -> (f64, f64) {
+        let inset = (self.w / 2.0 - 10.0).max(0.0);
+        (toward.clamp(self.x - inset, self.x + inset), if top { self.top() } else { self.bottom() })
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum EdgeKind {
+    Covers { needed: bool },
+    PartOf,
+    /// The fluents the source made true for the target.
+    Achieves(Vec<String>),
+    Unexplained(Vec<String>),
+    Uses,
+    Defines,
+}
+
+#[derive(Clone, Debug)]
+struct Edge {
+    from: usize,
+    to: usize,
+    kind: EdgeKind,
+}
+
+#[derive(Default)]
+struct Diagram {
+    nodes: Vec<Node>,
+    edges: Vec<Edge>,
+    /// Number of rows (commands = 0, goal = last).
+    rows: usize,
+    /// The given-fact ellipses attached to the left of each user box.
+    attached: BTreeMap<usize, Vec<usize>>,
+    width: f64,
+    height: f64,
+}
+
+impl Diagram {
+    fn build(&mut self, x: &Explanation) {
+        let net = &x.network;
+        let needed: BTreeSet<u32> = x.needed.iter().copied().collect();
+        // commands, row 0
+        let mut command_node = BTreeMap::new();
+        for (k, text) in x.commands.iter().enumerate() {
+            let index = k as u32 + 1;
+            let is_needed = needed.contains(&index);
+            let lines = wrap(&format!("{index}. {text}"), WRAP_COMMAND);
+            command_node.insert(index, self.nodes.len());
+            self.push(Kind::Command { index, needed: is_needed }, lines, format!("command {index}: {text}"), 0, (index, String::new()), is_needed);
+        }
+        // instance rows
+        let is_task = |id: InstanceId| {
+            let i = net.get(id);
+            !i.joint && i.interval.is_some()
+        };
+        let mut task_h: BTreeMap<InstanceId, usize> = BTreeMap::new();
+        let mut joint_h: BTreeMap<InstanceId, usize> = BTreeMap::new();
+        for i in &net.instances {
+            if is_task(i.id) {
+                height_of(i.id, &|p| net.get(p).parts.iter().copied().filter(|&q| is_task(q)).collect(), &mut task_h, 0);
+            } else {
+                height_of(i.id, &|p| net.get(p).parts.iter().copied().filter(|&q| !is_task(q)).collect(), &mut joint_h, 0);
+            }
+        }
+        let task_rows = task_h.values().max().map_or(0, |m| m + 1);
+        let joint_rows = joint_h.values().max().map_or(0, |m| m + 1);
+        let mut inst_node = BTreeMap::new();
+        for i in &net.instances {
+            let (row, kind) = if is_task(i.id) { (1 + task_h[&i.id], Kind::Task(i.id)) } else { (1 + task_rows + joint_h[&i.id], Kind::Joint(i.id)) };
+            let heading = format!("{}({})", i.schema.0, i.bindings.iter().map(|(_, v)| v.as_str()).collect::<Vec<_>>().join(", "));
+            let mut lines = wrap(&heading, WRAP_INSTANCE);
+            match i.interval {
+                Some((s, e)) if e < s => lines.push(format!("no command, after {e}")),
+                Some((s, e)) if s == e => lines.push(format!("command {s}")),
+                Some((s, e)) => lines.push(format!("commands {s}-{e}")),
+                None => lines.push("joint".into()),
+            }
+            let start = i.interval.map_or(0, |(s, _)| s);
+            inst_node.insert(i.id, self.nodes.len());
+            self.push(kind, lines, i.text.clone(), row, (start, i.text.clone()), false);
+            if let Some(n) = self.nodes.last_mut() {
+                n.span = i.interval;
+            }
+        }
+        self.rows = 1 + task_rows + joint_rows + 1;
+        let goal_row = self.rows - 1;
+        let mut goal_lines = wrap(&x.goal, WRAP_INSTANCE);
+        goal_lines.push(if x.achieved { "goal: reached".to_string() } else { "goal: NOT reached".to_string() });
+        if let Some(u) = &x.unmet {
+            goal_lines.extend(wrap(u, 2 * WRAP_INSTANCE));
+        }
+        let goal = self.nodes.len();
+        self.push(Kind::Goal, goal_lines, format!("goal {}", x.goal), goal_row, (0, String::new()), true);
+
+        // command -> the innermost instances covering it
+        for (&t, &c) in &command_node {
+            let covering: Vec<&super::Instance> = net.instances.iter().filter(|i| is_task(i.id) && i.interval.is_some_and(|(a, e)| a <= t && t <= e)).collect();
+            let Some(span) = covering.iter().filter_map(|i| i.interval.map(|(a, e)| e - a)).min() else { continue };
+            for i in covering.iter().filter(|i| i.interval.is_some_and(|(a, e)| e - a == span)) {
+                self.edges.push(Edge { from: c, to: inst_node[&i.id], kind: EdgeKind::Covers { needed: needed.contains(&t) } });
+            }
+        }
+        // parts, achievers, givens
+        let mut givens: BTreeMap<usize, BTreeSet<String>> = BTreeMap::new();
+        let mut seen = BTreeSet::new();
+        for i in &net.instances {
+            let me = inst_node[&i.id];
+            for p in &i.parts {
+                if seen.insert((inst_node[p], me, String::new())) {
+                    self.edges.push(Edge { from: inst_node[p], to: me, kind: EdgeKind::PartOf });
+                }
+            }
+            for u in &i.uses {
+                match u.source {
+                    Source::By(a) => self.achieve(inst_node[&a], me, &u.fluent, false),
+                    Source::Unexplained(t) => {
+                        if let Some(&c) = command_node.get(&t) {
+                            self.achieve(c, me, &u.fluent, true);
+                        }
+                    }
+                    Source::Initial => {
+                        givens.entry(me).or_default().insert(u.fluent.clone());
+                    }
+                    Source::Internal | Source::Resource => {}
+                }
+            }
+        }
+        // one ellipse per given fluent and user, at the user's left
+        for (user, fluents) in givens {
+            let row = self.nodes[user].row;
+            for fluent in fluents {
+                let g = self.nodes.len();
+                self.push(Kind::Given, vec![fluent.clone()], format!("given: {fluent}"), row, (0, fluent.clone()), false);
+                self.attached.entry(user).or_default().push(g);
+                self.edges.push(Edge { from: g, to: user, kind: EdgeKind::Uses });
+            }
+        }
+        for r in &net.roots {
+            self.edges.push(Edge { from: inst_node[r], to: goal, kind: EdgeKind::Defines });
+        }
+    }
+
+    /// Add `fluent` to the achiever edge `from -> to`, making the edge if there is none.
+    fn achieve(&mut self, from: usize, to: usize, fluent: &str, unexplained: bool) {
+        for e in self.edges.iter_mut().filter(|e| e.from == from && e.to == to) {
+            if let EdgeKind::Achieves(fs) | EdgeKind::Unexplained(fs) = &mut e.kind {
+                if !fs.iter().any(|f| f == fluent) {
+                    fs.push(fluent.to_string());
+                }
+                return;
+            }
+        }
+        let fs = vec![fluent.to_string()];
+        let kind = if unexplained { EdgeKind::Unexplained(fs) } else { EdgeKind::Achieves(fs) };
+        self.edges.push(Edge { from, to, kind });
+    }
+
+    fn push(&mut self, kind: Kind, lines: Vec<String>, title: String, row: usize, key: (u32, String), bold: bool) {
+        let (w, h) = if kind == Kind::Given {
+            (text_w(&lines[0], false) + 2.0 * PAD_X + 6.0, BAND)
+        } else {
+            let widest = lines.iter().enumerate().map(|(k, l)| text_w(l, bold || k == 0 && !matches!(kind, Kind::Command { .. }))).fold(0.0, f64::max);
+            (widest + 2.0 * PAD_X, lines.len() as f64 * LINE_H + 2.0 * PAD_Y)
+        };
+        self.nodes.push(Node { kind, lines, title, row, key, span: None, w, h, x: 0.0, y: 0.0 });
+    }
+
+    /// Give every node its place: rows top-down, then x row by row from the bottom.
+    fn place(&mut self) {
+        // x: commands left to right
+        let mut cursor = MARGIN;
+        for n in self.nodes.iter_mut().filter(|n| matches!(n.kind, Kind::Command { .. })) {
+            n.x = cursor + n.w / 2.0;
+            cursor += n.w + GAP_X;
+        }
+        let command_x: BTreeMap<u32, f64> = self
+            .nodes
+            .iter()
+            .filter_map(|n| match n.kind {
+                Kind::Command { index, .. } => Some((index, n.x)),
+                _ => None,
+            })
+            .collect();
+        let middle = if command_x.is_empty() { MARGIN + 100.0 } else { (MARGIN + cursor - GAP_X) / 2.0 };
+        for row in 1..self.rows {
+            // each box with its column of givens on the left is one cluster
+            let members: Vec<usize> = (0..self.nodes.len()).filter(|&k| self.nodes[k].row == row && self.nodes[k].kind != Kind::Given).collect();
+            let columns: BTreeMap<usize, f64> =
+                members.iter().map(|&k| (k, self.attached.get(&k).map_or(0.0, |gs| gs.iter().map(|&g| self.nodes[g].w).fold(0.0, f64::max) + GIVEN_GAP))).collect();
+            let column = |k: usize| columns[&k];
+            let mut wanted: Vec<(f64, usize)> = members.iter().map(|&k| (self.preferred(k, &command_x).unwrap_or(middle) - column(k) / 2.0, k)).collect();
+            wanted.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| self.nodes[a.1].key.cmp(&self.nodes[b.1].key)));
+            let widths: Vec<f64> = wanted.iter().map(|&(_, k)| self.nodes[k].w + column(k)).collect();
+            let xs = spread(&wanted.iter().map(|w| w.0).collect::<Vec<_>>(), &widths, GAP_X);
+            for ((_, k), x) in wanted.iter().zip(xs) {
+                let col = column(*k);
+                self.nodes[*k].x = x + col / 2.0;
+                let left = self.nodes[*k].left();
+                for &g in self.attached.get(k).map(Vec::as_slice).unwrap_or(&[]) {
+                    self.nodes[g].x = left - col + (col - GIVEN_GAP) / 2.0;
+                }
+            }
+        }
+        // shift right so nothing starts left of the margin
+        let min_left = self.nodes.iter().map(Node::left).fold(f64::INFINITY, f64::min);
+        if min_left.is_finite() {
+            let dx = MARGIN - min_left;
+            for n in &mut self.nodes {
+                n.x += dx;
+            }
+        }
+        let max_right = self.nodes.iter().map(Node::right).fold(0.0, f64::max);
+        self.width = (max_right + MARGIN).max(420.0);
+
+        // y: the goal's row at the top; commands hang from a common top line
+        let mut y = MARGIN + HEADER;
+        for row in (0..self.rows).rev() {
+            let mut h: f64 = 0.0;
+            for (k, n) in self.nodes.iter().enumerate().filter(|(_, n)| n.row == row && n.kind != Kind::Given) {
+                h = h.max(n.h).max(self.attached.get(&k).map_or(0.0, |gs| gs.len() as f64 * (BAND + 4.0) - 4.0));
+            }
+            for k in 0..self.nodes.len() {
+                if self.nodes[k].row != row || self.nodes[k].kind == Kind::Given {
+                    continue;
+                }
+                let cy = if row == 0 { y + self.nodes[k].h / 2.0 } else { y + h / 2.0 };
+                self.nodes[k].y = cy;
+                let gs = self.attached.get(&k).cloned().unwrap_or_default();
+                for (j, g) in gs.iter().enumerate() {
+                    self.nodes[*g].y = cy + (j as f64 - (gs.len() as f64 - 1.0) / 2.0) * (BAND + 4.0);
+                }
+            }
+            y += h;
+            if row > 0 {
+                y += GAP_Y;
+            }
+        }
+        self.height = y + MARGIN;
+    }
+
+    /// Where node `k` would like to be: over its commands (tasks), or over what feeds it.
+    fn preferred(&self, k: usize, command_x: &BTreeMap<u32, f64>) -> Option<f64> {
+        let n = &self.nodes[k];
+        if let (Kind::Task(_), Some((a, e))) = (&n.kind, n.span) {
+            // over the middle of its commands (after the last one when it has none)
+            let xs: Vec<f64> = (a..=e.max(a)).filter_map(|t| command_x.get(&t).copied()).collect();
+            if let (Some(l), Some(r)) = (xs.first(), xs.last()) {
+                if a <= e {
+                    return Some((l + r) / 2.0);
+                }
+            }
+            return command_x.range(..=e).next_back().map(|(_, &x)| x);
+        }
+        let below: Vec<f64> =
+            self.edges.iter().filter(|e| e.to == k && self.nodes[e.from].row < n.row && !matches!(e.kind, EdgeKind::Uses)).map(|e| self.nodes[e.from].x).collect();
+        if below.is_empty() {
+            None
+        } else {
+            Some(below.iter().sum::<f64>() / below.len() as f64)
+        }
+    }
+
+    fn write(&self, x: &Explanation) -> String {
+        let mut s = String::new();
+        let (w, h) = (f(self.width), f(self.height));
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="{}">"#,
+            f(FONT)
+        );
+        let _ = writeln!(s, "<title>{}</title>", esc(&format!("explanation of episode {}: {}", x.episode, x.goal)));
+        s.push_str(concat!(
+            "<defs>\n",
+            r##"<marker id="arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#333"/></marker>"##,
+            "\n",
+            r##"<marker id="arrow-grey" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="6" markerHeight="6" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#999"/></marker>"##,
+            "\n",
+            r##"<marker id="arrow-blue" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#2b5fa8"/></marker>"##,
+            "\n</defs>\n"
+        ));
+        let _ = writeln!(s, r#"<rect class="background" x="0" y="0" width="{w}" height="{h}" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" font-size="14" font-weight="bold">{}</text>"#,
+            f(MARGIN),
+            f(MARGIN + 12.0),
+            esc(&format!("episode {}: how the commands reach {}", x.episode, x.goal))
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{}" fill="#555">{}</text>"##,
+            f(MARGIN),
+            f(MARGIN + 30.0),
+            esc("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given from the start.")
+        );
+
+        // edges, in the order built
+        let ends = self.anchors();
+        let mut labels: Vec<(f64, f64, Vec<String>, &'static str)> = Vec::new();
+        s.push_str("<g class=\"edges\" fill=\"none\">\n");
+        for (e, &((x1, y1), (x2, y2))) in self.edges.iter().zip(&ends) {
+            let (p1, p2) = (format!(r#"x1="{}" y1="{}""#, f(x1), f(y1)), format!(r#"x2="{}" y2="{}""#, f(x2), f(y2)));
+            match &e.kind {
+                EdgeKind::Covers { needed: true } => {
+                    let _ = writeln!(s, r##"<line class="covers" {p1} {p2} stroke="#555" stroke-width="1"/>"##);
+                }
+                EdgeKind::Covers { needed: false } => {
+                    let _ = writeln!(s, r##"<line class="covers" {p1} {p2} stroke="#aaa" stroke-width="1" stroke-dasharray="3 3"/>"##);
+                }
+                EdgeKind::PartOf => {
+                    let _ = writeln!(s, r##"<line class="part-of" {p1} {p2} stroke="#999" stroke-width="0.8" stroke-dasharray="5 3" marker-end="url(#arrow-grey)"/>"##);
+                }
+                EdgeKind::Defines => {
+                    let _ = writeln!(s, r##"<line class="defines" {p1} {p2} stroke="#333" stroke-width="1.5" marker-end="url(#arrow)"/>"##);
+                }
+                EdgeKind::Uses => {
+                    let _ = writeln!(s, r##"<line class="uses" {p1} {p2} stroke="#8a8a8a" stroke-width="0.9" marker-end="url(#arrow-grey)"/>"##);
+                }
+                EdgeKind::Achieves(fluents) | EdgeKind::Unexplained(fluents) => {
+                    let arch = (self.nodes[e.from].y - self.nodes[e.to].y).abs() < 1.0;
+                    let (path, (lx, ly)) = curve((x1, y1), (x2, y2), arch);
+                    let (class, stroke, marker, dash) = match e.kind {
+                        EdgeKind::Achieves(_) => ("achieves", "#2b5fa8", "arrow-blue", ""),
+                        _ => ("unexplained", "#b35900", "arrow", r#" stroke-dasharray="6 3""#),
+                    };
+                    let _ = writeln!(s, r#"<path class="{class}" d="{path}" stroke="{stroke}" stroke-width="1.2"{dash} marker-end="url(#{marker})"/>"#);
+                    labels.push((lx, ly, fluents.clone(), stroke));
+                }
+            }
+        }
+        s.push_str("</g>\n");
+
+        // nodes
+        for n in &self.nodes {
+            self.write_node(&mut s, n, x);
+        }
+
+        // edge labels last, nudged up off each other and off the boxes
+        s.push_str("<g class=\"labels\" text-anchor=\"middle\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">\n");
+        let mut taken: Vec<(f64, f64, f64, f64)> = self.nodes.iter().map(|n| (n.left(), n.top(), n.right(), n.bottom())).collect();
+        for (lx, ly, lines, colour) in labels {
+            let half = lines.iter().map(|l| text_w(l, false)).fold(0.0, f64::max) / 2.0;
+            let tall = lines.len() as f64 * 13.0;
+            let mut y = ly;
+            for _ in 0..8 {
+                let r = (lx - half, y - 10.0 - tall + 13.0, lx + half, y + 3.0);
+                if !taken.iter().any(|t| r.0 < t.2 && t.0 < r.2 && r.1 < t.3 && t.1 < r.3) {
+                    break;
+                }
+                y -= 13.0;
+            }
+            taken.push((lx - half, y - 10.0 - tall + 13.0, lx + half, y + 3.0));
+            // the last fluent on the anchor line, the others above it
+            for (k, line) in lines.iter().enumerate() {
+                let ty = y - (lines.len() - 1 - k) as f64 * 13.0;
+                let _ = writeln!(s, r#"<text x="{}" y="{}" fill="{colour}">{}</text>"#, f(lx), f(ty), esc(line));
+            }
+        }
+        s.push_str("</g>\n</svg>\n");
+        s
+    }
+
+    /// Both ends of every edge. Edges meeting a box's top (or bottom) side are spread evenly
+    /// along it, ordered by where their other end is; a given feeds its box's left side.
+    fn anchors(&self) -> Vec<((f64, f64), (f64, f64))> {
+        // (node, top side?) of each end
+        let sides: Vec<[(usize, bool); 2]> = self
+            .edges
+            .iter()
+            .map(|e| {
+                let (a, b) = (&self.nodes[e.from], &self.nodes[e.to]);
+                if (a.y - b.y).abs() < 1.0 {
+                    [(e.from, true), (e.to, true)]
+                } else {
+                    let up = b.y < a.y;
+                    [(e.from, up), (e.to, !up)]
+                }
+            })
+            .collect();
+        let mut at: BTreeMap<(usize, bool), Vec<(f64, usize, usize)>> = BTreeMap::new();
+        for (k, e) in self.edges.iter().enumerate() {
+            if e.kind == EdgeKind::Uses {
+                continue;
+            }
+            for end in 0..2 {
+                let other = sides[k][1 - end].0;
+                at.entry(sides[k][end]).or_default().push((self.nodes[other].x, k, end));
+            }
+        }
+        let mut out = vec![((0.0, 0.0), (0.0, 0.0)); self.edges.len()];
+        for ((node, top), mut list) in at {
+            list.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+            let n = &self.nodes[node];
+            let inset = (n.w / 2.0 - 10.0).clamp(0.0, 10.0);
+            let span = n.w - 2.0 * inset;
+            let y = if top { n.top() } else { n.bottom() };
+            for (j, &(_, k, end)) in list.iter().enumerate() {
+                let x = n.left() + inset + span * (j as f64 + 1.0) / (list.len() as f64 + 1.0);
+                if end == 0 {
+                    out[k].0 = (x, y);
+                } else {
+                    out[k].1 = (x, y);
+                }
+            }
+        }
+        for (k, e) in self.edges.iter().enumerate() {
+            if e.kind == EdgeKind::Uses {
+                let (g, u) = (&self.nodes[e.from], &self.nodes[e.to]);
+                out[k] = ((g.right(), g.y), (u.left(), g.y.clamp(u.top() + 4.0, u.bottom() - 4.0)));
+            }
+        }
+        out
+    }
+
+    fn write_node(&self, s: &mut String, n: &Node, x: &Explanation) {
+        let (l, t, w, h) = (f(n.left()), f(n.top()), f(n.w), f(n.h));
+        let text_x = f(n.x);
+        let first_y = n.top() + PAD_Y + LINE_H - 3.0;
+        let (class, id, rect, weight, fill_text) = match &n.kind {
+            Kind::Command { index, needed: true } => {
+                ("command needed".to_string(), format!("command-{index}"), format!(r##"rx="2" fill="#cfe8cf" stroke="#2f6b2f" stroke-width="1.6""##), true, "#000")
+            }
+            Kind::Command { index, needed: false } => (
+                "command not-needed".to_string(),
+                format!("command-{index}"),
+                r##"rx="2" fill="#f6f6f6" stroke="#aaa" stroke-width="1" stroke-dasharray="4 3""##.to_string(),
+                false,
+                "#888",
+            ),
+            Kind::Task(id) => ("instance task".to_string(), format!("instance-{}", id.0), r##"rx="8" fill="#eef3fb" stroke="#4a6a9a" stroke-width="1""##.to_string(), false, "#000"),
+            Kind::Joint(id) => ("instance joint".to_string(), format!("instance-{}", id.0), r##"rx="14" fill="#fbf0dc" stroke="#a0722a" stroke-width="1.2""##.to_string(), false, "#000"),
+            Kind::Goal => (
+                "goal".to_string(),
+                "goal".to_string(),
+                format!(r##"rx="4" fill="{}" stroke="#333" stroke-width="2.5""##, if x.achieved { "#fff7b0" } else { "#f6d0d0" }),
+                true,
+                "#000",
+            ),
+            Kind::Given => {
+                let _ = writeln!(
+                    s,
+                    r##"<g class="given"><title>{}</title><ellipse cx="{}" cy="{}" rx="{}" ry="{}" fill="#f4f4f4" stroke="#8a8a8a" stroke-width="0.9"/><text x="{}" y="{}" text-anchor="middle" fill="#333">{}</text></g>"##,
+                    esc(&n.title),
+                    f(n.x),
+                    f(n.y),
+                    f(n.w / 2.0),
+                    f(n.h / 2.0),
+                    text_x,
+                    f(n.y + 4.0),
+                    esc(&n.lines[0])
+                );
+                return;
+            }
+        };
+        let _ = write!(s, r#"<g class="{class}" id="{id}"><title>{}</title><rect x="{l}" y="{t}" width="{w}" height="{h}" {rect}/>"#, esc(&n.title));
+        for (k, line) in n.lines.iter().enumerate() {
+            let bold = weight || (k == 0 && !matches!(n.kind, Kind::Command { .. }));
+            let extra = if bold { r#" font-weight="bold""# } else { "" };
+            let colour = if k > 0 && matches!(n.kind, Kind::Task(_) | Kind::Joint(_)) { "#555" } else { fill_text };
+            let _ = write!(s, r#"<text x="{text_x}" y="{}" text-anchor="middle" fill="{colour}"{extra}>{}</text>"#, f(first_y + k as f64 * LINE_H), esc(line));
+        }
+        s.push_str("</g>\n");
+    }
+}
+
+/// Height of `id` over its parts (0: no parts), memoised; cycles are cut at a depth bound.
+fn height_of(id: InstanceId, parts: &dyn Fn(InstanceId) -> Vec<InstanceId>, memo: &mut BTreeMap<InstanceId, usize>, depth: usize) -> usize {
+    if let Some(&h) = memo.get(&id) {
+        return h;
+    }
+    if depth > 64 {
+        return 0;
+    }
+    let h = parts(id).into_iter().filter(|&p| p != id).map(|p| 1 + height_of(p, parts, memo, depth + 1)).max().unwrap_or(0);
+    memo.insert(id, h);
+    h
+}
+
+/// A curve from `p` to `q` with vertical ends, and the point halfway along it; an `arch`
+/// joins two tops over the boxes between them.
+fn curve((x1, y1): (f64, f64), (x2, y2): (f64, f64), arch: bool) -> (String, (f64, f64)) {
+    let (c1, c2) = if arch {
+        let lift = (18.0 + (x2 - x1).abs() * 0.12).min(GAP_Y * 0.8);
+        (y1 - lift, y2 - lift)
+    } else {
+        ((y1 + y2) / 2.0, (y1 + y2) / 2.0)
+    };
+    // the cubic's point at t = 1/2
+    let (mx, my) = ((x1 + x2) / 2.0, 0.125 * y1 + 0.375 * c1 + 0.375 * c2 + 0.125 * y2);
+    (format!("M {} {} C {} {} {} {} {} {}", f(x1), f(y1), f(x1), f(c1), f(x2), f(c2), f(x2), f(y2)), (mx, my - 3.0))
+}
+
+/// Centres for boxes in this order, as near `wanted` as possible (least squares) with at
+/// least `gap` between neighbours: pool-adjacent-violators over the offsets.
+fn spread(wanted: &[f64], widths: &[f64], gap: f64) -> Vec<f64> {
+    let mut offset = vec![0.0; wanted.len()];
+    for k in 1..wanted.len() {
+        offset[k] = offset[k - 1] + (widths[k - 1] + widths[k]) / 2.0 + gap;
+    }
+    // blocks of (sum of targets, count)
+    let mut blocks: Vec<(f64, usize)> = Vec::new();
+    for k in 0..wanted.len() {
+        blocks.push((wanted[k] - offset[k], 1));
+        while blocks.len() > 1 {
+            let (s2, n2) = blocks[blocks.len() - 1];
+            let (s1, n1) = blocks[blocks.len() - 2];
+            if s1 / n1 as f64 <= s2 / n2 as f64 {
+                break;
+            }
+            blocks.pop();
+            let last = blocks.len() - 1;
+            blocks[last] = (s1 + s2, n1 + n2);
+        }
+    }
+    let mut out = Vec::with_capacity(wanted.len());
+    for (sum, n) in blocks {
+        let z = sum / n as f64;
+        for _ in 0..n {
+            out.push(z + offset[out.len()]);
+        }
+    }
+    out
+}
+
+/// Split `text` into lines of at most `max` characters, breaking after ", " or a space.
+fn wrap(text: &str, max: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_inclusive(' ') {
+        if !line.is_empty() && line.chars().count() + word.trim_end().chars().count() > max {
+            lines.push(line.trim_end().to_string());
+            line.clear();
+        }
+        line.push_str(word);
+    }
+    if !line.trim().is_empty() || lines.is_empty() {
+        lines.push(line.trim_end().to_string());
+    }
+    lines
+}
+
+fn text_w(text: &str, bold: bool) -> f64 {
+    text.chars().count() as f64 * if bold { CHAR_W_BOLD } else { CHAR_W }
+}
+
+/// A number rounded to 0.1, without a trailing `.0` and never `-0`.
+fn f(v: f64) -> String {
+    let r = (v * 10.0).round() / 10.0;
+    let r = if r == 0.0 { 0.0 } else { r };
+    if r.fract() == 0.0 {
+        format!("{}", r as i64)
+    } else {
+        format!("{r:.1}")
+    }
+}
+
+fn esc(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_keeps_order_and_gaps() {
+        let xs = spread(&[100.0, 100.0, 300.0], &[40.0, 40.0, 40.0], 10.0);
+        assert_eq!(xs, vec![75.0, 125.0, 300.0]);
+    }
+
+    #[test]
+    fn wrap_breaks_after_spaces() {
+        assert_eq!(wrap("move_to(pose([1, 2, 3]))", 12), vec!["move_to(pose([1,", "2, 3]))"]);
+        assert_eq!(wrap("close", 12), vec!["close"]);
+    }
+
+    #[test]
+    fn numbers_and_escapes_are_stable() {
+        assert_eq!(f(-0.04), "0");
+        assert_eq!(f(12.345), "12.3");
+        assert_eq!(esc("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+    }
+}
