@@ -35,6 +35,14 @@ pub struct EpisodeRecord {
     pub text: String,
 }
 
+/// Where a learned schema went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredSchema {
+    pub name: String,
+    /// `false`: the same schema was already stored under `name`.
+    pub new: bool,
+}
+
 /// What a load did (or would do).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LoadReport {
@@ -199,6 +207,9 @@ impl Kb {
                 }
                 let rec = EpisodeRecord { name: b.name.clone(), file: d.file.clone(), text };
                 batch.put(format!("s/{}", b.name), serde_json::to_vec(&rec).unwrap_or_default());
+                if let Some(concept) = crate::schema::Schema::read(d, b)?.goal_concept() {
+                    batch.put(format!("g/{concept}/{}", b.name), b.name.clone());
+                }
             }
         }
 
@@ -294,6 +305,54 @@ impl Kb {
                 .map(Some)
                 .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("explanation `{episode}` is unreadable: {e}") }),
         }
+    }
+
+    /// Names of the schemata that achieve goal concept `concept`, by the goal index (a prefix
+    /// scan of `g/<concept>/`, not a scan of the library).
+    pub fn schemata_for_goal(&self, concept: &str) -> Result<Vec<String>, StoreError> {
+        Ok(self.storage.scan_prefix(format!("g/{concept}/").as_bytes())?.into_iter().map(|(_, v)| String::from_utf8_lossy(&v).into_owned()).collect())
+    }
+
+    /// Store a learned schema under its goal. The same schema learned again (the same block but
+    /// for its `doc` and `learned_from`) is not stored twice; a different one for the same goal
+    /// gets the next free name (`MakeGoal_2`, ...).
+    pub fn store_learned(&self, learned: &crate::learn::Learned) -> Result<StoredSchema, LoadError> {
+        let concept = learned.schema.goal_concept().unwrap_or_default();
+        let essence = |b: &crate::lang::ast::Block| -> Vec<Item> {
+            b.items
+                .iter()
+                .filter(|i| !matches!(i, Item::Clause(c) if c.head.pred == "doc" || c.head.pred == "learned_from"))
+                .cloned()
+                .collect()
+        };
+        let mine = essence(&learned.schema.block);
+        let stored = self.knowledge()?;
+        let existing = crate::schema::read_schemata(&[&stored])?;
+        for name in self.schemata_for_goal(&concept)? {
+            if let Some(old) = existing.iter().find(|s| s.id.0 == name) {
+                if essence(&old.block) == mine {
+                    return Ok(StoredSchema { name, new: false });
+                }
+            }
+        }
+        let base = learned.schema.id.0.clone();
+        let mut name = base.clone();
+        let mut k = 1;
+        while existing.iter().any(|s| s.id.0 == name) {
+            k += 1;
+            name = format!("{base}_{k}");
+        }
+        let mut block = learned.schema.block.clone();
+        block.name = name.clone();
+        let text = crate::lang::print(&Module { items: vec![Item::Block(block)] });
+        let rec = EpisodeRecord { name: name.clone(), file: format!("learned from {}", learned.schema.learned_from.clone().unwrap_or_default()), text };
+        let mut b = Batch::default();
+        b.put(format!("s/{name}"), serde_json::to_vec(&rec).unwrap_or_default());
+        b.put(format!("g/{concept}/{name}"), name.clone());
+        b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+        self.storage.apply(b)?;
+        self.storage.flush()?;
+        Ok(StoredSchema { name, new: true })
     }
 
     /// Validate and write (no further checks).

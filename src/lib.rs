@@ -13,6 +13,7 @@ mod emulator;
 mod kb;
 mod mechanism;
 mod knowledge;
+mod learn;
 mod render;
 mod rules;
 mod schema;
@@ -25,7 +26,7 @@ pub mod embedded {
     pub use crate::embedded_files::{DOMAIN, PAPER, SCHEMATA};
 }
 
-pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad};
+pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad, StoredSchema};
 pub use knowledge::{check_doc, read_episode, read_pose, Doc, Episode, Src, MAX_LENGTH};
 pub use lang::{LangError, LangErrorKind};
 pub use storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
@@ -37,6 +38,7 @@ pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainCo
 pub use rules::{
     Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
 };
+pub use learn::{generalize, LearnError, Learned};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};

@@ -60,11 +60,24 @@ pub struct Schema {
     pub bounds: Vec<(String, Term)>,
     /// Rules given directly in the block (heads named after the schema).
     pub rules: Vec<Clause>,
+    /// `applicable(roles) :- constraints.`: the conditions on the pieces under which the
+    /// schema is causally correct (learned schemata); part of its recognition.
+    pub applicable: Vec<Clause>,
+    /// `learned_from(EPISODE)`: the episode a learned schema was generalized from.
+    pub learned_from: Option<String>,
+    /// `achieves(GOAL)`: the goal concept a learned schema builds, as a term.
+    pub achieves: Option<Term>,
+    /// `subgoal(K, FLUENT, HOW)`: the K-th fluent to make true before the steps, if it does not
+    /// hold, and the schema instance that achieved it when learned.
+    pub subgoals: Vec<(u32, Term, Term)>,
     /// The block as written.
     pub block: Block,
 }
 
-const DECLS: &[&str] = &["doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds"];
+const DECLS: &[&str] = &[
+    "doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds", "learned_from",
+    "achieves", "subgoal",
+];
 
 impl Schema {
     /// Read a `schema NAME { ... }` block of `doc`.
@@ -85,6 +98,10 @@ impl Schema {
             offsets: Vec::new(),
             bounds: Vec::new(),
             rules: Vec::new(),
+            applicable: Vec::new(),
+            learned_from: None,
+            achieves: None,
+            subgoals: Vec::new(),
             block: b.clone(),
         };
         let mut saw_roles = false;
@@ -95,6 +112,10 @@ impl Schema {
                 Item::Block(inner) => return Err(err(inner.span, "blocks do not nest inside a schema".into())),
             };
             if c.kind != ClauseKind::Fact {
+                if c.head.pred == "applicable" {
+                    s.applicable.push(c.clone());
+                    continue;
+                }
                 if c.head.pred != b.name {
                     return Err(err(c.head.span, format!("a rule in schema {} must define `{}(..)`, not `{}`", b.name, b.name, c.head.pred)));
                 }
@@ -142,6 +163,18 @@ impl Schema {
                         s.when.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a condition such as hole(?p, ?h), found {}", a.describe())))?);
                     }
                 }
+                "learned_from" => match args.as_slice() {
+                    [Term::Sym(e, _)] => s.learned_from = Some(e.clone()),
+                    _ => return Err(err(c.head.span, "expected learned_from(EPISODE)".into())),
+                },
+                "achieves" => match args.as_slice() {
+                    [g @ Term::Compound(..)] | [g @ Term::Sym(..)] => s.achieves = Some(g.clone()),
+                    _ => return Err(err(c.head.span, "expected achieves(Concept(?a, ...))".into())),
+                },
+                "subgoal" => match args.as_slice() {
+                    [Term::Num(k, _), f, how] if *k >= 1.0 && k.fract() == 0.0 => s.subgoals.push((*k as u32, f.clone(), how.clone())),
+                    _ => return Err(err(c.head.span, "expected subgoal(N, FLUENT, SCHEMA(..))".into())),
+                },
                 "transform" => match args.as_slice() {
                     [from @ Term::Compound(f, fa, _), to @ Term::Compound(t, ta, _), Term::Compound(g, given, _)]
                         if f == "from" && t == "to" && g == "given" && fa.len() == 2 && ta.len() == 2 =>
@@ -185,6 +218,14 @@ impl Schema {
         Ok(s)
     }
 
+    /// The goal concept a learned schema achieves (`Concept`).
+    pub fn goal_concept(&self) -> Option<String> {
+        match self.achieves.as_ref()? {
+            Term::Compound(f, _, _) | Term::Sym(f, _) => Some(f.clone()),
+            _ => None,
+        }
+    }
+
     /// The instance atom's arity: start and end for tasks, then the roles.
     pub fn arity(&self) -> usize {
         self.roles.len() + if self.kind == SchemaKind::Task { 2 } else { 0 }
@@ -192,6 +233,28 @@ impl Schema {
 
     /// The rules that recognise instances of this schema.
     pub fn recognition_rules(&self) -> Vec<Clause> {
+        let mut out = self.recognition_rules_inner();
+        if !self.applicable.is_empty() {
+            let pred = self.applicable_pred();
+            let head_args: Vec<Term> = self.applicable[0].head.args.clone();
+            for r in &mut out {
+                r.body.push(Literal::Pos(Atom::new(pred.clone(), head_args.clone())));
+            }
+            for a in &self.applicable {
+                let mut c = a.clone();
+                c.head.pred = pred.clone();
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    /// The relation the `applicable` rules define, `NAME__applicable`.
+    pub fn applicable_pred(&self) -> String {
+        format!("{}__applicable", self.id.0)
+    }
+
+    fn recognition_rules_inner(&self) -> Vec<Clause> {
         if !self.rules.is_empty() {
             return self.rules.clone();
         }

@@ -87,6 +87,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             super::explain::run_why(&cli.store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
         Cmd::Query { file, episode, why, json, dot } => super::query::run(&cli.store, &file, episode.as_deref(), why, json, dot),
+        Cmd::Learn { target, episode, json } => super::learn::run_learn(&cli.store, &target, episode.as_deref(), json),
+        Cmd::Schemas { action, json } => {
+            let show = match &action {
+                Some(super::SchemasCmd::Show { name }) => Some(name.as_str()),
+                None => None,
+            };
+            super::learn::run_schemas(&cli.store, show, json)
+        }
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;
             super::demo::run(&kb, &cli.store)

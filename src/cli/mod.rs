@@ -7,6 +7,7 @@
 mod commands;
 mod demo;
 mod explain;
+mod learn;
 mod query;
 mod render;
 mod simulate;
@@ -105,6 +106,24 @@ pub enum Cmd {
         #[arg(long, conflicts_with_all = ["json", "why"])]
         dot: bool,
     },
+    /// Explain an episode, generalize the explanation into a task schema and store it by goal.
+    Learn {
+        /// A facts file, or the name of a stored episode.
+        target: String,
+        #[arg(long)]
+        episode: Option<String>,
+        /// Print JSON: schema, goal, roles, constraints, steps.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the schema library (name, goal, origin), or print one schema.
+    Schemas {
+        #[command(subcommand)]
+        action: Option<SchemasCmd>,
+        /// Print JSON: [{"name", "goal", "origin"}].
+        #[arg(long)]
+        json: bool,
+    },
     /// Load the paper's training episode into the store, simulate it and tell what happens.
     Demo,
     /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
@@ -127,6 +146,12 @@ pub enum Cmd {
         #[arg(short = 'o', long = "out")]
         out: PathBuf,
     },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum SchemasCmd {
+    /// Print a schema in the facts language.
+    Show { name: String },
 }
 
 /// Errors the CLI distinguishes by exit code.

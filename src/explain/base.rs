@@ -38,6 +38,10 @@ pub const SHAFT_STOP: &str = "shaft_stop";
 /// own frame (its bounding box).
 pub const GRASPABLE: &str = "graspable";
 
+/// The relations that do not change during an episode (pieces, features, fits).
+pub const STATIC_RELATIONS: &[&str] =
+    &[PIECE, HOLE, HOLE_KIND, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, HOLE_DEPTH, HOLE_RADIUS, SHAFT_STOP, GRASPABLE];
+
 /// The kind of a command, as `command/2` names it.
 pub fn command_kind(c: &Command) -> &'static str {
     match c {

@@ -64,6 +64,13 @@ impl Library {
         level
     }
 
+    /// The same library without the learned schemata that achieve `concept` (to learn a goal
+    /// afresh rather than from what was learned of it before).
+    pub fn without_learned_for(&self, concept: &str) -> Library {
+        let keep: Vec<Schema> = self.schemata.iter().filter(|s| s.goal_concept().as_deref() != Some(concept)).cloned().collect();
+        Library::new(keep, self.clauses.clone())
+    }
+
     pub fn schemata(&self) -> &[Schema] {
         &self.schemata
     }
@@ -79,6 +86,13 @@ impl Library {
     pub fn clauses(&self) -> &[Clause] {
         &self.clauses
     }
+    /// Whether `pred` is a relation given by facts of the knowledge (a domain parameter such
+    /// as `revolute_max_travel`), not derived by a rule.
+    pub fn is_knowledge_fact(&self, pred: &str) -> bool {
+        pred != "motion" && pred != "resource" && self.clauses.iter().any(|c| c.head.pred == pred && c.body.is_empty())
+            && !self.clauses.iter().any(|c| c.head.pred == pred && !c.body.is_empty())
+    }
+
     /// Fluents that are the gripper's own state (`resource(F)` facts).
     pub fn resources(&self) -> &[Term] {
         &self.resources

@@ -17,7 +17,7 @@ mod query;
 mod report;
 mod svg;
 
-pub use base::{command_kind, untimed_term};
+pub use base::{command_kind, untimed_term, STATIC_RELATIONS};
 pub use library::Library;
 pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
@@ -77,6 +77,9 @@ pub struct Explanation {
     pub suggested_schemata: Vec<String>,
     /// The result's joints as mechanism schemata (hooks, variables, bounds), checked.
     pub joints: Vec<crate::mechanism::Joint>,
+    /// The goal fact's proof (for the generalizer).
+    #[serde(skip)]
+    pub goal_proof: Option<crate::rules::Proof>,
 }
 
 /// Settings of the analyzer.
@@ -169,6 +172,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
             trace: Some(trace),
             suggested_schemata,
             joints: Vec::new(),
+            goal_proof: None,
         });
     };
     let network = network::build(&engine, lib, &proof, &selected);
@@ -205,6 +209,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         trace: Some(trace),
         suggested_schemata,
         joints,
+        goal_proof: Some(proof),
     })
 }
 

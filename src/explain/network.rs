@@ -63,6 +63,9 @@ pub struct Instance {
     pub uses: Vec<FluentUse>,
     /// Static conditions it checked (features, fits, comparisons), instantiated.
     pub conditions: Vec<String>,
+    /// Its proof (kept for the generalizer).
+    #[serde(skip)]
+    pub proof: Option<Proof>,
 }
 
 /// The explanation network.
@@ -139,8 +142,6 @@ pub fn match_term(pattern: &Term, g: &Term, b: &mut HashMap<String, Term>) -> bo
     }
 }
 
-/// Relations whose facts, used by a recognition, count as static conditions.
-const STATIC: &[&str] = &["hole", "hole_kind", "shaft", "piece", "revolute_max_travel", "motion", "command"];
 
 struct Builder<'a> {
     engine: &'a Engine,
@@ -238,6 +239,7 @@ impl<'a> Builder<'a> {
                 parts: Vec::new(),
                 uses: Vec::new(),
                 conditions: p.conditions.clone(),
+                proof: Some(p.clone()),
             });
             self.by_text.insert(p.fact.clone(), id);
             self.pending.push(id);
@@ -263,7 +265,8 @@ impl<'a> Builder<'a> {
             }
             return;
         }
-        if p.premises.is_empty() && STATIC.contains(&pred.as_str()) && pred != "command" && pred != "motion" {
+        let is_static = super::base::STATIC_RELATIONS.contains(&pred.as_str()) || self.lib.is_knowledge_fact(&pred);
+        if p.premises.is_empty() && is_static {
             if let Some(cur) = current {
                 let c = &mut self.net.instances[cur.0 as usize].conditions;
                 if !c.contains(&p.fact) {
@@ -355,6 +358,7 @@ impl<'a> Builder<'a> {
                     parts: Vec::new(),
                     uses: Vec::new(),
                     conditions: Vec::new(),
+                    proof: None,
                 });
                 self.by_text.insert(c.text.clone(), id);
                 id

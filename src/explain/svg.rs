@@ -3,13 +3,16 @@
 //! Rows, bottom to top: the episode's commands (needed ones filled and bold, the others
 //! dashed and grey); the task instances by height (a task with no task parts is on the
 //! first row, a task on the row above its highest part); the joint instances the same way;
-//! the goal. Given facts (fluents true from the start) are small ellipses in a band just
-//! below their lowest user. A task's preferred place is over the middle of its commands;
-//! a joint's and the goal's, the mean of what feeds them. Each row is ordered by preferred
-//! place (then first command, then text) and boxes are pushed apart as little as possible
-//! (isotonic regression over the row's order, so the result depends on nothing but the
-//! input). Edges: command -> the innermost instances covering it; part -> whole (dashed);
-//! achiever -> user (a curve labelled with the fluent); given -> user; roots -> goal.
+//! the goal. Given facts (fluents true from the start, and the static fits and dimensions an
+//! instance's constraints checked) are small ellipses at the left of the box they feed.
+//!
+//! A task's preferred place is over the middle of its commands; a joint's and the goal's,
+//! the mean of what feeds them from below. Each row is ordered by preferred place (then
+//! first command, then text) and its boxes pushed apart as little as possible (isotonic
+//! regression over the row's order), so the drawing depends on nothing but the input.
+//! Edges: command -> the innermost instances covering it; part -> whole (dashed); achiever
+//! -> user (a curve labelled with the fluents it made true); given -> user; roots -> goal.
+//! Edges meeting one side of a box are spread along it in the order of their other ends.
 //! Text widths are estimated per character; every number is rounded to 0.1 px.
 
 use super::network::{InstanceId, Source};
@@ -42,7 +45,7 @@ const BAND: f64 = 22.0;
 /// Space between a given-fact ellipse and the box it feeds.
 const GIVEN_GAP: f64 = 14.0;
 const WRAP_COMMAND: usize = 28;
-const WRAP_INSTANCE: usize = 36;
+const WRAP_INSTANCE: usize = 56;
 
 #[derive(Clone, Debug, PartialEq)]
 enum Kind {
@@ -84,11 +87,6 @@ impl Node {
     }
     fn bottom(&self) -> f64 {
         self.y + self.h / 2.0
-    }
-    /// A point on the top (or bottom) side, as near `toward` as the corners allow.
-    fn side(&self, toward: f64, top: bool) -> (f64, f64) {
-        let inset = (self.w / 2.0 - 10.0).max(0.0);
-        (toward.clamp(self.x - inset, self.x + inset), if top { self.top() } else { self.bottom() })
     }
 }
 
@@ -160,7 +158,7 @@ impl Diagram {
                 Some((s, e)) if e < s => lines.push(format!("no command, after {e}")),
                 Some((s, e)) if s == e => lines.push(format!("command {s}")),
                 Some((s, e)) => lines.push(format!("commands {s}-{e}")),
-                None => lines.push("joint".into()),
+                None => {}
             }
             let start = i.interval.map_or(0, |(s, _)| s);
             inst_node.insert(i.id, self.nodes.len());
@@ -188,10 +186,13 @@ impl Diagram {
             }
         }
         // parts, achievers, givens
-        let mut givens: BTreeMap<usize, BTreeSet<String>> = BTreeMap::new();
+        let mut givens: BTreeMap<usize, BTreeSet<(String, &'static str)>> = BTreeMap::new();
         let mut seen = BTreeSet::new();
         for i in &net.instances {
             let me = inst_node[&i.id];
+            for c in i.conditions.iter().filter(|c| is_static_constraint(c)) {
+                givens.entry(me).or_default().insert((c.clone(), "static"));
+            }
             for p in &i.parts {
                 if seen.insert((inst_node[p], me, String::new())) {
                     self.edges.push(Edge { from: inst_node[p], to: me, kind: EdgeKind::PartOf });
@@ -206,7 +207,7 @@ impl Diagram {
                         }
                     }
                     Source::Initial => {
-                        givens.entry(me).or_default().insert(u.fluent.clone());
+                        givens.entry(me).or_default().insert((u.fluent.clone(), "given"));
                     }
                     Source::Internal | Source::Resource => {}
                 }
@@ -215,9 +216,13 @@ impl Diagram {
         // one ellipse per given fluent and user, at the user's left
         for (user, fluents) in givens {
             let row = self.nodes[user].row;
-            for fluent in fluents {
+            let mut shown = BTreeSet::new();
+            for (fluent, what) in fluents {
+                if !shown.insert(fluent.clone()) {
+                    continue;
+                }
                 let g = self.nodes.len();
-                self.push(Kind::Given, vec![fluent.clone()], format!("given: {fluent}"), row, (0, fluent.clone()), false);
+                self.push(Kind::Given, vec![fluent.clone()], format!("{what}: {fluent}"), row, (0, fluent.clone()), false);
                 self.attached.entry(user).or_default().push(g);
                 self.edges.push(Edge { from: g, to: user, kind: EdgeKind::Uses });
             }
@@ -378,7 +383,7 @@ impl Diagram {
             r##"<text x="{}" y="{}" fill="#555">{}</text>"##,
             f(MARGIN),
             f(MARGIN + 30.0),
-            esc("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given from the start.")
+            esc("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given (true from the start, or a static fit or dimension).")
         );
 
         // edges, in the order built
@@ -464,7 +469,9 @@ impl Diagram {
                 }
             })
             .collect();
-        let mut at: BTreeMap<(usize, bool), Vec<(f64, usize, usize)>> = BTreeMap::new();
+        // (node, top side?) -> (x of the other end, edge, which end)
+        type Side = (usize, bool);
+        let mut at: BTreeMap<Side, Vec<(f64, usize, usize)>> = BTreeMap::new();
         for (k, e) in self.edges.iter().enumerate() {
             if e.kind == EdgeKind::Uses {
                 continue;
@@ -505,7 +512,7 @@ impl Diagram {
         let first_y = n.top() + PAD_Y + LINE_H - 3.0;
         let (class, id, rect, weight, fill_text) = match &n.kind {
             Kind::Command { index, needed: true } => {
-                ("command needed".to_string(), format!("command-{index}"), format!(r##"rx="2" fill="#cfe8cf" stroke="#2f6b2f" stroke-width="1.6""##), true, "#000")
+                ("command needed".to_string(), format!("command-{index}"), r##"rx="2" fill="#cfe8cf" stroke="#2f6b2f" stroke-width="1.6""##.to_string(), true, "#000")
             }
             Kind::Command { index, needed: false } => (
                 "command not-needed".to_string(),
@@ -547,6 +554,20 @@ impl Diagram {
             let _ = write!(s, r#"<text x="{text_x}" y="{}" text-anchor="middle" fill="{colour}"{extra}>{}</text>"#, f(first_y + k as f64 * LINE_H), esc(line));
         }
         s.push_str("</g>\n");
+    }
+}
+
+/// Whether an instance's condition is drawn as a given fact: a ground fact of three or more
+/// arguments (the fits and dimensions a constraint rests on). Comparisons, negations and the
+/// one- and two-place features (`piece(P)`, `hole(P, H)`), which the box's own text names,
+/// are not.
+fn is_static_constraint(c: &str) -> bool {
+    if c.starts_with("not ") || c.contains(['?', '<', '>', '=', '!']) {
+        return false;
+    }
+    match super::network::parse_fact(c) {
+        Some((pred, args)) => args.len() >= 3 && pred != "fl" && pred != "became" && pred.starts_with(|ch: char| ch.is_ascii_lowercase()),
+        None => false,
     }
 }
 

@@ -1,0 +1,83 @@
+//! `robbie learn` and `robbie schemas`: generalize an explained episode into a stored schema; list and show the library.
+
+use super::commands::open_kb;
+use super::explain::explanation_with_library;
+use super::CliError;
+use std::path::Path;
+
+pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
+    let (kb, x, lib) = explanation_with_library(store, target, which)?;
+    // learn the goal afresh: explain again without what was learned of this goal before
+    let concept = x.goal.split('(').next().unwrap_or_default().to_string();
+    let (x, lib) = if lib.schemata().iter().any(|s| s.goal_concept().as_deref() == Some(concept.as_str())) {
+        let fresh = lib.without_learned_for(&concept);
+        let (ep, _) = super::commands::resolve_episode(&kb, target, which)?;
+        let x = robbie::explain(&ep, &fresh, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
+        (x, fresh)
+    } else {
+        (x, lib)
+    };
+    let learned = robbie::generalize(&x, &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let stored = kb.store_learned(&learned)?;
+    kb.flush()?;
+    if json {
+        let out = serde_json::json!({
+            "schema": stored.name,
+            "new": stored.new,
+            "goal": learned.goal,
+            "roles": learned.roles,
+            "constraints": learned.constraints,
+            "steps": learned.steps,
+            "text": learned.text,
+        });
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    } else {
+        if stored.new {
+            println!("# learned {} from episode {}, stored under goal {}", stored.name, x.episode, learned.goal);
+        } else {
+            println!("# the schema learned from {} is already stored as {} (not duplicated)", x.episode, stored.name);
+        }
+        print!("{}", learned.text);
+        println!("# steps:");
+        for s in &learned.steps {
+            println!("#   {s}");
+        }
+    }
+    Ok(())
+}
+
+pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), CliError> {
+    let kb = open_kb(store)?;
+    let recs = kb.schema_records()?;
+    kb.flush()?;
+    if let Some(name) = show {
+        let rec = recs.iter().find(|r| r.name == name).ok_or_else(|| {
+            anyhow::anyhow!("no schema `{name}` in the store; stored: {}", recs.iter().map(|r| r.name.as_str()).collect::<Vec<_>>().join(", "))
+        })?;
+        print!("{}", rec.text);
+        return Ok(());
+    }
+    let k = kb.knowledge()?;
+    let schemata = robbie::read_schemata(&[&k])?;
+    let rows: Vec<(String, String, String)> = recs
+        .iter()
+        .map(|r| {
+            let s = schemata.iter().find(|s| s.id.0 == r.name);
+            let goal = s.and_then(|s| s.achieves.as_ref()).map(|g| g.to_string()).unwrap_or_else(|| "-".into());
+            let origin = match s.and_then(|s| s.learned_from.clone()) {
+                Some(e) => format!("learned from {e}"),
+                None => format!("built-in ({})", r.file),
+            };
+            (r.name.clone(), goal, origin)
+        })
+        .collect();
+    if json {
+        let out: Vec<serde_json::Value> = rows.iter().map(|(n, g, o)| serde_json::json!({ "name": n, "goal": g, "origin": o })).collect();
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    } else {
+        for (n, g, o) in rows {
+            println!("{n:<28} {g:<40} {o}");
+        }
+    }
+    Ok(())
+}

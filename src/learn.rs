@@ -1,0 +1,658 @@
+//! The generalizer (section 4.5): explanation-based generalization of an explanation's proof into a learned task schema, written in the facts language.
+//!
+//! Goal regression over the proof: starting from the goal concept's definition with fresh
+//! variables, every rule application of the proof is renamed apart and unified with the
+//! literal it proves, so only the bindings the rules force survive; constants the proof did
+//! not depend on (piece names, positions, where a blocker was put) become variables. A fluent
+//! that an instance used and another instance made true is a causal link: the achiever is
+//! regressed through the schema effect that matches the fluent, so only the variables the
+//! link shares are tied (the piece moved aside to clear the wheel stays a free variable).
+//! Operational conditions (static facts of the pieces and the comparisons on them) become the
+//! schema's `applicable` rule; anything about time (command numbers, steps) is dropped.
+//!
+//! The achievers that make the goal's joints true are the schema's steps; the others become
+//! ordered subgoals (`subgoal(K, FLUENT, HOW)`), to be achieved at planning time only if the
+//! fluent does not already hold.
+
+use crate::explain::{parse_fact, Explanation, InstanceId, Library, Source};
+use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
+use crate::rules::Proof;
+use crate::schema::{Schema, SchemaKind};
+use std::collections::{BTreeSet, HashMap};
+
+/// Why nothing could be learned.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum LearnError {
+    #[error("the goal {goal} of episode {episode} is not reached ({unmet}); there is nothing to learn")]
+    NotAchieved { episode: String, goal: String, unmet: String },
+    #[error("the explanation of {episode} has no proof to generalize")]
+    NoProof { episode: String },
+    #[error("the generalized schema does not read back: {0}")]
+    Invalid(String),
+}
+
+/// A learned schema and its parts as text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Learned {
+    pub schema: Schema,
+    /// The schema block as facts-language text.
+    pub text: String,
+    /// The goal it achieves, generalized: `Concept(?a, ?c)`.
+    pub goal: String,
+    pub roles: Vec<String>,
+    pub constraints: Vec<String>,
+    pub steps: Vec<String>,
+}
+
+/// Relations whose facts are time-stamped: their first argument (and for schema instances the
+/// first two) is a step.
+const TIMED: &[&str] = &["fl", "became", "since", "holds", "step", "command", "last"];
+
+struct Achiever {
+    id: InstanceId,
+    start: u32,
+    /// The instance head, generalized (time arguments included).
+    head: Term,
+    /// Role variable -> generalized variable, for unifying further effects.
+    roles: HashMap<String, Term>,
+    provides: Vec<Term>,
+    /// Some fluent it provides is used by a joint.
+    for_joint: bool,
+}
+
+struct Ebg<'a> {
+    x: &'a Explanation,
+    lib: &'a Library,
+    /// The commands of the achiever being regressed: links inside them are its own.
+    scope: Vec<(u32, u32)>,
+    subst: HashMap<String, Term>,
+    fresh: u32,
+    time: BTreeSet<String>,
+    constraints: Vec<Literal>,
+    achievers: Vec<Achiever>,
+}
+
+/// Generalize an explanation into a learned schema named `Make<Concept>`.
+pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError> {
+    if !x.achieved {
+        return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
+    }
+    let proof = x.goal_proof.as_ref().ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
+    let (concept, args) = parse_fact(&proof.fact).ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
+    let mut g = Ebg { x, lib, scope: Vec::new(), subst: HashMap::new(), fresh: 0, time: BTreeSet::new(), constraints: Vec::new(), achievers: Vec::new() };
+    let goal_vars: Vec<Term> = args.iter().map(|_| g.var("goal")).collect();
+    let goal = Term::app(concept.clone(), goal_vars.clone());
+    g.node(proof, &goal, true);
+    g.finish(&concept, &goal, proof)
+}
+
+fn var(name: &str) -> Term {
+    Term::Var(name.to_string(), Span::default())
+}
+
+fn atom_term(a: &Atom) -> Term {
+    Term::app(a.pred.clone(), a.args.clone())
+}
+
+fn term_atom(t: &Term) -> Option<Atom> {
+    match t {
+        Term::Compound(f, a, _) => Some(Atom::new(f.clone(), a.clone())),
+        Term::Sym(f, _) => Some(Atom::new(f.clone(), Vec::new())),
+        _ => None,
+    }
+}
+
+fn vars_of(t: &Term, out: &mut Vec<String>) {
+    match t {
+        Term::Var(v, _) => {
+            if !out.contains(v) {
+                out.push(v.clone())
+            }
+        }
+        Term::Compound(_, a, _) | Term::List(a, _) => a.iter().for_each(|x| vars_of(x, out)),
+        Term::Arith(_, l, r, _) => {
+            vars_of(l, out);
+            vars_of(r, out);
+        }
+        _ => {}
+    }
+}
+
+fn literal_vars(l: &Literal) -> Vec<String> {
+    let mut v = Vec::new();
+    match l {
+        Literal::Pos(a) | Literal::Neg(a) => a.args.iter().for_each(|t| vars_of(t, &mut v)),
+        Literal::Cmp { left, right, .. } => {
+            vars_of(left, &mut v);
+            vars_of(right, &mut v);
+        }
+    }
+    v
+}
+
+fn map_term(t: &Term, f: &mut impl FnMut(&str) -> Term) -> Term {
+    match t {
+        Term::Var(v, _) => f(v),
+        Term::Compound(n, a, s) => Term::Compound(n.clone(), a.iter().map(|x| map_term(x, f)).collect(), *s),
+        Term::List(a, s) => Term::List(a.iter().map(|x| map_term(x, f)).collect(), *s),
+        Term::Arith(op, l, r, s) => Term::Arith(*op, Box::new(map_term(l, f)), Box::new(map_term(r, f)), *s),
+        other => other.clone(),
+    }
+}
+
+fn map_literal(l: &Literal, f: &mut impl FnMut(&str) -> Term) -> Literal {
+    match l {
+        Literal::Pos(a) => Literal::Pos(Atom::new(a.pred.clone(), a.args.iter().map(|t| map_term(t, f)).collect())),
+        Literal::Neg(a) => Literal::Neg(Atom::new(a.pred.clone(), a.args.iter().map(|t| map_term(t, f)).collect())),
+        Literal::Cmp { op, left, right, span } => Literal::Cmp { op: *op, left: map_term(left, f), right: map_term(right, f), span: *span },
+    }
+}
+
+impl<'a> Ebg<'a> {
+    fn var(&mut self, hint: &str) -> Term {
+        self.fresh += 1;
+        var(&format!("{hint}__{}", self.fresh))
+    }
+
+    fn resolve(&self, t: &Term) -> Term {
+        let mut guard = 0;
+        map_term(t, &mut |v| {
+            let mut cur = var(v);
+            while let Term::Var(name, _) = &cur {
+                guard += 1;
+                match self.subst.get(name) {
+                    Some(next) if guard < 10_000 => cur = next.clone(),
+                    _ => break,
+                }
+            }
+            if matches!(cur, Term::Var(..)) {
+                cur
+            } else {
+                self.resolve(&cur)
+            }
+        })
+    }
+
+    fn unify(&mut self, a: &Term, b: &Term) -> bool {
+        let (a, b) = (self.resolve(a), self.resolve(b));
+        match (&a, &b) {
+            (Term::Var(x, _), Term::Var(y, _)) if x == y => true,
+            (Term::Var(x, _), _) => {
+                self.subst.insert(x.clone(), b.clone());
+                true
+            }
+            (_, Term::Var(y, _)) => {
+                self.subst.insert(y.clone(), a.clone());
+                true
+            }
+            (Term::Num(x, _), Term::Num(y, _)) => x == y,
+            (Term::Sym(x, _), Term::Sym(y, _)) | (Term::Str(x, _), Term::Str(y, _)) => x == y,
+            (Term::Compound(f, xs, _), Term::Compound(g, ys, _)) if f == g && xs.len() == ys.len() => {
+                xs.iter().zip(ys).all(|(x, y)| self.unify(x, y))
+            }
+            (Term::List(xs, _), Term::List(ys, _)) if xs.len() == ys.len() => xs.iter().zip(ys).all(|(x, y)| self.unify(x, y)),
+            _ => false,
+        }
+    }
+
+    /// The clause of a proof node, its variables renamed apart.
+    fn clause_of(&mut self, p: &Proof) -> Option<Clause> {
+        let text = p.rule_text.as_ref()?;
+        let m = crate::lang::parse(text, "rule").ok()?;
+        let Item::Clause(c) = m.items.into_iter().next()? else { return None };
+        self.fresh += 1;
+        let k = self.fresh;
+        let mut rename = |v: &str| var(&format!("{v}__r{k}"));
+        let head = Atom::new(c.head.pred.clone(), c.head.args.iter().map(|t| map_term(t, &mut rename)).collect());
+        let body = c.body.iter().map(|l| map_literal(l, &mut rename)).collect();
+        Some(Clause { kind: c.kind, head, body, span: Span::default() })
+    }
+
+    fn mark_time(&mut self, a: &Atom) {
+        let n = if TIMED.contains(&a.pred.as_str()) {
+            1
+        } else if a.pred == "next" {
+            2
+        } else if self.lib.schema(&a.pred).is_some_and(|s| s.kind == SchemaKind::Task) {
+            2
+        } else {
+            0
+        };
+        for t in a.args.iter().take(n) {
+            if let Term::Var(v, _) = t {
+                self.time.insert(v.clone());
+            }
+        }
+    }
+
+    fn is_static(&self, pred: &str) -> bool {
+        crate::explain::STATIC_RELATIONS.contains(&pred) || self.lib.is_knowledge_fact(pred)
+    }
+
+    /// Regress proof node `p`, which proves `target` (generalized).
+    fn node(&mut self, p: &Proof, target: &Term, under_joint: bool) {
+        let Some((pred, _)) = parse_fact(&p.fact) else { return };
+        if p.rule.is_none() {
+            if self.is_static(&pred) {
+                if let Some(a) = term_atom(target) {
+                    self.constraints.push(Literal::Pos(a));
+                }
+            }
+            return;
+        }
+        let Some(clause) = self.clause_of(p) else { return };
+        if !self.unify(&atom_term(&clause.head), target) {
+            return;
+        }
+        self.mark_time(&clause.head);
+        let joint_here = under_joint || self.lib.schema(&pred).is_some_and(|s| s.kind == SchemaKind::Joint);
+        for l in &clause.body {
+            if let Literal::Pos(a) = l {
+                self.mark_time(a);
+            }
+        }
+        for (j, prem) in p.premises.iter().enumerate() {
+            let Some(&li) = p.premise_literals.get(j) else { continue };
+            let Some(Literal::Pos(a)) = clause.body.get(li) else { continue };
+            if (a.pred == "fl" || a.pred == "became") && a.args.len() == 2 {
+                if let Some((_, gargs)) = parse_fact(&prem.fact) {
+                    if let (Some(t), Some(ground)) = (gargs.first(), gargs.get(1)) {
+                        self.fluent(&a.args[1], ground, t, joint_here && self.lib.schema(&pred).is_some_and(|s| s.kind == SchemaKind::Joint));
+                    }
+                }
+                continue;
+            }
+            self.node(prem, &atom_term(a), joint_here);
+        }
+        for (i, l) in clause.body.iter().enumerate() {
+            if !p.premise_literals.contains(&i) {
+                self.constraints.push(l.clone());
+            }
+        }
+    }
+
+    /// A fluent use: if another instance made it true, regress that achiever.
+    fn fluent(&mut self, pattern: &Term, ground: &Term, at: &Term, by_joint: bool) {
+        let fluent = ground.to_string();
+        let at = match at {
+            Term::Num(x, _) => *x as u32,
+            _ => return,
+        };
+        let source = self
+            .x
+            .network
+            .instances
+            .iter()
+            .flat_map(|i| i.uses.iter())
+            .find(|u| u.fluent == fluent && u.at == at && matches!(u.source, Source::By(_)))
+            .map(|u| u.source.clone());
+        let Some(Source::By(id)) = source else { return };
+        let inst = self.x.network.get(id).clone();
+        // an achiever inside the commands of the one being regressed is one of its own parts
+        if let (Some((a, e)), Some(&(s, t))) = (inst.interval, self.scope.last()) {
+            if s <= a && e <= t {
+                return;
+            }
+        }
+        let Some(schema) = self.lib.schema(&inst.schema.0).cloned() else { return };
+        let known = self.achievers.iter().position(|a| a.id == id);
+        let k = match known {
+            Some(k) => k,
+            None => {
+                let roles: HashMap<String, Term> = schema.roles.iter().map(|r| (r.clone(), self.var(r))).collect();
+                let (t0, t1) = (self.var("t"), self.var("t"));
+                let mut head_args = if schema.kind == SchemaKind::Task { vec![t0.clone(), t1.clone()] } else { Vec::new() };
+                head_args.extend(schema.roles.iter().map(|r| roles[r].clone()));
+                for t in [&t0, &t1] {
+                    if let Term::Var(v, _) = t {
+                        self.time.insert(v.clone());
+                    }
+                }
+                let head = Term::app(schema.id.0.clone(), head_args);
+                self.achievers.push(Achiever {
+                    id,
+                    start: inst.interval.map(|(s, _)| s).unwrap_or(0),
+                    head: head.clone(),
+                    roles,
+                    provides: Vec::new(),
+                    for_joint: false,
+                });
+                let k = self.achievers.len() - 1;
+                if let Some(p) = inst.proof.clone() {
+                    self.scope.push(inst.interval.unwrap_or((0, u32::MAX)));
+                    self.node(&p, &head, false);
+                    self.scope.pop();
+                }
+                k
+            }
+        };
+        // tie the consumer's pattern to the achiever through the effect that matches
+        let values: HashMap<String, Term> = schema.roles.iter().cloned().zip(inst.bindings.iter().map(|(_, v)| Term::sym(v.clone()))).collect();
+        let effect = schema.effects.iter().find(|e| {
+            let mut b = values.clone();
+            crate::explain::match_term(e, ground, &mut b)
+        });
+        if let Some(e) = effect.cloned() {
+            let roles = self.achievers[k].roles.clone();
+            self.fresh += 1;
+            let n = self.fresh;
+            let renamed = map_term(&e, &mut |v| roles.get(v).cloned().unwrap_or_else(|| var(&format!("{v}__e{n}"))));
+            self.unify(&renamed, pattern);
+        }
+        self.achievers[k].provides.push(pattern.clone());
+        self.achievers[k].for_joint |= by_joint;
+    }
+
+    fn finish(mut self, concept: &str, goal: &Term, proof: &Proof) -> Result<Learned, LearnError> {
+        let _ = proof;
+        self.achievers.sort_by_key(|a| a.start);
+        let goal = self.resolve(goal);
+        let mains: Vec<usize> = (0..self.achievers.len()).filter(|&i| self.achievers[i].for_joint).collect();
+        let time: BTreeSet<String> = self.time.iter().flat_map(|v| {
+            let mut out = Vec::new();
+            vars_of(&self.resolve(&var(v)), &mut out);
+            out
+        }).collect();
+        let strip_time = |t: &Term, s: &Ebg| -> Term {
+            match s.resolve(t) {
+                Term::Compound(f, a, sp) if s.lib.schema(&f).is_some_and(|x| x.kind == SchemaKind::Task) && a.len() >= 2 => {
+                    if a.len() == 2 {
+                        Term::Sym(f, sp)
+                    } else {
+                        Term::Compound(f, a[2..].to_vec(), sp)
+                    }
+                }
+                other => other,
+            }
+        };
+        // roles: the goal's variables, then the main steps'
+        let mut roles: Vec<String> = Vec::new();
+        vars_of(&goal, &mut roles);
+        for &m in &mains {
+            vars_of(&strip_time(&self.achievers[m].head, &self), &mut roles);
+        }
+        roles.retain(|v| !time.contains(v));
+        // constraints over the roles (and numbers the static facts give them)
+        let mut allowed: BTreeSet<String> = roles.iter().cloned().collect();
+        let lits: Vec<Literal> = self.constraints.iter().map(|l| map_literal(l, &mut |v| self.resolve(&var(v)))).collect();
+        loop {
+            let before = allowed.len();
+            for l in &lits {
+                if let Literal::Pos(a) = l {
+                    if self.is_static(&a.pred) {
+                        let vs = literal_vars(l);
+                        // a static fact whose first argument is allowed brings in its values
+                        if vs.first().is_some_and(|v| allowed.contains(v)) || vs.iter().take(2).all(|v| allowed.contains(v)) {
+                            if let Some(Term::Var(first, _)) = a.args.first() {
+                                if allowed.contains(first) {
+                                    allowed.extend(vs);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if allowed.len() == before {
+                break;
+            }
+        }
+        let mut kept: Vec<Literal> = Vec::new();
+        for l in lits {
+            let vs = literal_vars(&l);
+            let ok = !vs.is_empty() && vs.iter().all(|v| allowed.contains(v) && !time.contains(v));
+            let useful = match &l {
+                Literal::Pos(a) => self.is_static(&a.pred),
+                Literal::Neg(_) => false,
+                Literal::Cmp { .. } => true,
+            };
+            if ok && useful && !kept.contains(&l) {
+                kept.push(l);
+            }
+        }
+        // canonical variable names
+        let mut names: HashMap<String, String> = HashMap::new();
+        if let Term::Compound(_, gargs, _) = &goal {
+            let def_vars = self.definition_vars(concept);
+            for (i, a) in gargs.iter().enumerate() {
+                if let Term::Var(v, _) = a {
+                    let n = def_vars.get(i).cloned().unwrap_or_else(|| format!("g{}", i + 1));
+                    names.entry(v.clone()).or_insert(n);
+                }
+            }
+        }
+        let kinds = var_kinds(&kept);
+        let mut counters: HashMap<char, u32> = HashMap::new();
+        let mut order: Vec<String> = roles.clone();
+        for a in &self.achievers {
+            vars_of(&strip_time(&a.head, &self), &mut order);
+            for p in &a.provides {
+                vars_of(&self.resolve(p), &mut order);
+            }
+        }
+        for l in &kept {
+            order.extend(literal_vars(l));
+        }
+        for v in &order {
+            if names.contains_key(v) {
+                continue;
+            }
+            let c = kinds.get(v).copied().unwrap_or(if roles.contains(v) { 'p' } else { 'x' });
+            let k = counters.entry(c).or_insert(0);
+            *k += 1;
+            let mut name = format!("{c}{k}");
+            while names.values().any(|n| *n == name) {
+                *k += 1;
+                name = format!("{c}{k}");
+            }
+            names.insert(v.clone(), name);
+        }
+        let rn = |t: &Term, s: &Ebg| -> Term {
+            map_term(&s.resolve(t), &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)))
+        };
+        let rn_lit = |l: &Literal| map_literal(l, &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)));
+        let role_names: Vec<String> = roles.iter().map(|v| names.get(v).cloned().unwrap_or_else(|| v.clone())).collect();
+        let name = format!("Make{concept}");
+        let goal_t = rn(&goal, &self);
+
+        let fact = |pred: &str, args: Vec<Term>| Item::Clause(Clause::fact(Atom::new(pred, args)));
+        let mut items = vec![
+            fact("doc", vec![Term::Str(format!("learned from episode {}: builds {goal_t}", self.x.episode), Span::default())]),
+            fact("learned_from", vec![Term::sym(self.x.episode.clone())]),
+            fact("achieves", vec![goal_t.clone()]),
+            fact("roles", role_names.iter().map(|r| var(r)).collect()),
+        ];
+        let main_heads: Vec<Term> = mains.iter().map(|&m| rn(&strip_time(&self.achievers[m].head, &self), &self)).collect();
+        let main_names: BTreeSet<String> = main_heads.iter().filter_map(|h| term_atom(h).map(|a| a.pred)).collect();
+        items.push(fact("suggested_by", main_names.iter().map(|n| Term::sym(n.clone())).collect()));
+        items.push(fact("steps", main_heads.clone()));
+        let mut pres: Vec<Term> = Vec::new();
+        let mut subgoals: Vec<(Term, Term)> = Vec::new();
+        let mut effects: Vec<Term> = Vec::new();
+        for (i, a) in self.achievers.iter().enumerate() {
+            let how = rn(&strip_time(&a.head, &self), &self);
+            for p in &a.provides {
+                let f = rn(p, &self);
+                if mains.contains(&i) {
+                    if !effects.contains(&f) {
+                        effects.push(f);
+                    }
+                } else {
+                    if !subgoals.iter().any(|(g, h)| *g == f && *h == how) {
+                        subgoals.push((f.clone(), how.clone()));
+                    }
+                    // a fluent a main step consumes is its precondition
+                    if !pres.contains(&f) && self.main_consumes(&mains, p) {
+                        pres.push(f);
+                    }
+                }
+            }
+        }
+        for p in &pres {
+            items.push(fact("pre", vec![p.clone()]));
+        }
+        let role_set: BTreeSet<String> = role_names.iter().cloned().collect();
+        for e in dedupe_effects(&effects, &role_set) {
+            items.push(fact("effect", vec![e]));
+        }
+        // one number per achiever: the fluents it makes true together
+        let mut hows: Vec<Term> = Vec::new();
+        for (f, how) in &subgoals {
+            if !hows.contains(how) {
+                hows.push(how.clone());
+            }
+            let k = hows.iter().position(|h| h == how).unwrap_or(0) + 1;
+            items.push(fact("subgoal", vec![Term::num(k as f64), f.clone(), how.clone()]));
+        }
+        let constraints: Vec<Literal> = kept.iter().map(rn_lit).collect();
+        if !constraints.is_empty() {
+            items.push(Item::Clause(Clause {
+                kind: ClauseKind::Rule,
+                head: Atom::new("applicable", role_names.iter().map(|r| var(r)).collect()),
+                body: constraints.clone(),
+                span: Span::default(),
+            }));
+        }
+        let block = Block { kind: "schema".into(), name: name.clone(), items, span: Span::default() };
+        let text = crate::lang::print(&Module { items: vec![Item::Block(block.clone())] });
+        let doc = crate::knowledge::Doc::parse(&format!("learned:{name}"), &text).map_err(|e| LearnError::Invalid(e.to_string()))?;
+        let b = doc.schema_blocks().next().cloned().ok_or_else(|| LearnError::Invalid("no schema block".into()))?;
+        let schema = Schema::read(&doc, &b).map_err(|e| LearnError::Invalid(e.to_string()))?;
+        let mut steps: Vec<String> = Vec::new();
+        for how in &hows {
+            let fl: Vec<String> = subgoals.iter().filter(|(_, h)| h == how).map(|(f, _)| f.to_string()).collect();
+            let verb = if fl.len() > 1 { "do not hold" } else { "does not hold" };
+            steps.push(format!("{}. if {} {verb}: {}", steps.len() + 1, fl.join(" and "), self.describe_step(how)));
+        }
+        for h in &main_heads {
+            steps.push(format!("{}. {}", steps.len() + 1, self.describe_step(h)));
+        }
+        Ok(Learned {
+            schema,
+            text,
+            goal: goal_t.to_string(),
+            roles: role_names.iter().map(|r| format!("?{r}")).collect(),
+            constraints: constraints.iter().map(|l| l.to_string()).collect(),
+            steps,
+        })
+    }
+
+    fn main_consumes(&self, mains: &[usize], fluent: &Term) -> bool {
+        let f = self.resolve(fluent);
+        mains.iter().any(|&m| {
+            let id = self.achievers[m].id;
+            let inst = self.x.network.get(id);
+            let mut all = inst.uses.clone();
+            let mut stack = inst.parts.clone();
+            while let Some(p) = stack.pop() {
+                let pi = self.x.network.get(p);
+                all.extend(pi.uses.iter().cloned());
+                stack.extend(pi.parts.iter().copied());
+            }
+            all.iter().any(|u| matches!(u.source, Source::By(_)) && {
+                let g = crate::lang::parse_term(&u.fluent, "fluent").ok();
+                g.is_some_and(|g| {
+                    let mut b = HashMap::new();
+                    // same shape as the generalized fluent
+                    crate::explain::match_term(&f, &g, &mut b)
+                })
+            })
+        })
+    }
+
+    /// A main step with the primitive skeleton of its schema (steps, or the parts it had).
+    fn describe_step(&self, h: &Term) -> String {
+        let Some(a) = term_atom(h) else { return h.to_string() };
+        let Some(s) = self.lib.schema(&a.pred) else { return h.to_string() };
+        let skeleton: Vec<String> = if !s.steps.is_empty() {
+            s.steps.iter().map(|x| x.pred.clone()).collect()
+        } else {
+            // the schema is rule-based: name the parts its training instance had
+            let inst = self.achievers.iter().find(|x| term_atom(&x.head).is_some_and(|y| y.pred == a.pred)).map(|x| self.x.network.get(x.id));
+            let mut out = Vec::new();
+            let mut stack: Vec<InstanceId> = inst.map(|i| i.parts.clone()).unwrap_or_default();
+            stack.reverse();
+            while let Some(p) = stack.pop() {
+                let pi = self.x.network.get(p);
+                if pi.parts.is_empty() {
+                    if !out.contains(&pi.schema.0) {
+                        out.push(pi.schema.0.clone());
+                    }
+                } else {
+                    let mut kids = pi.parts.clone();
+                    kids.reverse();
+                    stack.extend(kids);
+                }
+            }
+            out
+        };
+        // name the primitive command a part stands for, when one suggests it
+        let kinds = ["open", "close", "move_to", "translate", "rotate"];
+        let shown: Vec<String> = skeleton
+            .iter()
+            .map(|n| match self.lib.schema(n).and_then(|s| s.suggested_by.iter().find(|k| kinds.contains(&k.as_str()))) {
+                Some(k) => format!("{n} ({k})"),
+                None => n.clone(),
+            })
+            .collect();
+        if shown.is_empty() {
+            return h.to_string();
+        }
+        format!("{h}: {}", shown.join(", then "))
+    }
+
+    /// The variable names of the goal concept's definition head.
+    fn definition_vars(&self, concept: &str) -> Vec<String> {
+        self.lib
+            .clauses()
+            .iter()
+            .find(|c| c.head.pred == concept && c.kind != ClauseKind::Fact)
+            .map(|c| c.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect())
+            .unwrap_or_default()
+    }
+}
+
+/// 'p' for variables in piece positions of the static relations, 'f' for features, 'n' for numbers.
+fn var_kinds(lits: &[Literal]) -> HashMap<String, char> {
+    let mut k = HashMap::new();
+    for l in lits {
+        if let Literal::Pos(a) = l {
+            let kinds: &[char] = match a.pred.as_str() {
+                "hole" | "shaft" | "hole_kind" => &['p', 'f', 'x'],
+                "shaft_fit" => &['p', 'f', 'p', 'f', 'x'],
+                "shaft_length" | "shaft_radius" | "hole_depth" | "hole_radius" | "shaft_stop" => &['p', 'f', 'n'],
+                "graspable" | "piece" => &['p'],
+                _ => &[],
+            };
+            for (t, c) in a.args.iter().zip(kinds) {
+                if let Term::Var(v, _) = t {
+                    k.entry(v.clone()).or_insert(*c);
+                }
+            }
+        }
+    }
+    k
+}
+
+/// Effects without repeats: two that differ only in non-role variables are one, and one that
+/// another (more specific) matches is dropped.
+fn dedupe_effects(effects: &[Term], roles: &BTreeSet<String>) -> Vec<Term> {
+    let shape = |t: &Term| map_term(t, &mut |v| if roles.contains(v) { var(v) } else { var("_") }).to_string();
+    let mut out: Vec<Term> = Vec::new();
+    for e in effects {
+        if out.iter().any(|o| shape(o) == shape(e)) {
+            continue;
+        }
+        out.push(e.clone());
+    }
+    let general = |g: &Term, s: &Term| -> bool {
+        // g matches s with its non-role variables as wildcards
+        let g2 = map_term(g, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { var(v) });
+        let s2 = map_term(s, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { Term::sym(format!("__free_{v}")) });
+        let mut b = HashMap::new();
+        crate::explain::match_term(&g2, &s2, &mut b)
+    };
+    let snapshot = out.clone();
+    out.retain(|e| !snapshot.iter().any(|o| o != e && general(e, o) && !general(o, e)));
+    out
+}
