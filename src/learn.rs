@@ -564,8 +564,16 @@ impl<'a> Ebg<'a> {
     fn describe_step(&self, h: &Term) -> String {
         let Some(a) = term_atom(h) else { return h.to_string() };
         let Some(s) = self.lib.schema(&a.pred) else { return h.to_string() };
+        fn expand(lib: &Library, name: &str, depth: usize, out: &mut Vec<String>) {
+            match lib.schema(name) {
+                Some(s) if !s.steps.is_empty() && depth < 8 => s.steps.iter().for_each(|x| expand(lib, &x.pred, depth + 1, out)),
+                _ => out.push(name.to_string()),
+            }
+        }
         let skeleton: Vec<String> = if !s.steps.is_empty() {
-            s.steps.iter().map(|x| x.pred.clone()).collect()
+            let mut out = Vec::new();
+            expand(self.lib, &a.pred, 0, &mut out);
+            out
         } else {
             // the schema is rule-based: name the parts its training instance had
             let inst = self.achievers.iter().find(|x| term_atom(&x.head).is_some_and(|y| y.pred == a.pred)).map(|x| self.x.network.get(x.id));

@@ -1,4 +1,4 @@
-//! `robbie demo`: loads the paper's example into the store, simulates the training episode, explains it and tells what happened.
+//! `robbie demo`: loads the paper's example into the store, simulates the training episode, explains it, learns a schema from it and tells what happened.
 
 use super::commands::load_checked;
 use super::simulate::{diff, untimed};
@@ -113,9 +113,28 @@ pub fn run(kb: &Kb, dir: &std::path::Path) -> Result<(), CliError> {
         }
     }
     println!();
+    println!("Learning a schema from it (the generalizer):");
+    let concept = x.goal.split('(').next().unwrap_or_default().to_string();
+    let fresh = lib.without_learned_for(&concept);
+    let x = robbie::explain(&ep, &fresh, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
+    let learned = robbie::generalize(&x, &fresh).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let stored = kb.store_learned(&learned)?;
+    kb.flush()?;
     println!(
-        "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie simulate {0} --json`, `robbie query queries/resting.robbie`.",
-        ep.name
+        "  {} {} for the goal {}, with roles {}:",
+        if stored.new { "stored" } else { "already had" },
+        stored.name,
+        learned.goal,
+        learned.roles.join(", ")
+    );
+    for s in &learned.steps {
+        println!("    {s}");
+    }
+    println!("  applicable when: {}", learned.constraints.join(", "));
+    println!();
+    println!(
+        "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie schemas show {1}`, `robbie query queries/resting.robbie`.",
+        ep.name, stored.name
     );
     Ok(())
 }

@@ -33,7 +33,7 @@ pub fn explanation_with_library(store: &Path, target: &str, which: Option<&str>)
 pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {
     if let Some(out) = svg {
         if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
-            return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; name the file OUT.svg", out.display()).into());
+            return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; give a file name ending in .svg", out.display()).into());
         }
     }
     let (_kb, x) = explanation(store, target, which)?;
