@@ -5,25 +5,6 @@ use crate::support::*;
 use robbie::explanation_svg;
 use std::collections::BTreeSet;
 
-/// Compare with `tests/golden/NAME`; `ROBBIE_BLESS=1` rewrites the golden file instead.
-fn golden(name: &str, actual: &str) {
-    let path = root().join("tests/golden").join(name);
-    if std::env::var_os("ROBBIE_BLESS").is_some() {
-        std::fs::write(&path, actual).unwrap();
-        return;
-    }
-    let expected = std::fs::read_to_string(&path).unwrap_or_else(|_| panic!("no golden file {}; run with ROBBIE_BLESS=1", path.display()));
-    if expected != actual {
-        let line = expected.lines().zip(actual.lines()).position(|(a, b)| a != b).unwrap_or(0);
-        panic!(
-            "{} differs at line {}:\n  golden: {}\n  actual: {}\n(rerun with ROBBIE_BLESS=1 to accept, then review the diff)",
-            path.display(),
-            line + 1,
-            expected.lines().nth(line).unwrap_or(""),
-            actual.lines().nth(line).unwrap_or("")
-        );
-    }
-}
 
 /// The value of attribute `name` in the element text `el`.
 fn attr<'a>(el: &'a str, name: &str) -> Option<&'a str> {
