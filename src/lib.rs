@@ -12,6 +12,8 @@ mod explain;
 mod emulator;
 mod kb;
 mod mechanism;
+mod plan;
+mod planner;
 mod knowledge;
 mod learn;
 mod render;
@@ -39,6 +41,10 @@ pub use rules::{
     Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
 };
 pub use learn::{generalize, LearnError, Learned};
+pub use planner::{
+    bindings, exhaustive_plan, goal_holds, goal_rules, plan, Binding, Budget, ExhaustiveResult, Plan, PlannedCommand, StopReason,
+};
+pub use plan::{command_text, plan_text, run_commands, Footprint, Operators, PlanConfig, PlanFailure};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};

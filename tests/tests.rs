@@ -7,6 +7,7 @@ mod explain;
 mod explain_svg;
 mod lang;
 mod learn;
+mod plan;
 mod query;
 mod render;
 mod store;

@@ -95,6 +95,10 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             };
             super::learn::run_schemas(&cli.store, show, json)
         }
+        Cmd::Plan { target, episode, goal, json, save, nodes } => super::plan::run(
+            &cli.store,
+            super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
+        ),
         Cmd::Demo => {
             let kb = open_kb(&cli.store)?;
             super::demo::run(&kb, &cli.store)

@@ -8,6 +8,7 @@ mod commands;
 mod demo;
 mod explain;
 mod learn;
+mod plan;
 mod query;
 mod render;
 mod simulate;
@@ -123,6 +124,26 @@ pub enum Cmd {
         /// Print JSON: [{"name", "goal", "origin"}].
         #[arg(long)]
         json: bool,
+    },
+    /// Plan the goal from a world's placement with the schema the library has for it, and prove
+    /// the plan in the emulator.
+    Plan {
+        /// A facts file with a world (an episode block), or a stored episode's name.
+        target: String,
+        #[arg(long)]
+        episode: Option<String>,
+        /// The goal, e.g. "WheelAndPegAssembly(A, C)" (default: the world's goal(..) fact).
+        #[arg(long)]
+        goal: Option<String>,
+        /// Print JSON: goal, schema, bindings, commands, verified, reasons.
+        #[arg(long)]
+        json: bool,
+        /// Write the plan as an episode (world + commands) to this file.
+        #[arg(long, value_name = "FILE")]
+        save: Option<PathBuf>,
+        /// Budget: role bindings tried at most.
+        #[arg(long, default_value_t = 10_000)]
+        nodes: usize,
     },
     /// Load the paper's training episode into the store, simulate it and tell what happens.
     Demo,

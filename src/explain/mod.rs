@@ -17,7 +17,7 @@ mod query;
 mod report;
 mod svg;
 
-pub use base::{command_kind, untimed_term, STATIC_RELATIONS};
+pub use base::{command_kind, static_facts, untimed_term, STATIC_RELATIONS};
 pub use library::Library;
 pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;

@@ -1,0 +1,277 @@
+//! The transfer operators (place at a pose, move aside, orient a feature up, stack with holes
+//! aligned) and the insertion of a shaft through holes, each verified by its fluent.
+
+use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
+
+use super::space::{extent_piece_dir, footprint_piece, turn_between};
+use super::{require, run_commands, Operators, PlanFailure};
+use crate::emulator::{Blocker, Emulator, Outcome};
+use crate::solid::{coaxial_axis_axis, Hole, HoleKind, Obstacle};
+use crate::world::{Command, PieceId, Pose};
+
+/// A rotation of less than this (radians) is no turn.
+const NO_TURN: f64 = 1e-9;
+
+/// The world frame of a hole's opening that faces up most (a bore has two), Z out of the solid.
+fn up_opening(hole: &Hole, pose: &Pose) -> Pose {
+    let f = pose * hole.axis;
+    if hole.kind == HoleKind::Bore && (f.rotation * Vector3::z()).z < 0.0 {
+        other_opening(&f, hole)
+    } else {
+        f
+    }
+}
+
+/// The frame of a bore's far opening, given the world frame `f` of its first: `depth` down
+/// the axis, Z reversed (still out of the solid).
+fn other_opening(f: &Pose, hole: &Hole) -> Pose {
+    f * Translation3::new(0.0, 0.0, -hole.depth) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+}
+
+/// The horizontal-ish axis to close along for turning `from` onto `to`: their cross product,
+/// when they are neither parallel nor opposite.
+fn turn_axis(from: &Vector3<f64>, to: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let c = from.cross(to);
+    (c.norm() > NO_TURN).then(|| c.normalize())
+}
+
+/// The closing axis of the grasp that `pick` commands end with (the last MoveTo's hotspot X).
+fn closing_of(cmds: &[Command], emu: &Emulator) -> Unit<Vector3<f64>> {
+    let h = cmds.iter().rev().find_map(|c| match c {
+        Command::MoveTo(p) => Some(*p),
+        _ => None,
+    });
+    Unit::new_normalize(h.unwrap_or(*emu.hotspot()).rotation * Vector3::x())
+}
+
+impl Operators<'_> {
+    /// Put the held piece `p` at `target` (a piece pose): `MoveTo` the hotspot pose that holds
+    /// it `drop` above `target`, then `Open` (it settles onto what is below). Verified: the
+    /// piece ends within the align tolerances of `target`.
+    pub fn place_at(&self, emu: &Emulator, p: PieceId, target: &Pose) -> Result<Vec<Command>, PlanFailure> {
+        let name = self.name(emu, p)?;
+        if emu.holding() != Some(p) {
+            return Err(PlanFailure::NotHeld { piece: name });
+        }
+        let cur = *emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        let lifted = Translation3::new(0.0, 0.0, self.config.drop) * target;
+        let cmds = vec![Command::MoveTo(lifted * cur.inverse() * emu.hotspot()), Command::Open];
+        let mut sim = emu.clone();
+        run_commands(&mut sim, &cmds, None)?;
+        let end = sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        let tol = &self.world.tolerances;
+        let off = (end.translation.vector - target.translation.vector).norm();
+        if off > tol.align_offset || end.rotation.angle_to(&target.rotation) > tol.align_angle_deg.to_radians() {
+            let t = crate::emulator::pose_term(target);
+            return Err(PlanFailure::NotAchieved { fluent: format!("pose({name}, {t})") });
+        }
+        Ok(cmds)
+    }
+
+    /// Pick `p` and put it on the table at the nearest free spot away from where it is, in one
+    /// `MoveTo` (the learned schema's MoveAside). Verified: `on(p, table)` and nothing rests on
+    /// the pieces `p` rested on.
+    pub fn move_aside(&self, emu: &Emulator, p: PieceId) -> Result<Vec<Command>, PlanFailure> {
+        let name = self.name(emu, p)?;
+        let below: Vec<PieceId> = emu
+            .model()
+            .support_piece_pieces(p, emu.poses())
+            .into_iter()
+            .filter_map(|o| match o {
+                Obstacle::Piece(q) => Some(q),
+                Obstacle::Table => None,
+            })
+            .collect();
+        let mut cmds = self.pick(emu, p)?;
+        let sim = self.after(emu, &cmds)?;
+        let here: Vec<_> = emu.pose(p).and_then(|pose| footprint_piece(emu.model(), p, pose)).into_iter().collect();
+        let spot = self.free_spot(&sim, p, None, &here)?;
+        cmds.extend(self.place_at(&sim, p, &spot)?);
+        let end = self.after(emu, &cmds)?;
+        require(&end, "on", &[&name, "table"])?;
+        for q in below {
+            if !self.resting_on(&end, q).is_empty() {
+                return Err(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
+            }
+        }
+        Ok(cmds)
+    }
+
+    /// Pick `p`, turn it so that `feature` (a hole's opening, a flat surface's normal or a
+    /// shaft's tip; either end of a bore or two-ended shaft) faces world +Z, and put it on
+    /// the table at the nearest free spot (its own place if free). The turn is the shortest
+    /// one, folded into the transfer's `MoveTo`, about the grasp's closing axis when the
+    /// feature faces down. Nothing to do when it already faces up. Verified: `facing(p,
+    /// feature, up)`.
+    pub fn orient_feature_up(&self, emu: &Emulator, p: PieceId, feature: &str) -> Result<Vec<Command>, PlanFailure> {
+        let name = self.name(emu, p)?;
+        let pose = *emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        let unknown = || PlanFailure::UnknownFeature { piece: name.clone(), feature: feature.to_string() };
+        let pm = emu.model().piece(p).ok_or_else(unknown)?;
+        let (frame, both) = if let Some(h) = pm.hole(feature) {
+            (pose * h.axis, h.kind == HoleKind::Bore)
+        } else if let Some(s) = pm.surfaces().iter().find(|s| s.name == feature) {
+            (pose * s.frame, false)
+        } else if let Some(s) = pm.shaft(feature) {
+            (pose * s.axis, s.two_ended)
+        } else {
+            return Err(unknown());
+        };
+        let mut dir = frame.rotation * Vector3::z();
+        if both && dir.z < 0.0 {
+            dir = -dir;
+        }
+        if require(emu, "facing", &[&name, feature, "up"]).is_ok() {
+            return Ok(Vec::new());
+        }
+        let up = Vector3::z();
+        let mut cmds = self.pick_closing(emu, p, turn_axis(&dir, &up).as_ref())?;
+        let sim = self.after(emu, &cmds)?;
+        let turn = turn_between(&dir, &up, &closing_of(&cmds, emu));
+        let spot = self.free_spot(&sim, p, Some(turn * pose.rotation), &[])?;
+        cmds.extend(self.place_at(&sim, p, &spot)?);
+        let end = self.after(emu, &cmds)?;
+        require(&end, "facing", &[&name, feature, "up"])?;
+        Ok(cmds)
+    }
+
+    /// Pick `p` and put it resting on `q` with hole `hp` of `p` on the axis of hole `hq` of
+    /// `q` (which must face up): `p` is turned (shortest turn) so that its hole axis is
+    /// vertical, moved so that the axis lines coincide, and lowered onto the highest support
+    /// below. Verified: `on(p, q)` and `coaxial(p, hp, q, hq)`.
+    pub fn stack_aligned(&self, emu: &Emulator, p: PieceId, hp: &str, q: PieceId, hq: &str) -> Result<Vec<Command>, PlanFailure> {
+        let (pn, qn) = (self.name(emu, p)?, self.name(emu, q)?);
+        let (ph, qh) = (self.hole(emu, p, hp)?, self.hole(emu, q, hq)?);
+        let (ppose, qpose) = (*emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?, *emu.pose(q).ok_or(PlanFailure::UnknownPiece(q))?);
+        if require(emu, "facing", &[&qn, hq, "up"]).is_err() {
+            return Err(PlanFailure::Unmet { fluent: format!("facing({qn}, {hq}, up)") });
+        }
+        let fq = up_opening(&qh, &qpose);
+        let zp = (ppose * ph.axis).rotation * Vector3::z();
+        let vertical = if zp.z >= 0.0 { Vector3::z() } else { -Vector3::z() };
+        let mut cmds = self.pick_closing(emu, p, turn_axis(&zp, &vertical).as_ref())?;
+        let sim = self.after(emu, &cmds)?;
+        let rot = turn_between(&zp, &vertical, &closing_of(&cmds, emu)) * ppose.rotation;
+        let o = rot * ph.axis.translation.vector;
+        let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
+        let above = Pose::from_parts(Translation3::from(t), rot);
+        let rest = self.rest_pose(&sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
+        cmds.extend(self.place_at(&sim, p, &rest)?);
+        let end = self.after(emu, &cmds)?;
+        require(&end, "on", &[&pn, &qn])?;
+        require(&end, "coaxial", &[&pn, hp, &qn, hq])?;
+        Ok(cmds)
+    }
+
+    /// [`Operators::insert_through`] with one hole.
+    pub fn insert(&self, emu: &Emulator, peg: PieceId, shaft: &str, q: PieceId, hole: &str) -> Result<Vec<Command>, PlanFailure> {
+        self.insert_through(emu, peg, shaft, &[(q, hole)])
+    }
+
+    /// Pick `peg` (by its top-most part), turn it so that `shaft`'s tip points down the axis
+    /// of the coaxial `holes` (listed from the top), `MoveTo` the tip `approach` above the
+    /// top-most of the holes' pieces along the axis, `Translate` along the axis by the
+    /// distance from there to the last hole's floor (the guarded move stops at contact), and
+    /// `Open`. A translate stopped short names the blocker and, for a piece with one of the
+    /// holes, the clearance (hole radius - shaft radius). Verified: `inserted(peg, shaft, q,
+    /// h, _)` for every hole.
+    pub fn insert_through(&self, emu: &Emulator, peg: PieceId, shaft: &str, holes: &[(PieceId, &str)]) -> Result<Vec<Command>, PlanFailure> {
+        let pname = self.name(emu, peg)?;
+        let s = emu
+            .model()
+            .piece(peg)
+            .and_then(|m| m.shaft(shaft))
+            .cloned()
+            .ok_or_else(|| PlanFailure::UnknownFeature { piece: pname.clone(), feature: shaft.to_string() })?;
+        let mut frames = Vec::new();
+        for &(q, h) in holes {
+            let hole = self.hole(emu, q, h)?;
+            let pose = *emu.pose(q).ok_or(PlanFailure::UnknownPiece(q))?;
+            frames.push((q, hole.clone(), up_opening(&hole, &pose)));
+        }
+        let labels = || holes.iter().map(|(q, h)| format!("{}.{h}", emu.name(*q))).collect::<Vec<_>>();
+        let Some(u) = frames.first().map(|f| f.2.rotation * Vector3::z()) else {
+            return Err(PlanFailure::NotAligned { holes: labels() });
+        };
+        // Each hole must open toward the coming shaft: a bore by its opening that does.
+        for (q, hole, f) in frames.iter_mut() {
+            if (f.rotation * Vector3::z()).dot(&u) < 0.0 {
+                if hole.kind == HoleKind::Bore {
+                    *f = other_opening(f, hole);
+                } else {
+                    return Err(PlanFailure::Unmet { fluent: format!("facing({}, {}, up)", emu.name(*q), hole.name) });
+                }
+            }
+        }
+        let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
+            return Err(PlanFailure::NotAligned { holes: labels() });
+        };
+        if frames.iter().any(|f| !coaxial_axis_axis(&first.2, &f.2, &self.world.tolerances)) {
+            return Err(PlanFailure::NotAligned { holes: labels() });
+        }
+        let ppose = *emu.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?;
+        let tip_dir = (ppose * s.axis).rotation * Vector3::z();
+        let mut cmds = self.pick_closing(emu, peg, turn_axis(&tip_dir, &-u).as_ref())?;
+        let sim = self.after(emu, &cmds)?;
+        let rot = turn_between(&tip_dir, &-u, &closing_of(&cmds, emu)) * ppose.rotation;
+        let model = emu.model();
+        let a0 = first.2.translation.vector;
+        let top = frames
+            .iter()
+            .filter_map(|(q, _, _)| extent_piece_dir(model, *q, emu.pose(*q)?, &u))
+            .fold(a0.dot(&u), f64::max);
+        let tip = a0 + u * (top - a0.dot(&u) + self.config.approach);
+        let target = Pose::from_parts(Translation3::from(tip - rot * s.axis.translation.vector), rot);
+        let floor = last.2.translation.vector - u * last.1.depth;
+        let needed = (tip - floor).dot(&u);
+        let hotspot = target * sim.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?.inverse() * sim.hotspot();
+        let moves = [
+            Command::MoveTo(hotspot),
+            Command::Translate { dir: Unit::new_normalize(-u), distance: needed },
+            Command::Open,
+        ];
+        let mut run = sim.clone();
+        run_commands(&mut run, &moves[..1], None)?;
+        let report = run.step(&moves[1]);
+        if let Outcome::StoppedAtContact { travelled, blocker, .. } = &report.outcome {
+            // The guarded move ends backed off by the contact tolerance from what it touches.
+            if needed - travelled > 2.0 * self.world.tolerances.contact {
+                let clearance = match blocker {
+                    Blocker::Piece { id, .. } => frames.iter().find(|f| f.0 == *id).map(|f| f.1.radius - s.radius),
+                    Blocker::Table => None,
+                };
+                return Err(PlanFailure::InsertionStopped {
+                    peg: pname,
+                    shaft: shaft.to_string(),
+                    blocker: blocker.to_string(),
+                    travelled: *travelled,
+                    needed,
+                    clearance,
+                });
+            }
+        }
+        cmds.extend(moves);
+        let stop = cmds.len() - 2;
+        let mut end = emu.clone();
+        run_commands(&mut end, &cmds, Some(stop))?;
+        for &(q, h) in holes {
+            require(&end, "inserted", &[&pname, shaft, end.name(q), h])?;
+        }
+        Ok(cmds)
+    }
+
+    /// Hole `name` of piece `q`.
+    fn hole(&self, emu: &Emulator, q: PieceId, name: &str) -> Result<Hole, PlanFailure> {
+        emu.model().piece(q).and_then(|m| m.hole(name)).cloned().ok_or_else(|| PlanFailure::UnknownFeature {
+            piece: emu.name(q).to_string(),
+            feature: name.to_string(),
+        })
+    }
+
+    /// A clone of `emu` after `cmds`, each of which must be `Done`.
+    fn after(&self, emu: &Emulator, cmds: &[Command]) -> Result<Emulator, PlanFailure> {
+        let mut sim = emu.clone();
+        run_commands(&mut sim, cmds, None)?;
+        Ok(sim)
+    }
+}

@@ -1,0 +1,187 @@
+//! Role binding: the pieces (and features) a learned schema's roles can take in a world, or why none can.
+
+use crate::lang::ast::{Atom, Clause, Literal, Query, Span, Term};
+use crate::rules::{Config, Engine};
+use crate::schema::Schema;
+use crate::solid::Model;
+use crate::world::World;
+use std::collections::HashMap;
+
+/// Role (without `?`) -> value, in the schema's role order.
+pub type Binding = Vec<(String, String)>;
+
+fn subst_term(t: &Term, b: &HashMap<String, Term>) -> Term {
+    match t {
+        Term::Var(v, _) => b.get(v).cloned().unwrap_or_else(|| t.clone()),
+        Term::Compound(f, a, s) => Term::Compound(f.clone(), a.iter().map(|x| subst_term(x, b)).collect(), *s),
+        Term::List(a, s) => Term::List(a.iter().map(|x| subst_term(x, b)).collect(), *s),
+        Term::Arith(op, l, r, s) => Term::Arith(*op, Box::new(subst_term(l, b)), Box::new(subst_term(r, b)), *s),
+        other => other.clone(),
+    }
+}
+
+fn subst_lit(l: &Literal, b: &HashMap<String, Term>) -> Literal {
+    match l {
+        Literal::Pos(a) => Literal::Pos(Atom::new(a.pred.clone(), a.args.iter().map(|t| subst_term(t, b)).collect())),
+        Literal::Neg(a) => Literal::Neg(Atom::new(a.pred.clone(), a.args.iter().map(|t| subst_term(t, b)).collect())),
+        Literal::Cmp { op, left, right, span } => Literal::Cmp { op: *op, left: subst_term(left, b), right: subst_term(right, b), span: *span },
+    }
+}
+
+/// An engine holding the world's static facts.
+fn static_engine(world: &World, model: &Model) -> Engine {
+    let mut e = Engine::new(Config { provenance: false, ..Config::default() });
+    let _ = e.add_facts(&crate::explain::static_facts(world, model));
+    e.evaluate();
+    e
+}
+
+/// The goal's arguments bound to the schema's `achieves(..)` variables.
+pub fn goal_binding(schema: &Schema, goal: &Atom) -> Option<HashMap<String, Term>> {
+    let Some(Term::Compound(f, vars, _)) = &schema.achieves else { return None };
+    if *f != goal.pred || vars.len() != goal.args.len() {
+        return None;
+    }
+    let mut b = HashMap::new();
+    for (v, a) in vars.iter().zip(&goal.args) {
+        if let Term::Var(n, _) = v {
+            b.insert(n.clone(), a.clone());
+        }
+    }
+    Some(b)
+}
+
+/// Every binding of the schema's roles under which its `applicable` conditions hold, the
+/// goal's pieces fixed; or the reason there is none.
+pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model) -> Result<Vec<Binding>, String> {
+    let Some(fixed) = goal_binding(schema, goal) else {
+        return Err(format!("schema {} does not achieve {goal}", schema.id));
+    };
+    for a in &goal.args {
+        if let Term::Sym(p, _) = a {
+            if world.find(p).is_none() {
+                return Err(format!("the goal names {p}, which is not a piece of this world"));
+            }
+        }
+    }
+    let body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.iter().map(|l| subst_lit(l, &fixed)).collect()).unwrap_or_default();
+    let mut engine = static_engine(world, model);
+    let roles: Vec<Term> = schema.roles.iter().map(|r| fixed.get(r).cloned().unwrap_or_else(|| Term::Var(r.clone(), Span::default()))).collect();
+    let q = Query { body: body.clone(), span: Span::default() };
+    let answers = if body.is_empty() { Vec::new() } else { engine.query(&q).map_err(|e| e.to_string())? };
+    let mut out: Vec<Binding> = Vec::new();
+    for a in &answers {
+        let map: HashMap<&str, &str> = a.bindings.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        let b: Binding = schema
+            .roles
+            .iter()
+            .zip(&roles)
+            .map(|(r, t)| match t {
+                Term::Var(v, _) => (r.clone(), map.get(v.as_str()).map(|s| s.to_string()).unwrap_or_default()),
+                other => (r.clone(), other.to_string()),
+            })
+            .collect();
+        if !out.contains(&b) {
+            out.push(b);
+        }
+    }
+    if body.is_empty() {
+        // no conditions: the goal's roles are all there is
+        out.push(schema.roles.iter().zip(&roles).map(|(r, t)| (r.clone(), t.to_string())).collect());
+    }
+    if out.is_empty() {
+        return Err(refusal(schema, &body, &fixed, world, &mut engine));
+    }
+    Ok(out)
+}
+
+/// Why no binding exists: the first condition that fails, and for each piece that could take
+/// the first open role, the condition it fails and what holds instead.
+fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, world: &World, engine: &mut Engine) -> String {
+    let fixed_text: Vec<String> = fixed.iter().map(|(k, v)| format!("?{k} = {v}")).collect();
+    let mut msg = format!("schema {} cannot be used with {}", schema.id, fixed_text.join(", "));
+    let open = schema.roles.iter().find(|r| !fixed.contains_key(*r) && role_is_piece(schema, r));
+    let Some(open) = open else {
+        if let Some(l) = first_failing(body, engine) {
+            msg.push_str(&format!(": {l} does not hold"));
+        }
+        return msg;
+    };
+    msg.push_str(&format!("; no piece can be ?{open}:"));
+    for id in world.piece_ids() {
+        let p = world.name(id);
+        if fixed.values().any(|v| v.to_string() == p) {
+            continue;
+        }
+        let mut b = fixed.clone();
+        b.insert(open.clone(), Term::sym(p));
+        let lits: Vec<Literal> = body.iter().map(|l| subst_lit(l, &b)).collect();
+        if let Some(l) = first_failing(&lits, engine) {
+            msg.push_str(&format!(" {p} fails {l}{};", instead(&l, engine)));
+        }
+    }
+    msg.trim_end_matches(';').to_string()
+}
+
+/// Whether a role stands for a piece (it is the first argument of some condition on pieces).
+fn role_is_piece(schema: &Schema, role: &str) -> bool {
+    schema.applicable.iter().flat_map(|c| c.body.iter()).any(|l| match l {
+        Literal::Pos(a) if crate::explain::STATIC_RELATIONS.contains(&a.pred.as_str()) => {
+            matches!(a.args.first(), Some(Term::Var(v, _)) if v == role)
+        }
+        _ => false,
+    })
+}
+
+/// The first literal whose prefix has no answer.
+fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<Literal> {
+    for k in 1..=body.len() {
+        let q = Query { body: body[..k].to_vec(), span: Span::default() };
+        if engine.query(&q).map(|a| a.is_empty()).unwrap_or(true) {
+            // show it under the best binding of the prefix before it
+            let before = Query { body: body[..k - 1].to_vec(), span: Span::default() };
+            let b: HashMap<String, Term> = if k > 1 {
+                engine
+                    .query(&before)
+                    .ok()
+                    .and_then(|a| a.into_iter().next())
+                    .map(|a| a.bindings.into_iter().filter_map(|(n, v)| Some((n, crate::lang::parse_term(&v, "value").ok()?))).collect())
+                    .unwrap_or_default()
+            } else {
+                HashMap::new()
+            };
+            return Some(subst_lit(&body[k - 1], &b));
+        }
+    }
+    None
+}
+
+/// What holds in place of a failing condition on pieces: the same fact with its constants after
+/// the first two (a fit's class, say) left open.
+fn instead(l: &Literal, engine: &mut Engine) -> String {
+    let Literal::Pos(a) = l else { return String::new() };
+    if a.args.len() < 3 {
+        return String::new();
+    }
+    let open: Vec<Term> = a
+        .args
+        .iter()
+        .enumerate()
+        .map(|(i, t)| if i >= 2 && !matches!(t, Term::Var(..)) && i == a.args.len() - 1 { Term::Var(format!("__found{i}"), Span::default()) } else { t.clone() })
+        .collect();
+    let probe = Atom::new(a.pred.clone(), open.clone());
+    let q = Query { body: vec![Literal::Pos(probe.clone())], span: Span::default() };
+    match engine.query(&q) {
+        Ok(ans) if !ans.is_empty() => {
+            let found: Vec<String> = ans
+                .iter()
+                .map(|x| {
+                    let m: HashMap<String, Term> = x.bindings.iter().filter_map(|(n, v)| Some((n.clone(), crate::lang::parse_term(v, "value").ok()?))).collect();
+                    Atom::new(a.pred.clone(), open.iter().map(|t| subst_term(t, &m)).collect()).to_string()
+                })
+                .collect();
+            format!(" (holds instead: {})", found.join(", "))
+        }
+        _ => String::new(),
+    }
+}

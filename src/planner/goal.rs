@@ -1,0 +1,36 @@
+//! The planner's goal test: does a state satisfy the goal concept? The explanation's joint rules, evaluated on one emulator state.
+
+use crate::explain::{Library, STATIC_RELATIONS};
+use crate::lang::ast::{Atom, Clause, Term};
+use crate::rules::{Config, Engine, RulesError};
+use crate::schema::SchemaKind;
+use crate::solid::Model;
+use crate::world::World;
+
+/// The rules a goal test needs: the library's top-level knowledge (causality, definitions)
+/// and the joint schemata's recognition rules.
+pub fn goal_rules(lib: &Library) -> Vec<Clause> {
+    let mut clauses: Vec<Clause> = lib.clauses().to_vec();
+    for s in lib.schemata().iter().filter(|s| s.kind == SchemaKind::Joint) {
+        clauses.extend(s.recognition_rules());
+    }
+    clauses
+}
+
+/// Whether `goal` holds in `state` (the emulator's facts after some command, any t), by the
+/// same joint rules as the explanation's.
+pub fn goal_holds(rules: &[Clause], world: &World, model: &Model, state: &[Atom], goal: &Atom) -> Result<bool, RulesError> {
+    let mut engine = Engine::new(Config { provenance: false, ..Config::default() });
+    let refs: Vec<&Clause> = rules.iter().collect();
+    engine.add_clauses(&refs)?;
+    let t = Term::num(0.0);
+    let mut facts = crate::explain::static_facts(world, model);
+    facts.push(Atom::new("last", vec![t.clone()]));
+    for a in state {
+        facts.push(Atom::new("holds", vec![t.clone(), crate::explain::untimed_term(a)]));
+    }
+    engine.add_facts(&facts)?;
+    engine.evaluate();
+    let _ = STATIC_RELATIONS;
+    Ok(engine.lookup(goal).is_some())
+}
