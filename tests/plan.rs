@@ -73,3 +73,84 @@ fn figure_6_takes_at_most_22_commands_and_no_more_than_the_oracle() {
     assert_eq!(oracle.stop, StopReason::Verified, "{:?} after {} nodes", oracle.stop, oracle.nodes);
     assert_eq!(p.commands.len(), oracle.commands.unwrap().len());
 }
+
+/// A world of our own: a verified plan that replays, and (when `oracle_nodes` > 0) no longer
+/// than the exhaustive planner's.
+fn check(rel: &str, max_len: usize, oracle_nodes: usize) -> Plan {
+    let (kb, ep, lib) = setup(rel);
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{rel}: {p:#?}");
+    assert!(p.commands.len() <= max_len, "{rel}: {} commands", p.commands.len());
+    replays(&ep, &lib, &p);
+    if oracle_nodes > 0 {
+        let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: oracle_nodes, ..Budget::default() });
+        assert_eq!(o.stop, StopReason::Verified, "{rel}: oracle {:?} after {} nodes", o.stop, o.nodes);
+        assert!(p.commands.len() <= o.commands.unwrap().len(), "{rel}: longer than the oracle's");
+    }
+    p
+}
+
+#[test]
+fn other_names_and_sizes_with_the_wheel_buried_under_two_crates() {
+    let p = check("facts/worlds/buried.robbie", 17, 0);
+    // the crates come off the disc top first, the upper one first
+    let first: Vec<&str> = p.commands.iter().map(|c| c.reason.as_str()).take(8).collect();
+    assert!(first[0].contains("Crate2") && first[4].contains("Crate1"), "{first:#?}");
+}
+
+#[test]
+fn of_two_candidate_pegs_the_one_that_fits_is_chosen() {
+    let p = check("facts/worlds/decoy.robbie", 9, 400);
+    assert!(p.bindings.contains(&("p1".to_string(), "Thin".to_string())), "{:?}", p.bindings);
+}
+
+#[test]
+fn a_peg_and_a_base_lying_on_their_sides() {
+    check("facts/worlds/lying.robbie", 13, 0);
+}
+
+#[test]
+fn a_world_whose_only_peg_does_not_fit_is_refused_with_the_reason() {
+    let (kb, ep, lib) = setup("facts/worlds/fat-only.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("no piece can be ?p1") && why.contains("Fat fails shaft_fit(Fat, shaft, Wheel, bore, loose)") && why.contains("too_big"), "{why}");
+    assert!(p.commands.is_empty());
+}
+
+#[test]
+fn without_a_learned_schema_the_planner_refuses() {
+    let (_, ep, lib) = setup("facts/paper/fig5.robbie");
+    let p = robbie::plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, &[], Budget::default());
+    assert!(matches!(&p.stop, StopReason::Refused(w) if w.contains("no schema in the library achieves WheelAndPegAssembly")), "{:?}", p.stop);
+}
+
+#[test]
+fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let saved = dir.path().join("fig6-plan.robbie");
+    let s = saved.display().to_string();
+    let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--json", "--save", &s]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(j["goal"], "WheelAndPegAssembly(A, C)");
+    assert_eq!(j["schema"], "MakeWheelAndPegAssembly");
+    assert_eq!(j["bindings"]["p1"], "D");
+    assert_eq!(j["verified"], true);
+    let n = j["commands"].as_array().unwrap().len();
+    assert!(n <= 22);
+    assert_eq!(j["reasons"].as_array().unwrap().len(), n);
+    // the saved plan is an episode: explain it and ask why its insertion was needed
+    let x = robbie_at(&store, &["explain", &s, "--json"]);
+    assert_eq!(x.code, 0, "{}", x.stderr);
+    let xj: serde_json::Value = serde_json::from_str(&x.stdout).unwrap();
+    assert_eq!(xj["achieved"], true);
+    assert_eq!(xj["not_needed"].as_array().unwrap().len(), 0, "a minimal plan has no command it does not need");
+    let why = robbie_at(&store, &["why", &s, &format!("{}", n - 1)]);
+    assert!(why.stdout.contains("InsertMove"), "{}", why.stdout);
+    let refused = robbie_at(&store, &["plan", "facts/worlds/fat-only.robbie"]);
+    assert_eq!(refused.code, 5);
+    assert!(refused.stderr.contains("too_big"), "{}", refused.stderr);
+}

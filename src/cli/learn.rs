@@ -6,6 +6,13 @@ use super::CliError;
 use std::path::Path;
 
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
+    // a file is loaded first: its goal's definition (and its pieces' shapes) must outlive it
+    if Path::new(target).exists() {
+        let kb = open_kb(store)?;
+        let doc = super::commands::read_doc(Path::new(target))?;
+        super::commands::load_checked(&kb, &[doc], false)?;
+        kb.flush()?;
+    }
     let (kb, x, lib) = explanation_with_library(store, target, which)?;
     // learn the goal afresh: explain again without what was learned of this goal before
     let concept = x.goal.split('(').next().unwrap_or_default().to_string();

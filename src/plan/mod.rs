@@ -79,10 +79,15 @@ pub enum PlanFailure {
     NotAligned { holes: Vec<String> },
     #[error("the precondition {fluent} does not hold")]
     Unmet { fluent: String },
+    /// The emulator did not carry out command `index` (from 1, of the operator's commands) as
+    /// planned: refused, closed on nothing, or stopped at contact where no stop was expected.
     #[error("command {index} ({command}) {outcome}")]
     Failed { index: usize, command: String, outcome: String },
+    /// The guarded insertion stopped short of the last hole's floor; `clearance` is hole
+    /// radius - shaft radius when the blocker is a piece with one of the holes.
     #[error("the insertion of {peg}'s {shaft} stopped at {blocker} after {travelled:.3} of {needed:.3} mm{}", clearance.map(|c| format!(" (clearance {c:.3} mm)")).unwrap_or_default())]
     InsertionStopped { peg: String, shaft: String, blocker: String, travelled: f64, needed: f64, clearance: Option<f64> },
+    /// The commands ran but the operator's fluent is not among the state facts after them.
     #[error("after the commands, {fluent} does not hold")]
     NotAchieved { fluent: String },
 }
@@ -153,21 +158,21 @@ fn round6(x: f64) -> f64 {
     }
 }
 
-/// Whether a state fact `pred(t, args..)` of `emu` has these leading symbol arguments; the
-/// first matching fact's remaining arguments are returned.
-pub(crate) fn fact_args(emu: &Emulator, pred: &str, syms: &[&str]) -> Option<Vec<Term>> {
-    emu.state_facts(0).into_iter().find_map(|a| {
-        if a.pred != pred || a.args.len() < syms.len() + 1 {
-            return None;
+/// `NotAchieved` for the first fluent `pred(syms..)` of `fluents` that is not among the state
+/// facts of `emu` (each fact `pred(t, syms.., rest..)` with these leading symbols counts).
+pub(crate) fn require(emu: &Emulator, fluents: &[(&str, &[&str])]) -> Result<(), PlanFailure> {
+    let facts = emu.state_facts(0);
+    for (pred, syms) in fluents {
+        let holds = facts.iter().any(|a| {
+            a.pred == *pred
+                && a.args.len() > syms.len()
+                && syms.iter().zip(&a.args[1..]).all(|(s, t)| matches!(t, Term::Sym(x, _) if x == s))
+        });
+        if !holds {
+            return Err(PlanFailure::NotAchieved { fluent: Fluent(pred, syms).to_string() });
         }
-        let matches = syms.iter().zip(&a.args[1..]).all(|(s, t)| matches!(t, Term::Sym(x, _) if x == s));
-        matches.then(|| a.args[1 + syms.len()..].to_vec())
-    })
-}
-
-/// `NotAchieved` unless the fact `pred(t, syms..)` holds in `emu`.
-pub(crate) fn require(emu: &Emulator, pred: &str, syms: &[&str]) -> Result<Vec<Term>, PlanFailure> {
-    fact_args(emu, pred, syms).ok_or_else(|| PlanFailure::NotAchieved { fluent: Fluent(pred, syms).to_string() })
+    }
+    Ok(())
 }
 
 struct Fluent<'a>(&'a str, &'a [&'a str]);

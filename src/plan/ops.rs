@@ -88,7 +88,7 @@ impl Operators<'_> {
         let spot = self.free_spot(&sim, p, None, &here)?;
         cmds.extend(self.place_at(&sim, p, &spot)?);
         let end = self.after(emu, &cmds)?;
-        require(&end, "on", &[&name, "table"])?;
+        require(&end, &[("on", &[&name, "table"])])?;
         for q in below {
             if !self.resting_on(&end, q).is_empty() {
                 return Err(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
@@ -101,7 +101,7 @@ impl Operators<'_> {
     /// shaft's tip; either end of a bore or two-ended shaft) faces world +Z, and put it on
     /// the table at the nearest free spot (its own place if free). The turn is the shortest
     /// one, folded into the transfer's `MoveTo`, about the grasp's closing axis when the
-    /// feature faces down. Nothing to do when it already faces up. Verified: `facing(p,
+    /// feature faces down. Nothing to do when it already faces up on its own. Verified: `facing(p,
     /// feature, up)`.
     pub fn orient_feature_up(&self, emu: &Emulator, p: PieceId, feature: &str) -> Result<Vec<Command>, PlanFailure> {
         let name = self.name(emu, p)?;
@@ -121,7 +121,7 @@ impl Operators<'_> {
         if both && dir.z < 0.0 {
             dir = -dir;
         }
-        if require(emu, "facing", &[&name, feature, "up"]).is_ok() {
+        if emu.holding() != Some(p) && require(emu, &[("facing", &[&name, feature, "up"])]).is_ok() {
             return Ok(Vec::new());
         }
         let up = Vector3::z();
@@ -131,7 +131,7 @@ impl Operators<'_> {
         let spot = self.free_spot(&sim, p, Some(turn * pose.rotation), &[])?;
         cmds.extend(self.place_at(&sim, p, &spot)?);
         let end = self.after(emu, &cmds)?;
-        require(&end, "facing", &[&name, feature, "up"])?;
+        require(&end, &[("facing", &[&name, feature, "up"])])?;
         Ok(cmds)
     }
 
@@ -143,7 +143,7 @@ impl Operators<'_> {
         let (pn, qn) = (self.name(emu, p)?, self.name(emu, q)?);
         let (ph, qh) = (self.hole(emu, p, hp)?, self.hole(emu, q, hq)?);
         let (ppose, qpose) = (*emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?, *emu.pose(q).ok_or(PlanFailure::UnknownPiece(q))?);
-        if require(emu, "facing", &[&qn, hq, "up"]).is_err() {
+        if require(emu, &[("facing", &[&qn, hq, "up"])]).is_err() {
             return Err(PlanFailure::Unmet { fluent: format!("facing({qn}, {hq}, up)") });
         }
         let fq = up_opening(&qh, &qpose);
@@ -158,8 +158,7 @@ impl Operators<'_> {
         let rest = self.rest_pose(&sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
         cmds.extend(self.place_at(&sim, p, &rest)?);
         let end = self.after(emu, &cmds)?;
-        require(&end, "on", &[&pn, &qn])?;
-        require(&end, "coaxial", &[&pn, hp, &qn, hq])?;
+        require(&end, &[("on", &[&pn, &qn]), ("coaxial", &[&pn, hp, &qn, hq])])?;
         Ok(cmds)
     }
 
@@ -254,9 +253,9 @@ impl Operators<'_> {
         let stop = cmds.len() - 2;
         let mut end = emu.clone();
         run_commands(&mut end, &cmds, Some(stop))?;
-        for &(q, h) in holes {
-            require(&end, "inserted", &[&pname, shaft, end.name(q), h])?;
-        }
+        let names: Vec<[&str; 4]> = holes.iter().map(|&(q, h)| [pname.as_str(), shaft, end.name(q), h]).collect();
+        let fluents: Vec<(&str, &[&str])> = names.iter().map(|n| ("inserted", &n[..])).collect();
+        require(&end, &fluents)?;
         Ok(cmds)
     }
 
