@@ -154,3 +154,51 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     assert_eq!(refused.code, 5);
     assert!(refused.stderr.contains("too_big"), "{}", refused.stderr);
 }
+
+#[test]
+fn running_out_of_budget_is_an_outcome_not_a_crash() {
+    let (kb, ep, lib) = setup("facts/paper/fig6.robbie");
+    let goal = ep.goal.clone().unwrap();
+    let names = kb.schemata_for_goal(&goal.pred).unwrap();
+    let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
+    let p = robbie::plan(&ep.world, &goal, &lib, &schemata, Budget { nodes: 0, ..Budget::default() });
+    assert!(matches!(p.stop, StopReason::OutOfBudget { nodes: 1, .. }), "{:?}", p.stop);
+    let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 3, ..Budget::default() });
+    assert!(matches!(o.stop, StopReason::OutOfBudget { .. }) && o.commands.is_none(), "{:?}", o.stop);
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--nodes", "0"]);
+    assert_eq!(run.code, 5);
+    assert!(run.stderr.contains("ran out of budget after 1 node(s)"), "{}", run.stderr);
+}
+
+mod random_placements {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Figure 5's pieces at random places on the table (apart from each other).
+    fn world_text(a: (i32, i32), c: (i32, i32), d: (i32, i32), turn: i32) -> String {
+        format!(
+            "episode random {{\n piece(A, base_block).\n piece(C, wheel).\n piece(D, peg).\n place(A, pose([{}, {}, 20], rot(z, {turn}))).\n place(C, pose([{}, {}, 10])).\n place(D, pose([{}, {}, 0])).\n goal(WheelAndPegAssembly(A, C)).\n}}\n",
+            a.0, a.1, c.0, c.1, d.0, d.1
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+        #[test]
+        fn every_plan_replays_in_the_emulator_and_reaches_the_goal(
+            ax in -200i32..-100, ay in -200i32..200, cx in -40i32..40, cy in 100i32..200, dx in 120i32..220, dy in -200i32..0, turn in 0i32..90
+        ) {
+            let (kb, _, lib) = setup("facts/paper/fig5.robbie");
+            let text = world_text((ax, ay), (cx, cy), (dx, dy), turn);
+            let doc = Doc::parse("random.robbie", &text).unwrap();
+            kb.load(&[doc], true).unwrap();
+            let ep = kb.episode("random").unwrap().unwrap();
+            let p = plan_world(&kb, &ep, &lib);
+            prop_assert_eq!(&p.stop, &StopReason::Verified, "{}", text);
+            replays(&ep, &lib, &p);
+        }
+    }
+}

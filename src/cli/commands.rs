@@ -99,9 +99,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             &cli.store,
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
         ),
-        Cmd::Demo => {
+        Cmd::Demo { out } => {
             let kb = open_kb(&cli.store)?;
-            super::demo::run(&kb, &cli.store)
+            super::demo::run(&kb, &cli.store, &out)
         }
     }
 }

@@ -1,11 +1,11 @@
-//! `robbie demo`: loads the paper's example into the store, simulates the training episode, explains it, learns a schema from it and tells what happened.
+//! `robbie demo`: the whole story on the default store: load the paper's example, simulate and explain the training episode, learn a schema, plan figures 5 and 6 with it, draw it all.
 
 use super::commands::load_checked;
 use super::simulate::{diff, untimed};
 use super::CliError;
 use robbie::{Doc, Kb, Outcome};
 
-pub fn run(kb: &Kb, dir: &std::path::Path) -> Result<(), CliError> {
+pub fn run(kb: &Kb, dir: &std::path::Path, out: &std::path::Path) -> Result<(), CliError> {
     let docs = robbie::embedded::PAPER.iter().map(|(f, t)| Doc::parse(f, t)).collect::<Result<Vec<_>, _>>()?;
     let report = load_checked(kb, &docs, false)?;
     kb.flush()?;
@@ -131,9 +131,67 @@ pub fn run(kb: &Kb, dir: &std::path::Path) -> Result<(), CliError> {
         println!("    {s}");
     }
     println!("  applicable when: {}", learned.constraints.join(", "));
+
+    // plan the other worlds with the learned schema only
+    let lib = super::explain::library(kb, None)?;
+    let mut pictures: Vec<(String, robbie::Episode, Vec<Option<String>>)> = Vec::new();
+    let reasons_of = |x: &robbie::Explanation| -> Vec<Option<String>> {
+        (1..=x.commands.len() as u32).map(|t| x.why_command(t).and_then(|w| w.chain.first().map(|s| s.text.clone()))).collect()
+    };
+    pictures.push((ep.name.clone(), ep.clone(), reasons_of(&x)));
+    for name in names.iter().skip(1) {
+        let Some(world) = kb.episode(name)? else { continue };
+        let Some(goal) = world.goal.clone() else { continue };
+        let schemata: Vec<&robbie::Schema> = kb.schemata_for_goal(&goal.pred)?.iter().filter_map(|n| lib.schema(n)).collect();
+        let plan = robbie::plan(&world.world, &goal, &lib, &schemata, robbie::Budget::default());
+        println!();
+        super::plan::print_plan(name, &plan);
+        if plan.verified {
+            let planned = robbie::Episode {
+                name: format!("{name}_plan"),
+                world: world.world.clone(),
+                commands: plan.commands.iter().map(|c| c.command.clone()).collect(),
+                command_text: plan.commands.iter().map(|c| c.text.clone()).collect(),
+                goal: Some(goal.clone()),
+            };
+            let reasons = plan.commands.iter().map(|c| Some(c.reason.clone())).collect();
+            pictures.push((planned.name.clone(), planned, reasons));
+        }
+    }
+
+    // pictures: a storyboard of each episode and plan, and its final state
+    std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+    let font = super::render::find_font().ok();
+    let mut written = Vec::new();
+    for (name, episode, reasons) in &pictures {
+        let html = robbie::storyboard(episode, reasons, robbie::View::Iso).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let path = out.join(format!("{name}.html"));
+        std::fs::write(&path, html).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        written.push(path);
+        let last = robbie::state_at(episode, episode.commands.len()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let drawing = robbie::draw(&episode.world, &last, robbie::View::Iso);
+        let cfg = robbie::SvgConfig::default();
+        let svg_path = out.join(format!("{name}-final.svg"));
+        std::fs::write(&svg_path, robbie::svg(&drawing, &cfg)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", svg_path.display()))?;
+        written.push(svg_path);
+        if let Some(font) = &font {
+            let png_path = out.join(format!("{name}-final.png"));
+            let bytes = robbie::png(&drawing, &cfg, font).map_err(|e| anyhow::anyhow!("{e}"))?;
+            std::fs::write(&png_path, bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png_path.display()))?;
+            written.push(png_path);
+        }
+    }
+    let graph = out.join(format!("{}-explanation.svg", ep.name));
+    std::fs::write(&graph, robbie::explanation_svg(&x)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", graph.display()))?;
+    written.push(graph);
+    println!();
+    println!("Pictures in {}/: {}", out.display(), written.iter().filter_map(|p| p.file_name()).map(|f| f.to_string_lossy().into_owned()).collect::<Vec<_>>().join(", "));
+    if font.is_none() {
+        println!("  (no PNGs: no font for their labels; install DejaVu Sans or set ROBBIE_FONT)");
+    }
     println!();
     println!(
-        "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie schemas show {1}`, `robbie query queries/resting.robbie`.",
+        "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie schemas show {1}`, `robbie plan facts/paper/fig6.robbie`, `robbie query queries/resting.robbie`.",
         ep.name, stored.name
     );
     Ok(())

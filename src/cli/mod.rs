@@ -145,8 +145,13 @@ pub enum Cmd {
         #[arg(long, default_value_t = 10_000)]
         nodes: usize,
     },
-    /// Load the paper's training episode into the store, simulate it and tell what happens.
-    Demo,
+    /// The whole story: load the paper's example, simulate and explain the training episode,
+    /// learn a schema from it, plan figures 5 and 6 with it, and draw it all.
+    Demo {
+        /// Where the pictures go.
+        #[arg(long, default_value = "robbie-demo")]
+        out: PathBuf,
+    },
     /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
     Render {
         /// A facts file, or the name of a stored episode.

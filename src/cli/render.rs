@@ -92,7 +92,7 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
 }
 
 /// The font for PNG labels: `ROBBIE_FONT`, else the first of [`FONTS`] that exists.
-fn find_font() -> Result<Vec<u8>, CliError> {
+pub fn find_font() -> Result<Vec<u8>, CliError> {
     let candidates: Vec<PathBuf> = std::env::var_os("ROBBIE_FONT")
         .map(PathBuf::from)
         .into_iter()

@@ -8,12 +8,14 @@
 //! `ops.rs` the transfers and the insertion), runs the commands on a clone of the emulator,
 //! checks that every outcome is `Done` (the insertion's guarded translate may stop at
 //! contact with the bottom hole's floor) and that the intended fluent holds in the state
-//! facts afterwards, and returns the commands. One that cannot say why ([`PlanFailure`]).
+//! facts afterwards, and returns the commands; an operator that cannot says why ([`PlanFailure`]).
 //!
 //! Conventions: a grasp from above has the hotspot approaching straight down
 //! (`rot(z, yaw) * rot(x, 180)`), so its closing axis is horizontal at angle `yaw`. A turn of
 //! the held piece is folded into the transfer's `MoveTo` (the hotspot turns with the piece)
-//! and is made about the closing axis when the piece is narrow enough along it.
+//! and is made about the closing axis when the piece is narrow enough along it. The emulator
+//! has no gripper body, and neither do these operators: a half turn leaves the hotspot
+//! approaching from below, and fingers are never checked against the table or other pieces.
 
 mod grasp;
 mod ops;
