@@ -132,7 +132,7 @@ pub enum Cmd {
         target: String,
         #[arg(long)]
         episode: Option<String>,
-        /// The goal, e.g. "WheelAndPegAssembly(A, C)" (default: the world's goal(..) fact).
+        /// The goal, e.g. "Concept(A, C)" (default: the world's goal(..) fact).
         #[arg(long)]
         goal: Option<String>,
         /// Print JSON: goal, schema, bindings, commands, verified, reasons.
