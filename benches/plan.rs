@@ -1,0 +1,94 @@
+//! Planning the wheel-and-peg goal in workspaces of 5 to 50 pieces, with the learned schema and with the built-in schemata alone (exhaustive search).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use robbie::{exhaustive_plan, generalize, plan, Budget, Doc, ExplainConfig, Kb, Library, StopReason};
+use std::time::{Duration, Instant};
+
+/// Figure 5's pieces with the wheel under a crate, plus `n - 4` clutter blocks on a grid.
+fn world(n: usize) -> String {
+    let mut s = String::from(
+        "episode clutter {\n piece(A, base_block).\n piece(C, wheel).\n piece(D, peg).\n piece(Crate, block(50, 50, 20)).\n\
+         place(A, pose([0, 0, 20])).\n place(C, pose([-200, -200, 10])).\n place(Crate, pose([-200, -200, 30])).\n place(D, pose([200, -200, 0])).\n\
+         goal(WheelAndPegAssembly(A, C)).\n",
+    );
+    let mut k = 0;
+    'outer: for gy in 0..8 {
+        for gx in 0..8 {
+            if k + 4 >= n {
+                break 'outer;
+            }
+            let (x, y) = (-270.0 + gx as f64 * 75.0, 60.0 + gy as f64 * 30.0);
+            if y > 280.0 {
+                continue;
+            }
+            s.push_str(&format!(" piece(Box{k}, block(20, 20, 20)).\n place(Box{k}, pose([{x}, {y}, 10])).\n"));
+            k += 1;
+        }
+    }
+    // more clutter stacked on the first boxes when the grid is full
+    let mut j = 0;
+    while k + 4 < n {
+        s.push_str(&format!(" piece(Box{k}, block(16, 16, 10)).\n place(Box{k}, pose([{}, {}, 25])).\n", -270.0 + (j % 8) as f64 * 75.0, 60.0 + (j / 8) as f64 * 30.0));
+        k += 1;
+        j += 1;
+    }
+    s.push_str("}\n");
+    s
+}
+
+fn setup(n: usize) -> (Kb, robbie::Episode, Library) {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let kb = Kb::in_memory();
+    let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
+    for (f, t) in robbie::embedded::SCHEMATA {
+        docs.push(Doc::parse(f, t).unwrap());
+    }
+    let fig4 = std::fs::read_to_string(format!("{root}/facts/paper/fig4.robbie")).unwrap();
+    docs.push(Doc::parse("fig4.robbie", &fig4).unwrap());
+    kb.load(&docs, false).unwrap();
+    let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, ExplainConfig::default()).unwrap();
+    kb.store_learned(&generalize(&x, &lib).unwrap()).unwrap();
+    kb.load(&[Doc::parse("clutter.robbie", &world(n)).unwrap()], true).unwrap();
+    let ep = kb.episode("clutter").unwrap().unwrap();
+    assert_eq!(ep.world.pieces.len(), n);
+    let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
+    (kb, ep, lib)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plan_wheel_and_peg");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(20));
+    for n in [5usize, 10, 20, 50] {
+        let (kb, ep, lib) = setup(n);
+        let goal = ep.goal.clone().unwrap();
+        let names = kb.schemata_for_goal(&goal.pred).unwrap();
+        let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|s| lib.schema(s)).collect();
+        // one run of each to report nodes, plan lengths and single-run times side by side
+        let t = Instant::now();
+        let p = plan(&ep.world, &goal, &lib, &schemata, Budget::default());
+        let schema_time = t.elapsed();
+        assert_eq!(p.stop, StopReason::Verified);
+        let t = Instant::now();
+        let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 60, time: Duration::from_secs(120) });
+        let ex_time = t.elapsed();
+        println!(
+            "one_shot/{n}_pieces: schema planner {} commands, {} binding(s), {:.3} s; built-in only (exhaustive) {} after {} node(s), {:.3} s",
+            p.commands.len(),
+            p.nodes,
+            schema_time.as_secs_f64(),
+            match (&o.stop, &o.commands) {
+                (StopReason::Verified, Some(cmds)) => format!("{} commands", cmds.len()),
+                (stop, _) => format!("no plan ({stop:?})"),
+            },
+            o.nodes,
+            ex_time.as_secs_f64()
+        );
+        group.bench_with_input(BenchmarkId::new("schema", n), &n, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, Budget::default())));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
