@@ -1,7 +1,7 @@
 //! The justification analyzer: the paper's episode, its noisy version, a missed goal, a second assembly, why-chains and the CLI's JSON.
 
 use crate::support::*;
-use robbie::{explain, Doc, ExplainConfig, Explanation, Kb, Library};
+use robbie::{explain, Doc, ExplainConfig, Explanation, Kb};
 
 /// Explain the one episode of the facts file `rel` with the built-in library (in memory).
 pub fn explain_file(rel: &str) -> Explanation {
@@ -9,20 +9,13 @@ pub fn explain_file(rel: &str) -> Explanation {
 }
 
 pub fn explain_file_with(rel: &str, extra: &[(&str, &str)], config: ExplainConfig) -> Explanation {
-    let kb = Kb::in_memory();
-    let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
-    for (f, t) in robbie::embedded::SCHEMATA.iter().chain(extra) {
-        docs.push(Doc::parse(f, t).unwrap());
+    let kb = memory_store(&[rel]);
+    let extra_docs: Vec<Doc> = extra.iter().map(|(f, t)| Doc::parse(f, t).unwrap()).collect();
+    if !extra_docs.is_empty() {
+        kb.load(&extra_docs, false).unwrap();
     }
-    let text = std::fs::read_to_string(root().join(rel)).unwrap();
-    let doc = Doc::parse(rel, &text).unwrap();
-    let name = doc.episodes().next().expect("an episode").name.clone();
-    docs.push(doc);
-    kb.load(&docs, false).expect("loads");
-    let ep = kb.episode(&name).unwrap().unwrap();
-    let k = kb.knowledge().unwrap();
-    let lib = Library::from_docs(&[&k]).unwrap();
-    explain(&ep, &lib, config).expect("explains")
+    let ep = kb.episode(&episode_name(rel)).unwrap().unwrap();
+    explain(&ep, &library(&kb), config).expect("explains")
 }
 
 /// The instance texts of the explanation, without their command intervals.

@@ -2,21 +2,12 @@
 
 use crate::explain::explain_file;
 use crate::support::*;
-use robbie::{generalize, Doc, Kb, Library};
+use robbie::{generalize, Doc, Kb};
 
 /// Learn from the facts file `rel` with the built-in library (in memory).
 fn learn_file(rel: &str) -> robbie::Learned {
     let x = explain_file(rel);
-    let kb = Kb::in_memory();
-    let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
-    for (f, t) in robbie::embedded::SCHEMATA {
-        docs.push(Doc::parse(f, t).unwrap());
-    }
-    let text = std::fs::read_to_string(root().join(rel)).unwrap();
-    docs.push(Doc::parse(rel, &text).unwrap());
-    kb.load(&docs, false).unwrap();
-    let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
-    generalize(&x, &lib).expect("learns")
+    generalize(&x, &library(&memory_store(&[rel]))).expect("learns")
 }
 
 /// The schema text without the lines that name its origin.

@@ -6,25 +6,15 @@ use robbie::{exhaustive_plan, Budget, Doc, Kb, Library, Plan, StopReason};
 /// A store in memory holding the built-in library, the schema learned from the paper's
 /// training episode, and the facts file `rel`; returns the world's episode and the library.
 pub fn setup(rel: &str) -> (Kb, robbie::Episode, Library) {
-    let kb = Kb::in_memory();
-    let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
-    for (f, t) in robbie::embedded::SCHEMATA {
-        docs.push(Doc::parse(f, t).unwrap());
-    }
-    let fig4 = std::fs::read_to_string(root().join("facts/paper/fig4.robbie")).unwrap();
-    docs.push(Doc::parse("facts/paper/fig4.robbie", &fig4).unwrap());
-    kb.load(&docs, false).unwrap();
-    let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
+    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    let lib = library(&kb);
     let train = kb.episode("fig4").unwrap().unwrap();
     let x = robbie::explain(&train, &lib, robbie::ExplainConfig::default()).unwrap();
-    let learned = robbie::generalize(&x, &lib).unwrap();
-    kb.store_learned(&learned).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
     let text = std::fs::read_to_string(root().join(rel)).unwrap();
-    let doc = Doc::parse(rel, &text).unwrap();
-    let name = doc.episodes().next().unwrap().name.clone();
-    kb.load(&[doc], false).unwrap();
-    let ep = kb.episode(&name).unwrap().unwrap();
-    let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
+    kb.load(&[Doc::parse(rel, &text).unwrap()], false).unwrap();
+    let ep = kb.episode(&episode_name(rel)).unwrap().unwrap();
+    let lib = library(&kb);
     (kb, ep, lib)
 }
 

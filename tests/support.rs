@@ -83,3 +83,30 @@ pub fn golden(name: &str, actual: &str) {
         );
     }
 }
+
+/// An in-memory store seeded as a new one is (domain knowledge and schema library), with the
+/// facts files `files` (repository paths) loaded.
+pub fn memory_store(files: &[&str]) -> robbie::Kb {
+    let kb = robbie::Kb::in_memory();
+    let mut docs = vec![robbie::Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
+    for (f, t) in robbie::embedded::SCHEMATA {
+        docs.push(robbie::Doc::parse(f, t).unwrap());
+    }
+    for rel in files {
+        let text = std::fs::read_to_string(root().join(rel)).unwrap();
+        docs.push(robbie::Doc::parse(rel, &text).unwrap());
+    }
+    kb.load(&docs, false).expect("the files load");
+    kb
+}
+
+/// The library of a store: its knowledge and schemata.
+pub fn library(kb: &robbie::Kb) -> robbie::Library {
+    robbie::Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap()
+}
+
+/// The name of the (first) episode of a repository facts file.
+pub fn episode_name(rel: &str) -> String {
+    let text = std::fs::read_to_string(root().join(rel)).unwrap();
+    robbie::Doc::parse(rel, &text).unwrap().episodes().next().expect("an episode").name.clone()
+}
