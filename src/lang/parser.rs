@@ -21,7 +21,7 @@ use super::lexer::{lex, Tok};
 /// Parse a whole source text. Errors are not yet located in a file (see `lang::parse`).
 pub fn parse_module(src: &str) -> Result<Module, LangError> {
     let toks = lex(src)?;
-    let mut p = Parser { toks, pos: 0 };
+    let mut p = Parser { toks, pos: 0, depth: 0 };
     let mut items = Vec::new();
     while !p.at(&Tok::Eof) {
         items.push(p.item()?);
@@ -32,7 +32,7 @@ pub fn parse_module(src: &str) -> Result<Module, LangError> {
 /// Parse a single term (used for command-line arguments such as `--goal`).
 pub fn parse_term(src: &str) -> Result<Term, LangError> {
     let toks = lex(src)?;
-    let mut p = Parser { toks, pos: 0 };
+    let mut p = Parser { toks, pos: 0, depth: 0 };
     let t = p.expr()?;
     p.expect(&Tok::Eof, "the end of the term")?;
     Ok(t)
@@ -41,7 +41,12 @@ pub fn parse_term(src: &str) -> Result<Term, LangError> {
 struct Parser {
     toks: Vec<(Tok, Span)>,
     pos: usize,
+    /// Nesting of terms being parsed; bounded so that no input can overflow the stack.
+    depth: usize,
 }
+
+/// The deepest nesting of terms a file may have.
+const MAX_DEPTH: usize = 200;
 
 impl Parser {
     fn peek(&self) -> &Tok {
@@ -199,6 +204,16 @@ impl Parser {
     }
 
     fn expr(&mut self) -> Result<Term, LangError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(LangError::syntax(self.span(), Expected::Text(format!("terms nested at most {MAX_DEPTH} deep")), "a deeper nesting".into()));
+        }
+        let r = self.expr_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn expr_inner(&mut self) -> Result<Term, LangError> {
         let mut left = self.mul()?;
         loop {
             let op = match self.peek() {
