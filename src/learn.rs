@@ -12,7 +12,9 @@
 //!
 //! The achievers that make the goal's joints true are the schema's steps; the others become
 //! ordered subgoals (`subgoal(K, FLUENT, HOW)`), to be achieved at planning time only if the
-//! fluent does not already hold.
+//! fluent does not already hold. Fluents the steps needed that were simply true from the start
+//! of the training episode become subgoals too (`subgoal(K, FLUENT, any)`: whatever makes
+//! such a fluent true), since another world may not offer them.
 
 use crate::explain::{parse_fact, Explanation, InstanceId, Library, Source};
 use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
@@ -71,6 +73,10 @@ struct Ebg<'a> {
     time: BTreeSet<String>,
     constraints: Vec<Literal>,
     achievers: Vec<Achiever>,
+    /// The achiever being regressed (innermost last).
+    current: Vec<usize>,
+    /// Fluents an achiever needed that were true from the start: (achiever, fluent).
+    given: Vec<(InstanceId, Term)>,
 }
 
 /// Generalize an explanation into a learned schema named `Make<Concept>`.
@@ -80,7 +86,18 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
     }
     let proof = x.goal_proof.as_ref().ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
     let (concept, args) = parse_fact(&proof.fact).ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
-    let mut g = Ebg { x, lib, scope: Vec::new(), subst: HashMap::new(), fresh: 0, time: BTreeSet::new(), constraints: Vec::new(), achievers: Vec::new() };
+    let mut g = Ebg {
+        x,
+        lib,
+        scope: Vec::new(),
+        subst: HashMap::new(),
+        fresh: 0,
+        time: BTreeSet::new(),
+        constraints: Vec::new(),
+        achievers: Vec::new(),
+        current: Vec::new(),
+        given: Vec::new(),
+    };
     let goal_vars: Vec<Term> = args.iter().map(|_| g.var("goal")).collect();
     let goal = Term::app(concept.clone(), goal_vars.clone());
     g.node(proof, &goal, true);
@@ -285,8 +302,16 @@ impl<'a> Ebg<'a> {
             .instances
             .iter()
             .flat_map(|i| i.uses.iter())
-            .find(|u| u.fluent == fluent && u.at == at && matches!(u.source, Source::By(_)))
+            .find(|u| u.fluent == fluent && u.at == at && matches!(u.source, Source::By(_) | Source::Initial))
             .map(|u| u.source.clone());
+        if source == Some(Source::Initial) {
+            // true from the start in training: elsewhere it may have to be made true
+            if let Some(&k) = self.current.last() {
+                let id = self.achievers[k].id;
+                self.given.push((id, pattern.clone()));
+            }
+            return;
+        }
         let Some(Source::By(id)) = source else { return };
         let inst = self.x.network.get(id).clone();
         // an achiever inside the commands of the one being regressed is one of its own parts
@@ -321,7 +346,9 @@ impl<'a> Ebg<'a> {
                 let k = self.achievers.len() - 1;
                 if let Some(p) = inst.proof.clone() {
                     self.scope.push(inst.interval.unwrap_or((0, u32::MAX)));
+                    self.current.push(k);
                     self.node(&p, &head, false);
+                    self.current.pop();
                     self.scope.pop();
                 }
                 k
@@ -495,13 +522,34 @@ impl<'a> Ebg<'a> {
         for e in dedupe_effects(&effects, &role_set) {
             items.push(fact("effect", vec![e]));
         }
+        // fluents the steps needed that held from the start in training: elsewhere they may
+        // have to be made true, by whatever makes such a fluent true (`any`)
+        let resources: Vec<Term> = self.lib.resources().to_vec();
+        let main_ids: Vec<InstanceId> = mains.iter().map(|&m| self.achievers[m].id).collect();
+        for (k, p) in &self.given {
+            if !main_ids.contains(k) {
+                continue;
+            }
+            let f = rn(p, &self);
+            let mut fv = Vec::new();
+            vars_of(&f, &mut fv);
+            let bound = fv.iter().all(|v| role_names.contains(v));
+            if bound && !resources.contains(&f) && !subgoals.iter().any(|(g, _)| *g == f) && !effects.contains(&f) {
+                subgoals.push((f, Term::sym("any")));
+            }
+        }
         // one number per achiever: the fluents it makes true together
         let mut hows: Vec<Term> = Vec::new();
         for (f, how) in &subgoals {
-            if !hows.contains(how) {
-                hows.push(how.clone());
-            }
-            let k = hows.iter().position(|h| h == how).unwrap_or(0) + 1;
+            let k = if *how == Term::sym("any") {
+                hows.push(Term::app("any", vec![f.clone()]));
+                hows.len()
+            } else {
+                if !hows.contains(how) {
+                    hows.push(how.clone());
+                }
+                hows.iter().position(|h| h == how).unwrap_or(0) + 1
+            };
             items.push(fact("subgoal", vec![Term::num(k as f64), f.clone(), how.clone()]));
         }
         let constraints: Vec<Literal> = kept.iter().map(rn_lit).collect();
@@ -520,6 +568,12 @@ impl<'a> Ebg<'a> {
         let schema = Schema::read(&doc, &b).map_err(|e| LearnError::Invalid(e.to_string()))?;
         let mut steps: Vec<String> = Vec::new();
         for how in &hows {
+            if let Term::Compound(a, f, _) = how {
+                if a == "any" && f.len() == 1 {
+                    steps.push(format!("{}. if {} does not hold: make it true", steps.len() + 1, f[0]));
+                    continue;
+                }
+            }
             let fl: Vec<String> = subgoals.iter().filter(|(_, h)| h == how).map(|(f, _)| f.to_string()).collect();
             let verb = if fl.len() > 1 { "do not hold" } else { "does not hold" };
             steps.push(format!("{}. if {} {verb}: {}", steps.len() + 1, fl.join(" and "), self.describe_step(how)));

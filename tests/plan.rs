@@ -45,7 +45,8 @@ fn figure_5_takes_five_commands_and_no_fewer() {
     let p = plan_world(&kb, &ep, &lib);
     assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
     assert!(p.commands.len() <= 6);
-    assert_eq!(p.skipped.len(), 3, "{:?}", p.skipped);
+    assert_eq!(p.skipped.len(), 5, "{:?}", p.skipped);
+    assert!(p.skipped.iter().any(|s| s == "on(C, A) and coaxial(C, bore, A, socket)"), "{:?}", p.skipped);
     replays(&ep, &lib, &p);
     let oracle = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
     assert_eq!(oracle.stop, StopReason::Verified);
@@ -191,4 +192,28 @@ mod random_placements {
             replays(&ep, &lib, &p);
         }
     }
+}
+
+#[test]
+fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world() {
+    // learned from facts/examples/dowel.robbie, where the holder stood upright from the start;
+    // here it is upside down under a lid, so the learned "holds from the start" subgoals must be
+    // achieved: the lid moved aside, the holder turned over
+    let kb = memory_store(&["facts/examples/dowel.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("pegdemo").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    let learned = robbie::generalize(&x, &lib).unwrap();
+    assert!(learned.text.contains("subgoal(2, facing(?b, ?f2, up), any)."), "{}", learned.text);
+    kb.store_learned(&learned).unwrap();
+    let text = std::fs::read_to_string(root().join("facts/worlds/dowel-flipped.robbie")).unwrap();
+    kb.load(&[Doc::parse("facts/worlds/dowel-flipped.robbie", &text).unwrap()], false).unwrap();
+    let ep = kb.episode("pegworld").unwrap().unwrap();
+    let lib = library(&kb);
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    assert!(p.commands.iter().any(|c| c.reason.contains("MoveAside(Lid)")), "{p:#?}");
+    replays(&ep, &lib, &p);
+    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
+    assert_eq!(o.stop, StopReason::Verified);
+    assert!(p.commands.len() <= o.commands.unwrap().len());
 }
