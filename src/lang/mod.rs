@@ -12,7 +12,7 @@ mod parser;
 mod printer;
 
 pub use error::{line_col, Expected, LangError, LangErrorKind};
-pub use printer::fmt_num;
+pub use printer::{fmt_num, write_quoted};
 
 /// Parse `src`, the text of the file `file`; errors name the file, line and column.
 pub fn parse(src: &str, file: &str) -> Result<ast::Module, LangError> {

@@ -95,6 +95,20 @@ fn write_list(f: &mut fmt::Formatter<'_>, ts: &[Term]) -> fmt::Result {
     Ok(())
 }
 
+/// A string as the language writes it: in double quotes, with `\"`, `\\` and `\n` escaped.
+pub fn write_quoted(f: &mut impl Write, s: &str) -> fmt::Result {
+    f.write_char('"')?;
+    for c in s.chars() {
+        match c {
+            '"' => f.write_str("\\\"")?,
+            '\\' => f.write_str("\\\\")?,
+            '\n' => f.write_str("\\n")?,
+            c => f.write_char(c)?,
+        }
+    }
+    f.write_char('"')
+}
+
 /// A number as the language writes it: Rust's shortest round-trip form, `-0` as `0`.
 pub fn fmt_num(x: f64) -> String {
     if x == 0.0 {
@@ -109,18 +123,7 @@ impl Display for Term {
         match self {
             Term::Num(x, _) => f.write_str(&fmt_num(*x)),
             Term::Sym(s, _) => f.write_str(s),
-            Term::Str(s, _) => {
-                f.write_char('"')?;
-                for ch in s.chars() {
-                    match ch {
-                        '"' => f.write_str("\\\"")?,
-                        '\\' => f.write_str("\\\\")?,
-                        '\n' => f.write_str("\\n")?,
-                        c => f.write_char(c)?,
-                    }
-                }
-                f.write_char('"')
-            }
+            Term::Str(s, _) => write_quoted(f, s),
             Term::Var(v, _) => write!(f, "?{v}"),
             Term::Compound(name, args, _) => {
                 write!(f, "{name}(")?;
