@@ -93,51 +93,19 @@ pub(crate) fn depth_prim_point(p: &Prim, x: &Point3<f64>) -> f64 {
 /// The parameter interval where the line `a + s d` lies inside the primitive grown by `grow`
 /// on every face (shrunk when negative), if any.
 pub(crate) fn clip_prim_line(p: &Prim, a: &Point3<f64>, d: &Vector3<f64>, grow: f64) -> Option<(f64, f64)> {
-    let pl = p.pose.inverse_transform_point(a);
-    let dl = p.pose.inverse_transform_vector(d);
-    let (h, radius) = match &p.shape {
-        Primitive::Block { size } => (size / 2.0 + Vector3::repeat(grow), None),
-        Primitive::Cylinder { radius, height } => {
-            (Vector3::new(0.0, 0.0, height / 2.0 + grow), Some(radius + grow))
-        }
+    // the primitive grown by `grow` on every side, clipped by the solid model's own routine
+    let shape = match &p.shape {
+        Primitive::Block { size } => Primitive::Block { size: size + Vector3::repeat(2.0 * grow) },
+        Primitive::Cylinder { radius, height } => Primitive::Cylinder { radius: radius + grow, height: height + 2.0 * grow },
     };
-    if h.z <= 0.0 || radius.is_some_and(|r| r <= 0.0) || (radius.is_none() && (h.x <= 0.0 || h.y <= 0.0)) {
+    let valid = match &shape {
+        Primitive::Block { size } => size.x > 0.0 && size.y > 0.0 && size.z > 0.0,
+        Primitive::Cylinder { radius, height } => *radius > 0.0 && *height > 0.0,
+    };
+    if !valid {
         return None;
     }
-    let mut lo = f64::NEG_INFINITY;
-    let mut hi = f64::INFINITY;
-    let axes: &[usize] = if radius.is_some() { &[2] } else { &[0, 1, 2] };
-    for &i in axes {
-        if dl[i].abs() < 1e-12 {
-            if pl[i].abs() > h[i] {
-                return None;
-            }
-        } else {
-            let s0 = (-h[i] - pl[i]) / dl[i];
-            let s1 = (h[i] - pl[i]) / dl[i];
-            lo = lo.max(s0.min(s1));
-            hi = hi.min(s0.max(s1));
-        }
-    }
-    if let Some(r) = radius {
-        let qa = dl.x * dl.x + dl.y * dl.y;
-        let qb = 2.0 * (pl.x * dl.x + pl.y * dl.y);
-        let qc = pl.x * pl.x + pl.y * pl.y - r * r;
-        if qa < 1e-12 {
-            if qc > 0.0 {
-                return None;
-            }
-        } else {
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc < 0.0 {
-                return None;
-            }
-            let sq = disc.sqrt();
-            lo = lo.max((-qb - sq) / (2.0 * qa));
-            hi = hi.min((-qb + sq) / (2.0 * qa));
-        }
-    }
-    (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+    crate::solid::clip_line(&shape, &p.pose, a, d)
 }
 
 /// The intervals of the line `a + s d` inside a cell's material: its primitive grown by

@@ -37,6 +37,7 @@ pub(crate) mod tests;
 use crate::world::{PieceId, Pose, Tolerances, World};
 
 pub use query::{coaxial_axis_axis, facing_frame, fit_shaft_hole};
+pub(crate) use prim::clip_line;
 
 /// An error in a piece's solid: the piece and what is wrong with it.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
