@@ -31,7 +31,7 @@ pub(crate) fn depth_local(shape: &Primitive, x: &Point3<f64>) -> f64 {
             (h.x - x.x.abs()).min(h.y - x.y.abs()).min(h.z - x.z.abs())
         }
         Primitive::Cylinder { radius, height } => {
-            (radius - x.x.hypot(x.y)).min(height / 2.0 - x.z.abs())
+            (radius - (x.x * x.x + x.y * x.y).sqrt()).min(height / 2.0 - x.z.abs())
         }
     }
 }
@@ -207,7 +207,7 @@ fn exact_signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> 
             }
             let c = rel.translation.vector;
             let axial = ha / 2.0 + hb / 2.0 - c.z.abs();
-            let radial = ra + rb - c.x.hypot(c.y);
+            let radial = ra + rb - (c.x * c.x + c.y * c.y).sqrt();
             Some(from_overlaps(&[axial, radial]))
         }
         (Primitive::Block { size }, Primitive::Cylinder { radius, height }) => {
@@ -256,7 +256,7 @@ fn cyl_box(h: &Vector3<f64>, r: f64, height: f64, rel: &Pose) -> Option<f64> {
     let c = rel.translation.vector;
     let axial = h[k] + height / 2.0 - c[k].abs();
     let (qu, qv) = (c[u].abs() - h[u], c[v].abs() - h[v]);
-    let outside = qu.max(0.0).hypot(qv.max(0.0));
+    let outside = (qu.max(0.0).powi(2) + qv.max(0.0).powi(2)).sqrt();
     let sd_rect = outside + qu.max(qv).min(0.0);
     let radial = r - sd_rect;
     Some(from_overlaps(&[axial, radial]))
@@ -273,17 +273,15 @@ pub(crate) fn surface_points(shape: &Primitive, pose: &Pose, grow: f64) -> Vec<P
             let (na, nz) = (72, 64);
             for k in 0..=nz {
                 let z = -hz + 2.0 * hz * k as f64 / nz as f64;
-                for j in 0..na {
-                    let a = j as f64 * std::f64::consts::TAU / na as f64;
-                    out.push(pose * Point3::new(r * a.cos(), r * a.sin(), z));
+                for (c, sn) in unit_circle(na) {
+                    out.push(pose * Point3::new(r * c, r * sn, z));
                 }
             }
             for z in [-hz, hz] {
                 for ring in 0..6 {
                     let rr = r * ring as f64 / 5.0;
-                    for j in 0..36 {
-                        let a = j as f64 * std::f64::consts::TAU / 36.0;
-                        out.push(pose * Point3::new(rr * a.cos(), rr * a.sin(), z));
+                    for (c, sn) in unit_circle(36) {
+                        out.push(pose * Point3::new(rr * c, rr * sn, z));
                     }
                 }
             }
@@ -329,11 +327,26 @@ pub(crate) fn rim_points(
     let r = radius + t;
     for inset in [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4] {
         for z in [b1 - t - inset, b0 + t + inset] {
-            for j in 0..360 {
-                let a = (j as f64).to_radians();
-                out.push(hole_pose * Point3::new(r * a.cos(), r * a.sin(), z));
+            for (c, sn) in unit_circle(360) {
+                out.push(hole_pose * Point3::new(r * c, r * sn, z));
             }
         }
     }
     out
+}
+
+/// `n` points evenly around the unit circle, `(cos, sin)`, computed once per `n`.
+fn unit_circle(n: usize) -> impl Iterator<Item = (f64, f64)> {
+    use std::sync::OnceLock;
+    static TABLES: OnceLock<std::sync::Mutex<std::collections::HashMap<usize, &'static [(f64, f64)]>>> = OnceLock::new();
+    let tables = TABLES.get_or_init(Default::default);
+    let table: &'static [(f64, f64)] = {
+        let mut t = tables.lock().unwrap_or_else(|e| e.into_inner());
+        t.entry(n)
+            .or_insert_with(|| {
+                let v: Vec<(f64, f64)> = (0..n).map(|j| (j as f64 * std::f64::consts::TAU / n as f64).sin_cos()).map(|(s, c)| (c, s)).collect();
+                Box::leak(v.into_boxed_slice())
+            })
+    };
+    table.iter().copied()
 }
