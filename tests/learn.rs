@@ -127,3 +127,15 @@ fn an_episode_that_misses_its_goal_teaches_nothing() {
     assert_eq!(run.code, 1);
     assert!(run.stderr.contains("is not reached") && run.stderr.contains("nothing to learn"), "{}", run.stderr);
 }
+
+#[test]
+fn a_demonstration_with_rotate_and_translates_is_explained_and_learned_alike() {
+    let x = explain_file("facts/examples/rotate.robbie");
+    assert!(x.achieved, "{}", x.to_text());
+    assert_eq!(x.not_needed, Vec::<u32>::new());
+    assert!(x.network.instances.iter().any(|i| i.text == "OrientFeatureUp(1, 6, Base, socket)"), "{}", x.to_text());
+    let l = learn_file("facts/examples/rotate.robbie");
+    assert_eq!(l.schema.id.0, "MakeSpinner");
+    assert!(l.steps.iter().any(|s| s.contains("OrientFeatureUp(?a, ?f3)")), "{:#?}", l.steps);
+    assert!(l.steps.last().unwrap().contains("InsertMove (translate)"));
+}
