@@ -15,19 +15,13 @@ pub fn library(kb: &Kb, file: Option<&Doc>) -> Result<Library, CliError> {
 
 /// Explain TARGET (a file or a stored episode) and store the explanation graph.
 pub fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<(Kb, Explanation), CliError> {
-    let (kb, x, _) = explanation_with_library(store, target, which)?;
-    Ok((kb, x))
-}
-
-/// As [`explanation`], with the library it used (the store's, plus a file's own knowledge).
-pub fn explanation_with_library(store: &Path, target: &str, which: Option<&str>) -> Result<(Kb, Explanation, Library), CliError> {
     let kb = open_kb(store)?;
     let (ep, file) = resolve_episode(&kb, target, which)?;
     let lib = library(&kb, file.as_ref())?;
     let x = explain(&ep, &lib, ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
     kb.put_explanation(&x)?;
     kb.flush()?;
-    Ok((kb, x, lib))
+    Ok((kb, x))
 }
 
 pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {

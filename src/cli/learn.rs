@@ -1,29 +1,22 @@
 //! `robbie learn` and `robbie schemas`: generalize an explained episode into a stored schema; list and show the library.
 
 use super::commands::open_kb;
-use super::explain::explanation_with_library;
 use super::CliError;
 use std::path::Path;
 
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
+    let kb = open_kb(store)?;
     // a file is loaded first: its goal's definition (and its pieces' shapes) must outlive it
     if Path::new(target).exists() {
-        let kb = open_kb(store)?;
         let doc = super::commands::read_doc(Path::new(target))?;
         super::commands::load_checked(&kb, &[doc], false)?;
-        kb.flush()?;
     }
-    let (kb, x, lib) = explanation_with_library(store, target, which)?;
-    // learn the goal afresh: explain again without what was learned of this goal before
-    let concept = x.goal.split('(').next().unwrap_or_default().to_string();
-    let (x, lib) = if lib.schemata().iter().any(|s| s.goal_concept().as_deref() == Some(concept.as_str())) {
-        let fresh = lib.without_learned_for(&concept);
-        let (ep, _) = super::commands::resolve_episode(&kb, target, which)?;
-        let x = robbie::explain(&ep, &fresh, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
-        (x, fresh)
-    } else {
-        (x, lib)
-    };
+    let (ep, file) = super::commands::resolve_episode(&kb, target, which)?;
+    // learn the goal afresh: explain without what was learned of this goal before
+    let concept = ep.goal.as_ref().map(|g| g.pred.clone()).unwrap_or_default();
+    let lib = super::explain::library(&kb, file.as_ref())?.without_learned_for(&concept);
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
+    kb.put_explanation(&x)?;
     let learned = robbie::generalize(&x, &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
     let stored = kb.store_learned(&learned)?;
     kb.flush()?;
