@@ -2,12 +2,16 @@
 //!
 //! Layout (keys are UTF-8): `format` holds the format marker; `k/<clause text>` one clause of
 //! top-level knowledge (the key dedupes); `e/<episode name>` an episode's block text and its
-//! source file; `s/<schema name>` likewise for a schema. A load validates everything it would store, together with what is stored,
+//! source file; `s/<schema name>` likewise for a schema; `g/<concept>/<schema name>` the goal
+//! index; `x/<episode>` an episode's explanation record. The store knows these records and
+//! their keys, not the stages that compute them (explanations and learned schemata are
+//! computed above it and handed in as records). A load validates everything it would store, together with what is stored,
 //! and writes one atomic batch; a failed load writes nothing.
 
 use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src};
 use crate::lang::ast::{Item, Module};
 use crate::lang::LangError;
+use crate::schema::{read_schemata, Schema};
 use crate::storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -182,8 +186,8 @@ impl Kb {
         }
 
         // Schemata: read (validated) against each other and the stored ones.
-        let stored_schemata = crate::schema::read_schemata(&[&stored])?;
-        crate::schema::read_schemata(&docs.iter().collect::<Vec<_>>())?;
+        let stored_schemata = read_schemata(&[&stored])?;
+        read_schemata(&docs.iter().collect::<Vec<_>>())?;
         for d in docs {
             for b in d.schema_blocks() {
                 let text = crate::lang::print(&Module { items: vec![Item::Block(b.clone())] });
@@ -206,8 +210,8 @@ impl Kb {
                     }
                 }
                 let rec = EpisodeRecord { name: b.name.clone(), file: d.file.clone(), text };
-                batch.put(format!("s/{}", b.name), serde_json::to_vec(&rec).unwrap_or_default());
-                if let Some(concept) = crate::schema::Schema::read(d, b)?.goal_concept() {
+                batch.put(format!("s/{}", b.name), record_bytes(&rec)?);
+                if let Some(concept) = Schema::read(d, b)?.goal_concept() {
                     batch.put(format!("g/{concept}/{}", b.name), b.name.clone());
                 }
             }
@@ -252,7 +256,7 @@ impl Kb {
                 None => report.episodes_added.push(name.clone()),
             }
             let rec = EpisodeRecord { name: name.clone(), file: d.file.clone(), text: text.clone() };
-            batch.put(format!("e/{name}"), serde_json::to_vec(&rec).unwrap_or_default());
+            batch.put(format!("e/{name}"), record_bytes(&rec)?);
             let stored_doc = Doc::parse(&d.file, &d.text)?;
             episodes.push((ep, stored_doc));
         }
@@ -281,24 +285,22 @@ impl Kb {
         Ok(p.report)
     }
 
-    /// Store an explanation as a graph (petgraph, serialized) under `x/<episode>`, replacing
-    /// an earlier one.
-    /// An explanation that does not reach its goal is not recorded (and removes an earlier one).
-    pub fn put_explanation(&self, x: &crate::explain::Explanation) -> Result<(), StoreError> {
+    /// Store an explanation record (its graph, serialized) under `x/<episode>`, replacing an
+    /// earlier one; `None` (an explanation that does not reach its goal) removes it.
+    pub fn put_explanation_record<G: serde::Serialize>(&self, episode: &str, graph: Option<&G>) -> Result<(), StoreError> {
         let mut b = Batch::default();
-        if x.achieved {
-            let g = crate::explain::graph(x);
-            let bytes = serde_json::to_vec(&g).map_err(|e| StoreError::Io { dir: "the store".into(), detail: e.to_string() })?;
-            b.put(format!("x/{}", x.episode), bytes);
-            b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
-        } else {
-            b.remove(format!("x/{}", x.episode));
+        match graph {
+            Some(g) => {
+                b.put(format!("x/{episode}"), record_bytes(g)?);
+                b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
+            }
+            None => b.remove(format!("x/{episode}")),
         }
         self.storage.apply(b)
     }
 
-    /// The stored explanation graph of an episode.
-    pub fn explanation_graph(&self, episode: &str) -> Result<Option<crate::explain::ExplanationGraph>, StoreError> {
+    /// The stored explanation record of an episode.
+    pub fn explanation_record<G: serde::de::DeserializeOwned>(&self, episode: &str) -> Result<Option<G>, StoreError> {
         match self.storage.get(format!("x/{episode}").as_bytes())? {
             None => Ok(None),
             Some(v) => serde_json::from_slice(&v)
@@ -313,11 +315,11 @@ impl Kb {
         Ok(self.storage.scan_prefix(format!("g/{concept}/").as_bytes())?.into_iter().map(|(_, v)| String::from_utf8_lossy(&v).into_owned()).collect())
     }
 
-    /// Store a learned schema under its goal. The same schema learned again (the same block but
-    /// for its `doc` and `learned_from`) is not stored twice; a different one for the same goal
-    /// gets the next free name (`MakeGoal_2`, ...).
-    pub fn store_learned(&self, learned: &crate::learn::Learned) -> Result<StoredSchema, LoadError> {
-        let concept = learned.schema.goal_concept().unwrap_or_default();
+    /// Store a schema under its goal, from `file` (`learned from ...`). The same schema stored
+    /// again (the same block but for its `doc` and `learned_from`) is not stored twice; a
+    /// different one for the same goal gets the next free name (`MakeGoal_2`, ...).
+    pub fn store_schema(&self, schema: &Schema, file: String) -> Result<StoredSchema, LoadError> {
+        let concept = schema.goal_concept().unwrap_or_default();
         let essence = |b: &crate::lang::ast::Block| -> Vec<Item> {
             b.items
                 .iter()
@@ -325,9 +327,9 @@ impl Kb {
                 .cloned()
                 .collect()
         };
-        let mine = essence(&learned.schema.block);
+        let mine = essence(&schema.block);
         let stored = self.knowledge()?;
-        let existing = crate::schema::read_schemata(&[&stored])?;
+        let existing = read_schemata(&[&stored])?;
         for name in self.schemata_for_goal(&concept)? {
             if let Some(old) = existing.iter().find(|s| s.id.0 == name) {
                 if essence(&old.block) == mine {
@@ -335,19 +337,19 @@ impl Kb {
                 }
             }
         }
-        let base = learned.schema.id.0.clone();
+        let base = schema.id.0.clone();
         let mut name = base.clone();
         let mut k = 1;
         while existing.iter().any(|s| s.id.0 == name) {
             k += 1;
             name = format!("{base}_{k}");
         }
-        let mut block = learned.schema.block.clone();
+        let mut block = schema.block.clone();
         block.name = name.clone();
         let text = crate::lang::print(&Module { items: vec![Item::Block(block)] });
-        let rec = EpisodeRecord { name: name.clone(), file: format!("learned from {}", learned.schema.learned_from.clone().unwrap_or_default()), text };
+        let rec = EpisodeRecord { name: name.clone(), file, text };
         let mut b = Batch::default();
-        b.put(format!("s/{name}"), serde_json::to_vec(&rec).unwrap_or_default());
+        b.put(format!("s/{name}"), record_bytes(&rec)?);
         b.put(format!("g/{concept}/{name}"), name.clone());
         b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
         self.storage.apply(b)?;
@@ -360,6 +362,11 @@ impl Kb {
         let p = self.prepare_load(docs, replace)?;
         Ok(self.commit(p)?)
     }
+}
+
+/// A record as stored (JSON).
+fn record_bytes<T: serde::Serialize>(rec: &T) -> Result<Vec<u8>, StoreError> {
+    serde_json::to_vec(rec).map_err(|e| StoreError::Io { dir: "the store".into(), detail: format!("a record does not serialize: {e}") })
 }
 
 /// Top-level clauses of these documents, as sources.

@@ -16,10 +16,13 @@
 //! of the training episode become subgoals too (`subgoal(K, FLUENT, any)`: whatever makes
 //! such a fluent true), since another world may not offer them.
 
-use crate::explain::{parse_fact, Explanation, InstanceId, Library, Source};
+use crate::explain::{Explanation, InstanceId, Source};
 use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
+use crate::lang::term::{atom_term, literal_vars, match_term, rename, rename_apart, rename_literal, term_atom, var, vars_of, Unifier};
 use crate::rules::Proof;
 use crate::schema::{Schema, SchemaKind};
+use crate::vocab::relations::{self, Arg, RelKind};
+use crate::vocab::Library;
 use std::collections::{BTreeSet, HashMap};
 
 /// Why nothing could be learned.
@@ -47,10 +50,6 @@ pub struct Learned {
     pub steps: Vec<String>,
 }
 
-/// Relations whose facts are time-stamped: their first argument (and for schema instances the
-/// first two) is a step.
-const TIMED: &[&str] = &["fl", "became", "since", "holds", "step", "command", "last"];
-
 struct Achiever {
     id: InstanceId,
     start: u32,
@@ -68,7 +67,7 @@ struct Ebg<'a> {
     lib: &'a Library,
     /// The commands of the achiever being regressed: links inside them are its own.
     scope: Vec<(u32, u32)>,
-    subst: HashMap<String, Term>,
+    subst: Unifier,
     fresh: u32,
     time: BTreeSet<String>,
     constraints: Vec<Literal>,
@@ -85,12 +84,12 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
     }
     let proof = x.goal_proof.as_ref().ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
-    let (concept, args) = parse_fact(&proof.fact).ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
+    let (concept, args) = (proof.head.pred.clone(), &proof.head.args);
     let mut g = Ebg {
         x,
         lib,
         scope: Vec::new(),
-        subst: HashMap::new(),
+        subst: Unifier::default(),
         fresh: 0,
         time: BTreeSet::new(),
         constraints: Vec::new(),
@@ -104,68 +103,6 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
     g.finish(&concept, &goal, proof)
 }
 
-fn var(name: &str) -> Term {
-    Term::Var(name.to_string(), Span::default())
-}
-
-fn atom_term(a: &Atom) -> Term {
-    Term::app(a.pred.clone(), a.args.clone())
-}
-
-fn term_atom(t: &Term) -> Option<Atom> {
-    match t {
-        Term::Compound(f, a, _) => Some(Atom::new(f.clone(), a.clone())),
-        Term::Sym(f, _) => Some(Atom::new(f.clone(), Vec::new())),
-        _ => None,
-    }
-}
-
-fn vars_of(t: &Term, out: &mut Vec<String>) {
-    match t {
-        Term::Var(v, _) => {
-            if !out.contains(v) {
-                out.push(v.clone())
-            }
-        }
-        Term::Compound(_, a, _) | Term::List(a, _) => a.iter().for_each(|x| vars_of(x, out)),
-        Term::Arith(_, l, r, _) => {
-            vars_of(l, out);
-            vars_of(r, out);
-        }
-        _ => {}
-    }
-}
-
-fn literal_vars(l: &Literal) -> Vec<String> {
-    let mut v = Vec::new();
-    match l {
-        Literal::Pos(a) | Literal::Neg(a) => a.args.iter().for_each(|t| vars_of(t, &mut v)),
-        Literal::Cmp { left, right, .. } => {
-            vars_of(left, &mut v);
-            vars_of(right, &mut v);
-        }
-    }
-    v
-}
-
-fn map_term(t: &Term, f: &mut impl FnMut(&str) -> Term) -> Term {
-    match t {
-        Term::Var(v, _) => f(v),
-        Term::Compound(n, a, s) => Term::Compound(n.clone(), a.iter().map(|x| map_term(x, f)).collect(), *s),
-        Term::List(a, s) => Term::List(a.iter().map(|x| map_term(x, f)).collect(), *s),
-        Term::Arith(op, l, r, s) => Term::Arith(*op, Box::new(map_term(l, f)), Box::new(map_term(r, f)), *s),
-        other => other.clone(),
-    }
-}
-
-fn map_literal(l: &Literal, f: &mut impl FnMut(&str) -> Term) -> Literal {
-    match l {
-        Literal::Pos(a) => Literal::Pos(Atom::new(a.pred.clone(), a.args.iter().map(|t| map_term(t, f)).collect())),
-        Literal::Neg(a) => Literal::Neg(Atom::new(a.pred.clone(), a.args.iter().map(|t| map_term(t, f)).collect())),
-        Literal::Cmp { op, left, right, span } => Literal::Cmp { op: *op, left: map_term(left, f), right: map_term(right, f), span: *span },
-    }
-}
-
 impl<'a> Ebg<'a> {
     fn var(&mut self, hint: &str) -> Term {
         self.fresh += 1;
@@ -173,64 +110,23 @@ impl<'a> Ebg<'a> {
     }
 
     fn resolve(&self, t: &Term) -> Term {
-        let mut guard = 0;
-        map_term(t, &mut |v| {
-            let mut cur = var(v);
-            while let Term::Var(name, _) = &cur {
-                guard += 1;
-                match self.subst.get(name) {
-                    Some(next) if guard < 10_000 => cur = next.clone(),
-                    _ => break,
-                }
-            }
-            if matches!(cur, Term::Var(..)) {
-                cur
-            } else {
-                self.resolve(&cur)
-            }
-        })
+        self.subst.resolve(t)
     }
 
     fn unify(&mut self, a: &Term, b: &Term) -> bool {
-        let (a, b) = (self.resolve(a), self.resolve(b));
-        match (&a, &b) {
-            (Term::Var(x, _), Term::Var(y, _)) if x == y => true,
-            (Term::Var(x, _), _) => {
-                self.subst.insert(x.clone(), b.clone());
-                true
-            }
-            (_, Term::Var(y, _)) => {
-                self.subst.insert(y.clone(), a.clone());
-                true
-            }
-            (Term::Num(x, _), Term::Num(y, _)) => x == y,
-            (Term::Sym(x, _), Term::Sym(y, _)) | (Term::Str(x, _), Term::Str(y, _)) => x == y,
-            (Term::Compound(f, xs, _), Term::Compound(g, ys, _)) if f == g && xs.len() == ys.len() => {
-                xs.iter().zip(ys).all(|(x, y)| self.unify(x, y))
-            }
-            (Term::List(xs, _), Term::List(ys, _)) if xs.len() == ys.len() => xs.iter().zip(ys).all(|(x, y)| self.unify(x, y)),
-            _ => false,
-        }
+        self.subst.unify(a, b)
     }
 
     /// The clause of a proof node, its variables renamed apart.
     fn clause_of(&mut self, p: &Proof) -> Option<Clause> {
-        let text = p.rule_text.as_ref()?;
-        let m = crate::lang::parse(text, "rule").ok()?;
-        let Item::Clause(c) = m.items.into_iter().next()? else { return None };
+        let c = p.clause.as_ref()?;
         self.fresh += 1;
-        let k = self.fresh;
-        let mut rename = |v: &str| var(&format!("{v}__r{k}"));
-        let head = Atom::new(c.head.pred.clone(), c.head.args.iter().map(|t| map_term(t, &mut rename)).collect());
-        let body = c.body.iter().map(|l| map_literal(l, &mut rename)).collect();
-        Some(Clause { kind: c.kind, head, body, span: Span::default() })
+        Some(rename_apart(c, &format!("r{}", self.fresh)))
     }
 
     fn mark_time(&mut self, a: &Atom) {
-        let n = if TIMED.contains(&a.pred.as_str()) {
-            1
-        } else if a.pred == "next" {
-            2
+        let n = if relations::rule_step_args(&a.pred) > 0 {
+            relations::rule_step_args(&a.pred)
         } else if self.lib.schema(&a.pred).is_some_and(|s| s.kind == SchemaKind::Task) {
             2
         } else {
@@ -244,12 +140,12 @@ impl<'a> Ebg<'a> {
     }
 
     fn is_static(&self, pred: &str) -> bool {
-        crate::explain::STATIC_RELATIONS.contains(&pred) || self.lib.is_knowledge_fact(pred)
+        relations::is_static(pred) || self.lib.is_knowledge_fact(pred)
     }
 
     /// Regress proof node `p`, which proves `target` (generalized).
     fn node(&mut self, p: &Proof, target: &Term, under_joint: bool) {
-        let Some((pred, _)) = parse_fact(&p.fact) else { return };
+        let pred = p.head.pred.clone();
         if p.rule.is_none() {
             if self.is_static(&pred) {
                 if let Some(a) = term_atom(target) {
@@ -272,11 +168,10 @@ impl<'a> Ebg<'a> {
         for (j, prem) in p.premises.iter().enumerate() {
             let Some(&li) = p.premise_literals.get(j) else { continue };
             let Some(Literal::Pos(a)) = clause.body.get(li) else { continue };
-            if (a.pred == "fl" || a.pred == "became") && a.args.len() == 2 {
-                if let Some((_, gargs)) = parse_fact(&prem.fact) {
-                    if let (Some(t), Some(ground)) = (gargs.first(), gargs.get(1)) {
-                        self.fluent(&a.args[1], ground, t, joint_here && self.lib.schema(&pred).is_some_and(|s| s.kind == SchemaKind::Joint));
-                    }
+            if (a.pred == relations::FL || a.pred == relations::BECAME) && a.args.len() == 2 {
+                let gargs = prem.head.arg_terms();
+                if let (Some(t), Some(ground)) = (gargs.first(), gargs.get(1)) {
+                    self.fluent(&a.args[1], ground, t, joint_here && self.lib.schema(&pred).is_some_and(|s| s.kind == SchemaKind::Joint));
                 }
                 continue;
             }
@@ -358,13 +253,13 @@ impl<'a> Ebg<'a> {
         let values: HashMap<String, Term> = schema.roles.iter().cloned().zip(inst.bindings.iter().map(|(_, v)| Term::sym(v.clone()))).collect();
         let effect = schema.effects.iter().find(|e| {
             let mut b = values.clone();
-            crate::explain::match_term(e, ground, &mut b)
+            match_term(e, ground, &mut b)
         });
         if let Some(e) = effect.cloned() {
             let roles = self.achievers[k].roles.clone();
             self.fresh += 1;
             let n = self.fresh;
-            let renamed = map_term(&e, &mut |v| roles.get(v).cloned().unwrap_or_else(|| var(&format!("{v}__e{n}"))));
+            let renamed = rename(&e, &mut |v| roles.get(v).cloned().unwrap_or_else(|| var(&format!("{v}__e{n}"))));
             self.unify(&renamed, pattern);
         }
         self.achievers[k].provides.push(pattern.clone());
@@ -402,7 +297,7 @@ impl<'a> Ebg<'a> {
         roles.retain(|v| !time.contains(v));
         // constraints over the roles (and numbers the static facts give them)
         let mut allowed: BTreeSet<String> = roles.iter().cloned().collect();
-        let lits: Vec<Literal> = self.constraints.iter().map(|l| map_literal(l, &mut |v| self.resolve(&var(v)))).collect();
+        let lits: Vec<Literal> = self.constraints.iter().map(|l| rename_literal(l, &mut |v| self.resolve(&var(v)))).collect();
         loop {
             let before = allowed.len();
             for l in &lits {
@@ -475,9 +370,9 @@ impl<'a> Ebg<'a> {
             names.insert(v.clone(), name);
         }
         let rn = |t: &Term, s: &Ebg| -> Term {
-            map_term(&s.resolve(t), &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)))
+            rename(&s.resolve(t), &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)))
         };
-        let rn_lit = |l: &Literal| map_literal(l, &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)));
+        let rn_lit = |l: &Literal| rename_literal(l, &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)));
         let role_names: Vec<String> = roles.iter().map(|v| names.get(v).cloned().unwrap_or_else(|| v.clone())).collect();
         let name = format!("Make{concept}");
         let goal_t = rn(&goal, &self);
@@ -604,12 +499,9 @@ impl<'a> Ebg<'a> {
                 stack.extend(pi.parts.iter().copied());
             }
             all.iter().any(|u| matches!(u.source, Source::By(_)) && {
-                let g = crate::lang::parse_term(&u.fluent, "fluent").ok();
-                g.is_some_and(|g| {
-                    let mut b = HashMap::new();
-                    // same shape as the generalized fluent
-                    crate::explain::match_term(&f, &g, &mut b)
-                })
+                let mut b = HashMap::new();
+                // same shape as the generalized fluent
+                match_term(&f, &u.term, &mut b)
             })
         })
     }
@@ -649,7 +541,7 @@ impl<'a> Ebg<'a> {
             out
         };
         // name the primitive command a part stands for, when one suggests it
-        let kinds = ["open", "close", "move_to", "translate", "rotate"];
+        let kinds = crate::vocab::base::COMMAND_KINDS;
         let shown: Vec<String> = skeleton
             .iter()
             .map(|n| match self.lib.schema(n).and_then(|s| s.suggested_by.iter().find(|k| kinds.contains(&k.as_str()))) {
@@ -674,21 +566,22 @@ impl<'a> Ebg<'a> {
     }
 }
 
-/// 'p' for variables in piece positions of the static relations, 'f' for features, 'n' for numbers.
+/// 'p' for variables in piece positions of the static relations, 'f' for features, 'n' for
+/// numbers, 'x' for the rest (the relation table says which is which).
 fn var_kinds(lits: &[Literal]) -> HashMap<String, char> {
     let mut k = HashMap::new();
     for l in lits {
         if let Literal::Pos(a) = l {
-            let kinds: &[char] = match a.pred.as_str() {
-                "hole" | "shaft" | "hole_kind" => &['p', 'f', 'x'],
-                "shaft_fit" => &['p', 'f', 'p', 'f', 'x'],
-                "shaft_length" | "shaft_radius" | "hole_depth" | "hole_radius" | "shaft_stop" => &['p', 'f', 'n'],
-                "graspable" | "piece" => &['p'],
-                _ => &[],
-            };
-            for (t, c) in a.args.iter().zip(kinds) {
+            let Some(rel) = relations::relation(&a.pred).filter(|r| r.kind == RelKind::Static) else { continue };
+            for (t, arg) in a.args.iter().zip(rel.args) {
+                let c = match arg {
+                    Arg::Piece => 'p',
+                    Arg::Feature => 'f',
+                    Arg::Number => 'n',
+                    _ => 'x',
+                };
                 if let Term::Var(v, _) = t {
-                    k.entry(v.clone()).or_insert(*c);
+                    k.entry(v.clone()).or_insert(c);
                 }
             }
         }
@@ -699,7 +592,7 @@ fn var_kinds(lits: &[Literal]) -> HashMap<String, char> {
 /// Effects without repeats: two that differ only in non-role variables are one, and one that
 /// another (more specific) matches is dropped.
 fn dedupe_effects(effects: &[Term], roles: &BTreeSet<String>) -> Vec<Term> {
-    let shape = |t: &Term| map_term(t, &mut |v| if roles.contains(v) { var(v) } else { var("_") }).to_string();
+    let shape = |t: &Term| rename(t, &mut |v| if roles.contains(v) { var(v) } else { var("_") }).to_string();
     let mut out: Vec<Term> = Vec::new();
     for e in effects {
         if out.iter().any(|o| shape(o) == shape(e)) {
@@ -709,10 +602,10 @@ fn dedupe_effects(effects: &[Term], roles: &BTreeSet<String>) -> Vec<Term> {
     }
     let general = |g: &Term, s: &Term| -> bool {
         // g matches s with its non-role variables as wildcards
-        let g2 = map_term(g, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { var(v) });
-        let s2 = map_term(s, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { Term::sym(format!("__free_{v}")) });
+        let g2 = rename(g, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { var(v) });
+        let s2 = rename(s, &mut |v| if roles.contains(v) { Term::sym(format!("__role_{v}")) } else { Term::sym(format!("__free_{v}")) });
         let mut b = HashMap::new();
-        crate::explain::match_term(&g2, &s2, &mut b)
+        match_term(&g2, &s2, &mut b)
     };
     let snapshot = out.clone();
     out.retain(|e| !snapshot.iter().any(|o| o != e && general(e, o) && !general(o, e)));

@@ -6,6 +6,7 @@
 
 pub mod lang;
 
+mod api;
 mod checks;
 mod embedded_files;
 mod explain;
@@ -21,6 +22,7 @@ mod rules;
 mod schema;
 mod solid;
 mod storage;
+mod vocab;
 mod world;
 
 pub mod embedded {
@@ -36,9 +38,12 @@ pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::check_solids;
-pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Library, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
+pub use api::{library, load_checked, Robbie, RobbieError};
+pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
+pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
+pub use vocab::Library;
 pub use rules::{
-    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
+    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
 };
 pub use learn::{generalize, LearnError, Learned};
 pub use planner::{

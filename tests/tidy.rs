@@ -1,4 +1,4 @@
-//! Tidy checks on the tree: every Rust file opens with a `//!` line; no source file names the paper's pieces.
+//! Tidy checks on the tree: every Rust file opens with a `//!` line; no source file names the paper's pieces; the import structure ARCHITECTURE.md states.
 
 use crate::support::root;
 use std::path::Path;
@@ -38,8 +38,8 @@ fn src_does_not_name_the_papers_pieces() {
     rust_files(&root().join("src"), &mut files);
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        // only the code before the first test module counts
-        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        // the whole file, but for its `#[cfg(test)]` items
+        let code = without_test_items(&text);
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
         // tests.rs files are test code; embedded_files.rs only names the example files it embeds
         if name == "tests.rs" || name == "embedded_files.rs" {
@@ -48,5 +48,131 @@ fn src_does_not_name_the_papers_pieces() {
         for needle in ["\"A\"", "\"B\"", "\"C\"", "\"D\"", "WheelAndPeg", "fig4", "-150.0", "150.0"] {
             assert!(!code.contains(needle), "{} mentions {needle}", f.display());
         }
+    }
+}
+
+/// `text` without its `#[cfg(test)]` items (a `mod tests;` line, or an item up to its
+/// matching closing brace), so that code after a test module is still checked.
+fn without_test_items(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("#[cfg(test)]") {
+        out.push_str(&rest[..i]);
+        let item = &rest[i..];
+        let semi = item.find(';');
+        let brace = item.find('{');
+        let end = match (semi, brace) {
+            (Some(s), Some(b)) if s < b => s + 1,
+            (_, Some(b)) => {
+                let mut depth = 0usize;
+                let mut end = item.len();
+                for (k, ch) in item[b..].char_indices() {
+                    match ch {
+                        '{' => depth += 1,
+                        '}' => {
+                            depth -= 1;
+                            if depth == 0 {
+                                end = b + k + 1;
+                                break;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                end
+            }
+            (Some(s), None) => s + 1,
+            (None, None) => item.len(),
+        };
+        rest = &item[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The non-test code of every file under `src/<dir>` (or the file `src/<dir>.rs`).
+fn code_of(dir: &str) -> Vec<(std::path::PathBuf, String)> {
+    let mut files = Vec::new();
+    let d = root().join("src").join(dir);
+    if d.is_dir() {
+        rust_files(&d, &mut files);
+    }
+    let f = root().join("src").join(format!("{dir}.rs"));
+    if f.exists() {
+        files.push(f);
+    }
+    files
+        .into_iter()
+        .filter(|f| f.file_name().is_some_and(|n| n != "tests.rs"))
+        .map(|f| {
+            let text = std::fs::read_to_string(&f).unwrap();
+            (f, without_test_items(&text))
+        })
+        .collect()
+}
+
+#[test]
+fn test_items_are_cut_but_code_after_them_is_kept() {
+    let text = "fn a() {}\n#[cfg(test)]\nmod tests;\nfn b() {}\n#[cfg(test)]\nmod more { fn c() { if x { } } }\nfn d() {}\n";
+    let code = without_test_items(text);
+    assert!(code.contains("fn a") && code.contains("fn b") && code.contains("fn d"), "{code}");
+    assert!(!code.contains("mod tests") && !code.contains("fn c"), "{code}");
+}
+
+/// The binary's modules live in `src/cli/`; nothing in the library reaches into them.
+#[test]
+fn no_library_module_imports_cli() {
+    let mut files = Vec::new();
+    rust_files(&root().join("src"), &mut files);
+    for f in files {
+        let rel = f.strip_prefix(root().join("src")).unwrap().to_string_lossy().replace('\\', "/");
+        if rel.starts_with("cli/") || rel == "main.rs" {
+            continue;
+        }
+        let code = without_test_items(&std::fs::read_to_string(&f).unwrap());
+        for needle in ["crate::cli", "mod cli", "super::cli"] {
+            assert!(!code.contains(needle), "src/{rel} imports the binary's `cli` ({needle})");
+        }
+    }
+}
+
+/// The store sits below the stages it serves: `kb.rs` names none of them.
+#[test]
+fn the_store_imports_no_stage_above_it() {
+    for (f, code) in code_of("kb") {
+        for stage in ["explain", "learn", "planner", "plan", "emulator", "api", "render", "rules"] {
+            for needle in [format!("crate::{stage}::"), format!("crate::{stage}}}"), format!("use crate::{stage};")] {
+                assert!(!code.contains(&needle), "{} imports the stage `{stage}`", f.display());
+            }
+        }
+    }
+}
+
+/// The analyzer, the generalizer and the planner take their vocabulary from `vocab` and
+/// `lang::term`, not from each other.
+#[test]
+fn learner_and_planner_do_not_borrow_the_analyzers_vocabulary() {
+    for dir in ["learn", "planner"] {
+        for (f, code) in code_of(dir) {
+            for needle in ["explain::parse_fact", "explain::match_term", "explain::Library", "explain::static_facts", "explain::untimed_term", "STATIC_RELATIONS"] {
+                assert!(!code.contains(needle), "{} uses {needle}", f.display());
+            }
+        }
+    }
+    for dir in ["planner", "plan", "kb"] {
+        for (f, code) in code_of(dir) {
+            assert!(!code.contains("crate::explain"), "{} imports the analyzer", f.display());
+        }
+    }
+}
+
+/// Proofs are typed: no module parses a fact back from its text.
+#[test]
+fn nothing_parses_a_fact_back_from_text() {
+    let mut files = Vec::new();
+    rust_files(&root().join("src"), &mut files);
+    for f in files {
+        let code = without_test_items(&std::fs::read_to_string(&f).unwrap());
+        assert!(!code.contains("parse_fact"), "{} parses facts from text", f.display());
     }
 }

@@ -8,47 +8,10 @@ use crate::lang::ast::{Atom, Span, Term};
 use crate::solid::{coaxial_axis_axis, facing_frame, fit_shaft_hole, Facing, Obstacle};
 use crate::world::{PieceId, Pose};
 
-/// pose(t, piece, POSE): piece's pose in the world after command t.
-pub const POSE: &str = "pose";
-/// hotspot(t, POSE): the gripper hotspot's pose after command t.
-pub const HOTSPOT: &str = "hotspot";
-/// gripper(t, open|closed): the fingers' state after command t.
-pub const GRIPPER: &str = "gripper";
-/// holding(t, piece): the gripper holds piece after command t.
-pub const HOLDING: &str = "holding";
-/// empty(t): the gripper holds nothing after command t.
-pub const EMPTY: &str = "empty";
-/// on(t, piece, support): unheld piece rests on support (a piece name or `table`) after command t.
-pub const ON: &str = "on";
-/// upright(t, piece): piece's own Z axis is within the align angle of world +Z after command t.
-pub const UPRIGHT: &str = "upright";
-/// facing(t, piece, feature_or_surface, up|down): a flat surface's outward normal, a hole's
-/// opening (both openings of a bore) or a shaft's tip (both ends of a two-ended shaft) points
-/// within the align angle of world +Z (up) or -Z (down) after command t.
-pub const FACING: &str = "facing";
-/// coaxial(t, p, feature, q, feature2): a hole or shaft of p and one of q (p != q) share an
-/// axis within the align tolerances after command t (listed in both orders).
-pub const COAXIAL: &str = "coaxial";
-/// fit(t, p, shaft, q, hole, snug|loose|uncertain|too_big): how shaft of p fits hole of q
-/// (p != q), for every such pair.
-pub const FIT: &str = "fit";
-/// inserted(t, p, shaft, q, hole, depth): shaft of p lies coaxially in hole of q over an
-/// axial length `depth` after command t.
-pub const INSERTED: &str = "inserted";
-/// travel(t, p, hole, q, shaft, lo, lo_kind, hi, hi_kind): p, whose hole surrounds q's
-/// shaft, can slide along the shaft from lo to hi (mm, from the shaft's tip toward its root,
-/// lo <= 0 <= hi); kinds are `hard` (a physical stop) or `soft` (the hole leaves the shaft).
-pub const TRAVEL: &str = "travel";
+/// The state relations; `crate::vocab::relations` has each one's signature.
+pub use crate::vocab::relations::{COAXIAL, EMPTY, FACING, FIT, GRIPPER, HOLDING, HOTSPOT, INSERTED, ON, POSE, TRAVEL, UPRIGHT};
 
-/// A number rounded to 1e-6, with -0 printed as 0 (non-finite becomes 0).
-fn round6(x: f64) -> f64 {
-    let y = (x * 1e6).round() / 1e6;
-    if y == 0.0 || !y.is_finite() {
-        0.0
-    } else {
-        y
-    }
-}
+use crate::lang::term::round6;
 
 fn num(x: f64) -> Term {
     Term::num(round6(x))

@@ -1,42 +1,27 @@
 //! The joints of an explanation as mechanism schemata: hooks, transform variables and bounds, checked against the final poses.
 
-use super::network::{match_term, InstanceId, Network};
-use super::Library;
+use super::network::{InstanceId, Network};
 use crate::emulator::{pose_from_term, Trace};
 use crate::lang::ast::Term;
+use crate::lang::term::match_all;
+use crate::vocab::{untimed_term, Library};
 use crate::mechanism::{feature_frame, joint_types, shaft_hook, End, Hook, Joint, Range, Var};
 use crate::solid::Model;
 use crate::world::{Pose, World};
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
-/// Every fluent the instance and its parts used, parsed.
+/// Every fluent the instance and its parts used.
 fn used_fluents(net: &Network, id: InstanceId, out: &mut Vec<Term>) {
     let i = net.get(id);
     for u in &i.uses {
-        if let Ok(t) = crate::lang::parse_term(&u.fluent, "fluent") {
-            if !out.contains(&t) {
-                out.push(t);
-            }
+        if !out.contains(&u.term) {
+            out.push(u.term.clone());
         }
     }
     for p in &i.parts {
         used_fluents(net, *p, out);
     }
-}
-
-/// All ways to match `patterns` against `facts`, extending `b`.
-fn match_all(patterns: &[Term], facts: &[Term], b: &HashMap<String, Term>) -> Option<HashMap<String, Term>> {
-    let Some((first, rest)) = patterns.split_first() else { return Some(b.clone()) };
-    for f in facts {
-        let mut b2 = b.clone();
-        if match_term(first, f, &mut b2) {
-            if let Some(done) = match_all(rest, facts, &b2) {
-                return Some(done);
-            }
-        }
-    }
-    None
 }
 
 fn hook_parts(t: &Term, b: &HashMap<String, Term>) -> Option<(String, String)> {
@@ -49,6 +34,18 @@ fn hook_parts(t: &Term, b: &HashMap<String, Term>) -> Option<(String, String)> {
 }
 
 /// The joints of the network's joint instances, with their transforms checked.
+///
+/// A joint instance becomes a [`Joint`] only when everything its mechanism needs is there;
+/// otherwise it is skipped, on purpose, and stays in the network as a recognised joint
+/// without a checked transform:
+/// - its schema writes no `transform(..)` or names no `joint_type` (a joint that is not a
+///   mechanism, such as a plain resting contact);
+/// - the transform's `given` patterns match none of the fluents the instance used, or its
+///   hooks name a piece with no final pose or a feature the solid model does not have (the
+///   schema and the world disagree; the recognition itself stands).
+///
+/// A bound whose variable is not a transform variable, or whose pattern matches no final
+/// state fact (no travel to measure), is left open (the range is unbounded there).
 pub fn joints(net: &Network, lib: &Library, world: &World, model: &Model, trace: &Trace) -> Vec<Joint> {
     let types = joint_types(lib.clauses());
     let last = trace.steps.last().map(|s| &s.facts).unwrap_or(&trace.initial);
@@ -57,7 +54,7 @@ pub fn joints(net: &Network, lib: &Library, world: &World, model: &Model, trace:
         .filter(|a| a.pred == crate::emulator::facts::POSE && a.args.len() == 3)
         .filter_map(|a| Some((a.args[1].to_string(), pose_from_term(&a.args[2]).ok()?)))
         .collect();
-    let state: Vec<Term> = last.iter().map(super::untimed_term).collect();
+    let state: Vec<Term> = last.iter().map(untimed_term).collect();
     let mut out = Vec::new();
     for inst in net.instances.iter().filter(|i| i.joint) {
         let Some(schema) = lib.schema(&inst.schema.0) else { continue };

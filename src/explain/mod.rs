@@ -9,25 +9,23 @@
 //! explanation [`Network`] (`network.rs`); not reached: the closest unmet condition is found
 //! by descending the rule engine's why-not reports.
 
-mod base;
 mod joints;
-mod library;
 mod network;
 mod query;
 mod report;
 mod svg;
 
-pub use base::{command_kind, static_facts, untimed_term, STATIC_RELATIONS};
-pub use library::Library;
-pub use network::{match_term, parse_fact, FluentUse, Instance, InstanceId, Network, Source};
+pub use network::{FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
 pub use report::{Why, WhyStep};
 pub use svg::to_svg;
 
 use crate::emulator::{simulate, Trace};
 use crate::knowledge::Episode;
-use crate::lang::ast::{Atom, Term};
+use crate::lang::ast::{Atom, Literal, Term};
+use crate::lang::term::{match_term, substitute_atom};
 use crate::rules::{Config, Engine, RulesError};
+use crate::vocab::{base, command_kind, Library};
 use crate::schema::SchemaKind;
 use crate::solid::{Model, SolidError};
 use std::collections::BTreeSet;
@@ -136,7 +134,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         pending.extend(base::command_facts(t, &step.command));
         pending.extend(base::holds_facts(t, &step.facts));
         if t == n {
-            pending.push(Atom::new(base::LAST, vec![Term::num(n as f64)]));
+            pending.push(base::last_fact(n));
         }
         if config.incremental || t == n {
             engine.add_facts(&pending)?;
@@ -149,7 +147,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         }
     }
     if n == 0 {
-        engine.add_facts(&[Atom::new(base::LAST, vec![Term::num(0.0)])])?;
+        engine.add_facts(&[base::last_fact(0)])?;
         engine.evaluate();
     }
 
@@ -254,7 +252,7 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
                 .iter()
                 .take(c.failed_literal.unwrap_or(0))
                 .filter_map(|l| match l {
-                    crate::lang::ast::Literal::Pos(a) if a.pred.chars().next().is_some_and(|ch| ch.is_uppercase()) => {
+                    Literal::Pos(a) if a.pred.chars().next().is_some_and(|ch| ch.is_uppercase()) => {
                         Some(instantiate(a, &c.binding))
                     }
                     _ => None,
@@ -263,8 +261,8 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
         })
         .unwrap_or_default();
     if depth < 6 {
-        if let Some((pred, args)) = parse_fact(&lit) {
-            let inner = Atom::new(pred.clone(), args);
+        if let Some(Literal::Pos(inner)) = c.literal.clone() {
+            let pred = inner.pred.clone();
             if pred.chars().next().is_some_and(|ch| ch.is_uppercase()) && inner.args.iter().all(|a| !matches!(a, Term::Var(..))) {
                 let deeper = closest_unmet(engine, &inner, depth + 1);
                 return if held.is_empty() { deeper } else { format!("{} hold, but {deeper}", held.join(" and ")) };
@@ -273,12 +271,12 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
             let mut failing: Vec<(String, Atom)> = Vec::new();
             if let Some(rule) = engine.rule(c.rule).cloned() {
                 for l in &rule.body {
-                    if let crate::lang::ast::Literal::Pos(a) = l {
+                    if let Literal::Pos(a) = l {
                         let text = instantiate(a, &c.binding);
-                        let Some((p, args)) = parse_fact(&text) else { continue };
-                        let probe = crate::lang::ast::Query { body: vec![crate::lang::ast::Literal::Pos(Atom::new(p.clone(), args.clone()))], span: Default::default() };
+                        let probe_atom = substitute_atom(a, &c.values);
+                        let probe = crate::lang::ast::Query { body: vec![Literal::Pos(probe_atom.clone())], span: Default::default() };
                         if engine.query(&probe).map(|a| a.is_empty()).unwrap_or(false) {
-                            failing.push((text, Atom::new(p, args)));
+                            failing.push((text, probe_atom));
                         }
                     }
                 }

@@ -8,12 +8,12 @@
 //! lists a matching effect (its achiever: one already in the explanation if any, else the
 //! outermost), whose own proof is then explained the same way.
 
-use crate::lang::ast::Term;
+use crate::lang::ast::{Literal, Term};
+use crate::lang::term::match_term;
 use crate::rules::{Engine, Proof};
 use crate::schema::{SchemaId, SchemaKind};
+use crate::vocab::{relations, Library};
 use std::collections::{BTreeMap, HashMap};
-
-use super::library::Library;
 
 /// Typed handle of an instance in a [`Network`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
@@ -34,11 +34,18 @@ pub enum Source {
     Unexplained(u32),
 }
 
+fn no_term() -> Term {
+    Term::sym("")
+}
+
 /// A fluent an instance's recognition relied on.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FluentUse {
     /// The fluent, as text (`on(C, A)`).
     pub fluent: String,
+    /// The fluent itself.
+    #[serde(skip, default = "no_term")]
+    pub term: Term,
     /// The step at which it was checked.
     pub at: u32,
     /// The step since which it had held.
@@ -63,9 +70,22 @@ pub struct Instance {
     pub uses: Vec<FluentUse>,
     /// Static conditions it checked (features, fits, comparisons), instantiated.
     pub conditions: Vec<String>,
+    /// The same conditions as syntax-tree literals.
+    #[serde(skip)]
+    pub condition_literals: Vec<Literal>,
     /// Its proof (kept for the generalizer).
     #[serde(skip)]
     pub proof: Option<Proof>,
+}
+
+impl Instance {
+    /// Record a condition it checked (once).
+    fn add_condition(&mut self, text: &str, literal: &Literal) {
+        if !self.conditions.iter().any(|c| c == text) {
+            self.conditions.push(text.to_string());
+            self.condition_literals.push(literal.clone());
+        }
+    }
 }
 
 /// The explanation network.
@@ -108,40 +128,12 @@ struct Candidate {
     text: String,
 }
 
-/// Parse a fact's text into its predicate and argument terms.
-pub fn parse_fact(text: &str) -> Option<(String, Vec<Term>)> {
-    match crate::lang::parse_term(text, "fact").ok()? {
-        Term::Compound(f, args, _) => Some((f, args)),
-        Term::Sym(f, _) => Some((f, Vec::new())),
-        _ => None,
-    }
-}
-
 fn as_u32(t: &Term) -> Option<u32> {
     match t {
         Term::Num(x, _) if *x >= 0.0 && x.fract() == 0.0 => Some(*x as u32),
         _ => None,
     }
 }
-
-/// Does ground `g` match `pattern` (variables bind consistently)?
-pub fn match_term(pattern: &Term, g: &Term, b: &mut HashMap<String, Term>) -> bool {
-    match (pattern, g) {
-        (Term::Var(v, _), _) => match b.get(v) {
-            Some(bound) => bound == g,
-            None => {
-                b.insert(v.clone(), g.clone());
-                true
-            }
-        },
-        (Term::Num(a, _), Term::Num(c, _)) => a == c,
-        (Term::Sym(a, _), Term::Sym(c, _)) | (Term::Str(a, _), Term::Str(c, _)) => a == c,
-        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) => f == h && xs.len() == ys.len() && xs.iter().zip(ys).all(|(x, y)| match_term(x, y, b)),
-        (Term::List(xs, _), Term::List(ys, _)) => xs.len() == ys.len() && xs.iter().zip(ys).all(|(x, y)| match_term(x, y, b)),
-        _ => false,
-    }
-}
-
 
 struct Builder<'a> {
     engine: &'a Engine,
@@ -191,8 +183,8 @@ pub fn build(engine: &Engine, lib: &Library, goal: &Proof, selected: &[usize]) -
 impl<'a> Builder<'a> {
     /// Walk a proof node; instances found directly below `current` are pushed to `found`.
     fn walk(&mut self, p: &Proof, current: Option<InstanceId>, found: &mut Vec<InstanceId>) {
-        let Some((pred, args)) = parse_fact(&p.fact) else { return };
-        if let Some(schema) = self.lib.schema(&pred) {
+        let (pred, args) = (&p.head.pred, p.head.arg_terms());
+        if let Some(schema) = self.lib.schema(pred) {
             let joint = schema.kind == SchemaKind::Joint;
             let (interval, values) = if !joint && args.len() >= 2 {
                 (as_u32(&args[0]).zip(as_u32(&args[1])), args[2..].to_vec())
@@ -204,11 +196,8 @@ impl<'a> Builder<'a> {
                 // A recursive step of the same schema (Carry(7, 9) from Carry(7, 8)) is the
                 // same instance growing: merge it.
                 if outer.schema == schema.id {
-                    for c in &p.conditions {
-                        let cs = &mut self.net.instances[cur.0 as usize].conditions;
-                        if !cs.contains(c) {
-                            cs.push(c.clone());
-                        }
+                    for (c, l) in p.conditions.iter().zip(&p.condition_literals) {
+                        self.net.instances[cur.0 as usize].add_condition(c, l);
                     }
                     for q in &p.premises {
                         self.walk(q, current, found);
@@ -239,6 +228,7 @@ impl<'a> Builder<'a> {
                 parts: Vec::new(),
                 uses: Vec::new(),
                 conditions: p.conditions.clone(),
+                condition_literals: p.condition_literals.clone(),
                 proof: Some(p.clone()),
             });
             self.by_text.insert(p.fact.clone(), id);
@@ -252,26 +242,23 @@ impl<'a> Builder<'a> {
             self.net.instances[id.0 as usize].parts = parts;
             return;
         }
-        if pred == "fl" || pred == "became" {
+        if pred == relations::FL || pred == relations::BECAME {
             if let (Some(cur), [t, f]) = (current, args.as_slice()) {
                 if let Some(t) = as_u32(t) {
                     let fluent = f.to_string();
-                    let since = if pred == "became" { t } else { self.since.get(&(t, fluent.clone())).copied().unwrap_or(t) };
+                    let since = if pred == relations::BECAME { t } else { self.since.get(&(t, fluent.clone())).copied().unwrap_or(t) };
                     let inst = &mut self.net.instances[cur.0 as usize];
                     if !inst.uses.iter().any(|u| u.fluent == fluent && u.at == t) {
-                        inst.uses.push(FluentUse { fluent, at: t, since, source: Source::Internal });
+                        inst.uses.push(FluentUse { fluent, term: f.clone(), at: t, since, source: Source::Internal });
                     }
                 }
             }
             return;
         }
-        let is_static = super::base::STATIC_RELATIONS.contains(&pred.as_str()) || self.lib.is_knowledge_fact(&pred);
+        let is_static = relations::is_static(pred) || self.lib.is_knowledge_fact(pred);
         if p.premises.is_empty() && is_static {
             if let Some(cur) = current {
-                let c = &mut self.net.instances[cur.0 as usize].conditions;
-                if !c.contains(&p.fact) {
-                    c.push(p.fact.clone());
-                }
+                self.net.instances[cur.0 as usize].add_condition(&p.fact, &Literal::Pos(p.head.to_atom()));
             }
             return;
         }
@@ -285,7 +272,7 @@ impl<'a> Builder<'a> {
         let inst = self.net.instances[id.0 as usize].clone();
         let mut uses = inst.uses.clone();
         for u in &mut uses {
-            let Ok(fluent) = crate::lang::parse_term(&u.fluent, "fluent") else { continue };
+            let fluent = u.term.clone();
             u.source = if self.lib.resources().iter().any(|r| r == &fluent) {
                 Source::Resource
             } else if inst.interval.is_some_and(|(s, _)| u.since >= s) {
@@ -358,6 +345,7 @@ impl<'a> Builder<'a> {
                     parts: Vec::new(),
                     uses: Vec::new(),
                     conditions: Vec::new(),
+                    condition_literals: Vec::new(),
                     proof: None,
                 });
                 self.by_text.insert(c.text.clone(), id);

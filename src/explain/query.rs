@@ -1,10 +1,12 @@
 //! A rule engine loaded with one episode's facts, for queries: base facts, emulated states, the library's rules, and geometric built-ins.
 
-use super::base;
-use super::{ExplainError, Library};
+use crate::vocab::base;
+use super::ExplainError;
+use crate::vocab::Library;
 use crate::emulator::{pose_from_term, simulate};
 use crate::knowledge::Episode;
-use crate::lang::ast::{Atom, Term};
+use crate::lang::ast::Atom;
+use crate::lang::term::round6;
 use crate::rules::{ArgMode, Config, Engine, Value};
 use crate::solid::Model;
 use std::collections::HashMap;
@@ -41,7 +43,7 @@ pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, Exp
             let (Some(p), Some(s), Some(q), Some(h)) = (sym(&a[0]), sym(&a[1]), sym(&a[2]), sym(&a[3])) else { return Vec::new() };
             match (radii.get(&(p.clone(), s.clone())), hole_r.get(&(q.clone(), h.clone()))) {
                 (Some(rs), Some(rh)) => {
-                    let c = ((rh - rs) * 1e6).round() / 1e6;
+                    let c = round6(rh - rs);
                     vec![vec![Value::Sym(p), Value::Sym(s), Value::Sym(q), Value::Sym(h), Value::Num(c)]]
                 }
                 _ => Vec::new(),
@@ -52,7 +54,7 @@ pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, Exp
         for (t, state) in states.enumerate() {
             for a in state.iter().filter(|a| a.pred == crate::emulator::facts::POSE && a.args.len() == 3) {
                 if let Ok(p) = pose_from_term(&a.args[2]) {
-                    heights.insert((t as u32, a.args[1].to_string()), (p.translation.vector.z * 1e6).round() / 1e6);
+                    heights.insert((t as u32, a.args[1].to_string()), round6(p.translation.vector.z));
                 }
             }
         }
@@ -73,7 +75,7 @@ pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, Exp
             facts.extend(step.facts.iter().cloned());
             facts.extend(base::holds_facts(t, &step.facts));
         }
-        facts.push(Atom::new(base::LAST, vec![Term::num(n as f64)]));
+        facts.push(base::last_fact(n));
     }
     let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
     for s in lib.schemata() {

@@ -241,8 +241,8 @@ impl Explanation {
         let Some(trace) = &self.trace else { return "(no trace)".into() };
         let before: &[crate::lang::ast::Atom] = if t == 1 { &trace.initial } else { &trace.steps[t as usize - 2].facts };
         let Some(step) = trace.steps.get(t as usize - 1) else { return "(no such step)".into() };
-        let b: BTreeSet<String> = before.iter().map(|a| super::untimed_term(a).to_string()).collect();
-        let a: BTreeSet<String> = step.facts.iter().map(|a| super::untimed_term(a).to_string()).collect();
+        let b: BTreeSet<String> = before.iter().map(|a| crate::vocab::untimed_term(a).to_string()).collect();
+        let a: BTreeSet<String> = step.facts.iter().map(|a| crate::vocab::untimed_term(a).to_string()).collect();
         let added: Vec<&String> = a.difference(&b).filter(|f| !f.starts_with("hotspot(")).collect();
         let moved_hotspot = a.iter().any(|f| f.starts_with("hotspot(")) && a.difference(&b).any(|f| f.starts_with("hotspot("));
         let mut parts = vec![step.report.to_string()];

@@ -16,6 +16,8 @@
 //! Text widths are estimated per character; every number is rounded to 0.1 px.
 
 use super::network::{InstanceId, Source};
+use crate::lang::ast::Literal;
+use crate::vocab::relations;
 use super::Explanation;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -190,7 +192,7 @@ impl Diagram {
         let mut seen = BTreeSet::new();
         for i in &net.instances {
             let me = inst_node[&i.id];
-            for c in i.conditions.iter().filter(|c| is_static_constraint(c)) {
+            for (c, _) in i.conditions.iter().zip(&i.condition_literals).filter(|(_, l)| is_static_constraint(l)) {
                 givens.entry(me).or_default().insert((c.clone(), "static"));
             }
             for p in &i.parts {
@@ -561,14 +563,15 @@ impl Diagram {
 /// arguments (the fits and dimensions a constraint rests on). Comparisons, negations and the
 /// one- and two-place features (`piece(P)`, `hole(P, H)`), which the box's own text names,
 /// are not.
-fn is_static_constraint(c: &str) -> bool {
-    if c.starts_with("not ") || c.contains(['?', '<', '>', '=', '!']) {
-        return false;
-    }
-    match super::network::parse_fact(c) {
-        Some((pred, args)) => args.len() >= 3 && pred != "fl" && pred != "became" && pred.starts_with(|ch: char| ch.is_ascii_lowercase()),
-        None => false,
-    }
+fn is_static_constraint(c: &Literal) -> bool {
+    let Literal::Pos(a) = c else { return false };
+    let mut vars = Vec::new();
+    a.args.iter().for_each(|t| crate::lang::term::vars_of(t, &mut vars));
+    vars.is_empty()
+        && a.args.len() >= 3
+        && a.pred != relations::FL
+        && a.pred != relations::BECAME
+        && a.pred.starts_with(|ch: char| ch.is_ascii_lowercase())
 }
 
 /// Height of `id` over its parts (0: no parts), memoised; cycles are cut at a depth bound.

@@ -10,6 +10,7 @@ mod error;
 mod lexer;
 mod parser;
 mod printer;
+pub mod term;
 
 pub use error::{line_col, Expected, LangError, LangErrorKind};
 pub use printer::{fmt_num, write_quoted};

@@ -28,6 +28,7 @@ use std::fmt;
 use nalgebra::{Unit, Vector3};
 
 use crate::emulator::{Emulator, Outcome};
+use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
@@ -149,15 +150,6 @@ pub fn command_text(c: &Command) -> String {
 /// One line per command, numbered from 1.
 pub fn plan_text(commands: &[Command]) -> String {
     commands.iter().enumerate().map(|(i, c)| format!("{}. {}\n", i + 1, command_text(c))).collect()
-}
-
-fn round6(x: f64) -> f64 {
-    let y = (x * 1e6).round() / 1e6;
-    if y == 0.0 || !y.is_finite() {
-        0.0
-    } else {
-        y
-    }
 }
 
 /// `NotAchieved` for the first fluent `pred(syms..)` of `fluents` that is not among the state

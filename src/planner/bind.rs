@@ -1,6 +1,8 @@
 //! Role binding: the pieces (and features) a learned schema's roles can take in a world, or why none can.
 
 use crate::lang::ast::{Atom, Clause, Literal, Query, Span, Term};
+use crate::lang::term::{substitute, substitute_literal};
+use crate::vocab::{base, relations};
 use crate::rules::{Config, Engine};
 use crate::schema::Schema;
 use crate::solid::Model;
@@ -10,30 +12,12 @@ use std::collections::HashMap;
 /// Role (without `?`) -> value, in the schema's role order.
 pub type Binding = Vec<(String, String)>;
 
-fn subst_term(t: &Term, b: &HashMap<String, Term>) -> Term {
-    match t {
-        Term::Var(v, _) => b.get(v).cloned().unwrap_or_else(|| t.clone()),
-        Term::Compound(f, a, s) => Term::Compound(f.clone(), a.iter().map(|x| subst_term(x, b)).collect(), *s),
-        Term::List(a, s) => Term::List(a.iter().map(|x| subst_term(x, b)).collect(), *s),
-        Term::Arith(op, l, r, s) => Term::Arith(*op, Box::new(subst_term(l, b)), Box::new(subst_term(r, b)), *s),
-        other => other.clone(),
-    }
-}
-
-fn subst_lit(l: &Literal, b: &HashMap<String, Term>) -> Literal {
-    match l {
-        Literal::Pos(a) => Literal::Pos(Atom::new(a.pred.clone(), a.args.iter().map(|t| subst_term(t, b)).collect())),
-        Literal::Neg(a) => Literal::Neg(Atom::new(a.pred.clone(), a.args.iter().map(|t| subst_term(t, b)).collect())),
-        Literal::Cmp { op, left, right, span } => Literal::Cmp { op: *op, left: subst_term(left, b), right: subst_term(right, b), span: *span },
-    }
-}
-
-/// An engine holding the world's static facts.
-fn static_engine(world: &World, model: &Model) -> Engine {
+/// An engine holding the world's static facts (an error names the fact the engine refused).
+fn static_engine(world: &World, model: &Model) -> Result<Engine, String> {
     let mut e = Engine::new(Config { provenance: false, ..Config::default() });
-    let _ = e.add_facts(&crate::explain::static_facts(world, model));
+    e.add_facts(&base::static_facts(world, model)).map_err(|err| format!("the world's static facts do not load into the rules: {err}"))?;
     e.evaluate();
-    e
+    Ok(e)
 }
 
 /// The goal's arguments bound to the schema's `achieves(..)` variables.
@@ -64,8 +48,8 @@ pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model) -> R
             }
         }
     }
-    let body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.iter().map(|l| subst_lit(l, &fixed)).collect()).unwrap_or_default();
-    let mut engine = static_engine(world, model);
+    let body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.iter().map(|l| substitute_literal(l, &fixed)).collect()).unwrap_or_default();
+    let mut engine = static_engine(world, model)?;
     let roles: Vec<Term> = schema.roles.iter().map(|r| fixed.get(r).cloned().unwrap_or_else(|| Term::Var(r.clone(), Span::default()))).collect();
     let q = Query { body: body.clone(), span: Span::default() };
     let answers = if body.is_empty() { Vec::new() } else { engine.query(&q).map_err(|e| e.to_string())? };
@@ -115,7 +99,7 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
         }
         let mut b = fixed.clone();
         b.insert(open.clone(), Term::sym(p));
-        let lits: Vec<Literal> = body.iter().map(|l| subst_lit(l, &b)).collect();
+        let lits: Vec<Literal> = body.iter().map(|l| substitute_literal(l, &b)).collect();
         if let Some(l) = first_failing(&lits, engine) {
             msg.push_str(&format!(" {p} fails {l}{};", instead(&l, engine)));
         }
@@ -126,7 +110,7 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
 /// Whether a role stands for a piece (it is the first argument of some condition on pieces).
 fn role_is_piece(schema: &Schema, role: &str) -> bool {
     schema.applicable.iter().flat_map(|c| c.body.iter()).any(|l| match l {
-        Literal::Pos(a) if crate::explain::STATIC_RELATIONS.contains(&a.pred.as_str()) => {
+        Literal::Pos(a) if relations::is_static(&a.pred) => {
             matches!(a.args.first(), Some(Term::Var(v, _)) if v == role)
         }
         _ => false,
@@ -145,12 +129,12 @@ fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<Literal> {
                     .query(&before)
                     .ok()
                     .and_then(|a| a.into_iter().next())
-                    .map(|a| a.bindings.into_iter().filter_map(|(n, v)| Some((n, crate::lang::parse_term(&v, "value").ok()?))).collect())
+                    .map(|a| a.values)
                     .unwrap_or_default()
             } else {
                 HashMap::new()
             };
-            return Some(subst_lit(&body[k - 1], &b));
+            return Some(substitute_literal(&body[k - 1], &b));
         }
     }
     None
@@ -176,8 +160,8 @@ fn instead(l: &Literal, engine: &mut Engine) -> String {
             let found: Vec<String> = ans
                 .iter()
                 .map(|x| {
-                    let m: HashMap<String, Term> = x.bindings.iter().filter_map(|(n, v)| Some((n.clone(), crate::lang::parse_term(v, "value").ok()?))).collect();
-                    Atom::new(a.pred.clone(), open.iter().map(|t| subst_term(t, &m)).collect()).to_string()
+                    let m = &x.values;
+                    Atom::new(a.pred.clone(), open.iter().map(|t| substitute(t, m)).collect()).to_string()
                 })
                 .collect();
             format!(" (holds instead: {})", found.join(", "))

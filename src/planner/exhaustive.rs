@@ -10,7 +10,7 @@
 use super::goal::{goal_holds, goal_rules};
 use super::{holds, Budget, StopReason};
 use crate::emulator::Emulator;
-use crate::explain::Library;
+use crate::vocab::Library;
 use crate::lang::ast::{Atom, Term};
 use crate::plan::{run_commands, Operators};
 use crate::solid::Model;

@@ -1,6 +1,7 @@
 //! The planner's goal test: does a state satisfy the goal concept? The explanation's joint rules, evaluated on one emulator state.
 
-use crate::explain::{Library, STATIC_RELATIONS};
+use crate::vocab::relations::{HOLDS, LAST};
+use crate::vocab::{static_facts, untimed_term, Library};
 use crate::lang::ast::{Atom, Clause, Term};
 use crate::rules::{Config, Engine, RulesError};
 use crate::schema::SchemaKind;
@@ -24,13 +25,12 @@ pub fn goal_holds(rules: &[Clause], world: &World, model: &Model, state: &[Atom]
     let refs: Vec<&Clause> = rules.iter().collect();
     engine.add_clauses(&refs)?;
     let t = Term::num(0.0);
-    let mut facts = crate::explain::static_facts(world, model);
-    facts.push(Atom::new("last", vec![t.clone()]));
+    let mut facts = static_facts(world, model);
+    facts.push(Atom::new(LAST, vec![t.clone()]));
     for a in state {
-        facts.push(Atom::new("holds", vec![t.clone(), crate::explain::untimed_term(a)]));
+        facts.push(Atom::new(HOLDS, vec![t.clone(), untimed_term(a)]));
     }
     engine.add_facts(&facts)?;
     engine.evaluate();
-    let _ = STATIC_RELATIONS;
     Ok(engine.lookup(goal).is_some())
 }

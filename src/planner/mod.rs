@@ -22,7 +22,8 @@ pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
 pub use goal::{goal_holds, goal_rules};
 
 use crate::emulator::Emulator;
-use crate::explain::{match_term, untimed_term, Library};
+use crate::lang::term::{match_term, substitute};
+use crate::vocab::{untimed_term, Library};
 use crate::lang::ast::{Atom, Clause, Term};
 use crate::plan::{command_text, run_commands, Operators, PlanFailure};
 use crate::schema::Schema;
@@ -152,15 +153,6 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
 
 fn binding_text(b: &Binding) -> String {
     b.iter().map(|(r, v)| format!("?{r} = {v}")).collect::<Vec<_>>().join(", ")
-}
-
-fn subst(t: &Term, env: &HashMap<String, Term>) -> Term {
-    match t {
-        Term::Var(v, _) => env.get(v).cloned().unwrap_or_else(|| t.clone()),
-        Term::Compound(f, a, s) => Term::Compound(f.clone(), a.iter().map(|x| subst(x, env)).collect(), *s),
-        Term::List(a, s) => Term::List(a.iter().map(|x| subst(x, env)).collect(), *s),
-        other => other.clone(),
-    }
 }
 
 /// The emulator's current fluents, untimed, with the derived `clear(p)`.
@@ -313,8 +305,8 @@ fn plan_binding(
     ks.dedup();
     for k in ks {
         let group: Vec<&(u32, Term, Term)> = s.subgoals.iter().filter(|(j, _, _)| *j == k).collect();
-        let fl: Vec<Term> = group.iter().map(|(_, f, _)| subst(f, &env)).collect();
-        let how = subst(&group[0].2, &env);
+        let fl: Vec<Term> = group.iter().map(|(_, f, _)| substitute(f, &env)).collect();
+        let how = substitute(&group[0].2, &env);
         let text: Vec<String> = fl.iter().map(|f| f.to_string()).collect();
         if fl.iter().all(|f| holds(&run.emu, world, f)) {
             skipped.push(text.join(" and "));
@@ -324,9 +316,9 @@ fn plan_binding(
         run.achieve(&fl, &how, &reason)?;
     }
     // the steps: the fluents they make true, by the operator for their kind
-    let effects: Vec<Term> = s.effects.iter().map(|e| subst(e, &env)).filter(|e| matches!(e, Term::Compound(k, _, _) if k == "inserted")).collect();
+    let effects: Vec<Term> = s.effects.iter().map(|e| substitute(e, &env)).filter(|e| matches!(e, Term::Compound(k, _, _) if k == "inserted")).collect();
     for st in &s.steps {
-        let how = subst(&Term::app(st.pred.clone(), st.args.clone()), &env);
+        let how = substitute(&Term::app(st.pred.clone(), st.args.clone()), &env);
         let reason = format!("step: {how}");
         if !effects.is_empty() {
             run.achieve(&effects, &how, &reason)?;

@@ -49,7 +49,7 @@ use crate::lang::ast::{self, ClauseKind, Item};
 
 pub use builtin::{ArgMode, BuiltinFn, BuiltinId};
 pub use eval::EvalStats;
-pub use provenance::{Answer, Candidate, Proof, WhyNot};
+pub use provenance::{Answer, Candidate, Fact, Proof, WhyNot};
 pub use value::Value;
 
 use eval::{Ctx, Range, Sink, Start};
@@ -445,6 +445,7 @@ impl Engine {
                     .zip(&vals)
                     .map(|(n, v)| (n.clone(), interner.get(*v).to_string()))
                     .collect(),
+                values: rule.var_names.iter().zip(&vals).map(|(n, v)| (n.clone(), interner.get(*v).to_term())).collect(),
                 premises: rule.slot_rels.iter().zip(rows).map(|(&rel, row)| FactId { rel, row }).collect(),
             })
             .collect())

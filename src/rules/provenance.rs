@@ -21,9 +21,12 @@ use super::{Engine, FactId, RuleId, RulesError};
 
 /// One answer of a query: its variables' values (facts-language text) in order of first
 /// appearance, and the tuples its positive atoms matched.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Answer {
     pub bindings: Vec<(String, String)>,
+    /// The same values as syntax-tree terms.
+    #[serde(skip)]
+    pub values: std::collections::HashMap<String, Term>,
     pub premises: Vec<FactId>,
 }
 
@@ -37,15 +40,50 @@ impl Answer {
     }
 }
 
+/// A fact as the engine holds it: a relation and ground values.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fact {
+    pub pred: String,
+    pub args: Vec<Value>,
+}
+
+impl Fact {
+    /// The fact as a syntax-tree atom (empty spans).
+    pub fn to_atom(&self) -> Atom {
+        Atom::new(self.pred.clone(), self.args.iter().map(Value::to_term).collect())
+    }
+    /// Its arguments as syntax-tree terms.
+    pub fn arg_terms(&self) -> Vec<Term> {
+        self.args.iter().map(Value::to_term).collect()
+    }
+}
+
+impl std::fmt::Display for Fact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&atom_text(&self.pred, &self.args))
+    }
+}
+
 /// A proof tree: a fact, the rule that derived it (none for a base fact), the instantiated
-/// conditions the rule checked, and the proofs of its premises.
+/// conditions the rule checked, and the proofs of its premises. The fact and the rule are
+/// held as the engine's own terms (`head`, `clause`) and, for printing, as text.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Proof {
+    /// The fact's text, `p(a, 1)`.
     pub fact: String,
+    /// The fact itself.
+    #[serde(skip)]
+    pub head: Fact,
     pub rule: Option<RuleId>,
     pub rule_text: Option<String>,
+    /// The rule as written (its variables as in the program).
+    #[serde(skip)]
+    pub clause: Option<crate::lang::ast::Clause>,
     pub height: u32,
     pub conditions: Vec<String>,
+    /// The same conditions as syntax-tree literals.
+    #[serde(skip)]
+    pub condition_literals: Vec<Literal>,
     pub premises: Vec<Proof>,
     /// For each premise, the index (in the rule body as written) of the literal it matched.
     pub premise_literals: Vec<usize>,
@@ -131,7 +169,7 @@ fn dot_quote(s: &str) -> String {
 
 /// Why a fact does not hold: each rule whose head unifies with it and the first body literal
 /// that fails under the best partial binding found.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct WhyNot {
     pub fact: String,
     /// The fact holds after all (see its proof).
@@ -140,7 +178,7 @@ pub struct WhyNot {
 }
 
 /// A rule that could derive the fact.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Candidate {
     pub rule: RuleId,
     pub rule_text: String,
@@ -148,8 +186,15 @@ pub struct Candidate {
     pub failed_literal: Option<usize>,
     /// That literal under the best partial binding.
     pub literal_text: Option<String>,
+    /// That literal under the best partial binding, as a syntax-tree literal (unbound
+    /// variables kept).
+    #[serde(skip)]
+    pub literal: Option<Literal>,
     /// The best partial binding (variables bound so far).
     pub binding: Vec<(String, String)>,
+    /// The same binding as terms.
+    #[serde(skip)]
+    pub values: std::collections::HashMap<String, Term>,
     /// The search budget ran out before every binding was tried.
     pub exhausted: bool,
 }
@@ -195,13 +240,17 @@ impl Engine {
     fn proof_node(&self, id: FactId, budget: &mut usize) -> Option<Proof> {
         let rel = self.db.rels.get(id.rel.index())?;
         let origin = *rel.origins.get(id.row as usize)?;
-        let fact = self.fact_text(id);
+        let (pred, args) = self.fact(id)?;
+        let head = Fact { pred, args };
         let mut node = Proof {
-            fact,
+            fact: head.to_string(),
+            head,
             rule: None,
             rule_text: None,
+            clause: None,
             height: origin.height,
             conditions: Vec::new(),
+            condition_literals: Vec::new(),
             premises: Vec::new(),
             premise_literals: Vec::new(),
             truncated: false,
@@ -212,6 +261,7 @@ impl Engine {
         let rule = self.rules.get(origin.rule as usize)?;
         node.rule = Some(rule.id);
         node.rule_text = Some(clause_text(&rule.clause));
+        node.clause = Some(rule.clause.clone());
         let k = rule.slot_rels.len();
         let start = origin.premises as usize;
         let rows = match rel.premises.get(start..start + k) {
@@ -226,7 +276,7 @@ impl Engine {
             return Some(node);
         }
         *budget -= 1;
-        node.conditions = self.conditions(rule, rel.row(id.row), rows);
+        (node.conditions, node.condition_literals) = self.conditions(rule, rel.row(id.row), rows).into_iter().unzip();
         for (s, &row) in rows.iter().enumerate() {
             let pid = FactId { rel: rule.slot_rels[s], row };
             if let Some(p) = self.proof_node(pid, budget) {
@@ -238,7 +288,7 @@ impl Engine {
     }
 
     /// The rule's non-premise literals under the binding recovered from head and premises.
-    fn conditions(&self, rule: &super::program::Rule, head: &[ValueId], rows: &[u32]) -> Vec<String> {
+    fn conditions(&self, rule: &super::program::Rule, head: &[ValueId], rows: &[u32]) -> Vec<(String, Literal)> {
         let interner = &self.db.interner;
         let mut binding = vec![ValueId::NONE; rule.var_names.len()];
         let mut trail = Vec::new();
@@ -289,12 +339,18 @@ impl Engine {
             let i = rule.var_names.iter().position(|n| n == name)?;
             values.get(i)?.as_ref().map(|v| v.to_string())
         };
+        let terms: std::collections::HashMap<String, Term> = rule
+            .var_names
+            .iter()
+            .zip(&values)
+            .filter_map(|(n, v)| Some((n.clone(), v.as_ref()?.to_term())))
+            .collect();
         rule.clause
             .body
             .iter()
             .enumerate()
             .filter(|(i, _)| !rule.slot_lits.contains(i))
-            .map(|(_, l)| literal_text(l, &sub))
+            .map(|(_, l)| (literal_text(l, &sub), crate::lang::term::substitute_literal(l, &terms)))
             .collect()
     }
 
@@ -360,22 +416,32 @@ impl Engine {
                 .filter(|(_, v)| **v != ValueId::NONE)
                 .map(|(n, v)| (n.clone(), interner.get(*v).to_string()))
                 .collect();
-            let (failed_literal, literal_text) = if sink.found {
-                (None, None)
+            let values: std::collections::HashMap<String, Term> = rule
+                .var_names
+                .iter()
+                .zip(&sink.best)
+                .filter(|(_, v)| **v != ValueId::NONE)
+                .map(|(n, v)| (n.clone(), interner.get(*v).to_term()))
+                .collect();
+            let (failed_literal, literal_text, literal) = if sink.found {
+                (None, None, None)
             } else {
                 let li = rule.plan.lits.get(sink.deepest).copied();
-                let text = li.and_then(|i| rule.clause.body.get(i)).map(|l| {
+                let lit = li.and_then(|i| rule.clause.body.get(i));
+                let text = lit.map(|l| {
                     let sub = |name: &str| bound.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone());
                     literal_text(l, &sub)
                 });
-                (li, text)
+                (li, text, lit.map(|l| crate::lang::term::substitute_literal(l, &values)))
             };
             candidates.push(Candidate {
                 rule: rule.id,
                 rule_text: clause_text(&rule.clause),
                 failed_literal,
                 literal_text,
+                literal,
                 binding: bound,
+                values,
                 exhausted: sink.exhausted,
             });
         }

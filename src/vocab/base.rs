@@ -1,46 +1,20 @@
-//! The base facts the justification analyzer gives the rules: the episode's timeline, its pieces' features and its emulated states.
+//! The base facts the rules are given about an episode: its timeline, its pieces' features and its emulated states (`relations.rs` has each relation's signature).
 
 use crate::lang::ast::{Atom, Term};
+use crate::lang::term::round6;
 use crate::solid::{fit_shaft_hole, HoleKind, Model, Shaft};
 use crate::world::{Command, Primitive, Solid, World};
 use nalgebra::{Point3, Vector3};
 
-/// step(t): t is 0 (the initial state) or the index of a command.
-pub const STEP: &str = "step";
-/// next(t, t2): t2 = t + 1, both steps.
-pub const NEXT: &str = "next";
-/// last(n): n is the episode's last step.
-pub const LAST: &str = "last";
-/// command(t, kind): command t is of kind open, close, move_to, translate or rotate.
-pub const COMMAND: &str = "command";
-/// piece(p): p is a piece of the episode.
-pub const PIECE: &str = "piece";
-/// hole(p, h): p has a hole (socket or bore) named h.
-pub const HOLE: &str = "hole";
-/// hole_kind(p, h, socket|bore)
-pub const HOLE_KIND: &str = "hole_kind";
-/// shaft(p, s): p has a cylinder s that can serve as a shaft.
-pub const SHAFT: &str = "shaft";
-/// holds(t, F): the emulator reports F after command t (F is a state fact without its t).
-pub const HOLDS: &str = "holds";
-/// shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q).
-pub const SHAFT_FIT: &str = "shaft_fit";
-/// shaft_length(p, s, l) and shaft_radius(p, s, r), mm.
-pub const SHAFT_LENGTH: &str = "shaft_length";
-pub const SHAFT_RADIUS: &str = "shaft_radius";
-/// hole_depth(q, h, d) and hole_radius(q, h, r), mm.
-pub const HOLE_DEPTH: &str = "hole_depth";
-pub const HOLE_RADIUS: &str = "hole_radius";
-/// shaft_stop(p, s, r): shaft s of p ends, at its root, against a coaxial cylinder of p of
-/// radius r > s's (a head).
-pub const SHAFT_STOP: &str = "shaft_stop";
-/// graspable(p): p is no wider than the gripper's opening across some horizontal axis of its
-/// own frame (its bounding box).
-pub const GRASPABLE: &str = "graspable";
+use super::relations::{COMMAND, GRASPABLE, HOLDS, HOLE, HOLE_DEPTH, HOLE_KIND, HOLE_RADIUS, LAST, NEXT, PIECE, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, SHAFT_STOP, STEP};
 
-/// The relations that do not change during an episode (pieces, features, fits).
-pub const STATIC_RELATIONS: &[&str] =
-    &[PIECE, HOLE, HOLE_KIND, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, HOLE_DEPTH, HOLE_RADIUS, SHAFT_STOP, GRASPABLE];
+/// `last(n)`, for the analyzer's final step.
+pub fn last_fact(n: u32) -> Atom {
+    Atom::new(LAST, vec![Term::num(n as f64)])
+}
+
+/// The kinds of command, as `command/2` names them.
+pub const COMMAND_KINDS: &[&str] = &["open", "close", "move_to", "translate", "rotate"];
 
 /// The kind of a command, as `command/2` names it.
 pub fn command_kind(c: &Command) -> &'static str {
@@ -100,8 +74,7 @@ pub fn static_facts(world: &World, model: &Model) -> Vec<Atom> {
 }
 
 fn num(x: f64) -> Term {
-    let y = (x * 1e6).round() / 1e6;
-    Term::num(if y == 0.0 { 0.0 } else { y })
+    Term::num(round6(x))
 }
 
 /// The radius of a wider coaxial cylinder that `s`'s root end rests against, if any.

@@ -1,0 +1,173 @@
+//! The crate's front door: [`Robbie`] over one store (seeded when new), with checked loads, the schema library, and explain, learn and plan as the CLI uses them.
+//!
+//! The store ([`Kb`]) keeps records; this layer computes them: it explains an episode and
+//! hands the store the explanation's graph, generalizes it and hands the store the learned
+//! schema. It does no IO of its own beyond the store.
+
+use crate::explain::{explain, graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph};
+use crate::kb::{episode_of, knowledge_srcs, Kb, LoadError, LoadReport, StoredSchema};
+use crate::knowledge::{check_doc, Doc, Episode};
+use crate::lang::ast::Atom;
+use crate::lang::LangError;
+use crate::learn::{generalize, LearnError, Learned};
+use crate::planner::{Budget, Plan};
+use crate::schema::Schema;
+use crate::solid::SolidError;
+use crate::storage::StoreError;
+use crate::vocab::Library;
+use std::path::Path;
+
+/// Why a request could not be served.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum RobbieError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Facts(#[from] LangError),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error(transparent)]
+    Solid(#[from] SolidError),
+    /// The episode could not be explained at all.
+    #[error("cannot explain {episode}: {source}")]
+    Explain { episode: String, source: ExplainError },
+    #[error(transparent)]
+    Learn(#[from] LearnError),
+    /// A load (or a read of stored knowledge) was refused; nothing was written.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Load(#[from] LoadError),
+}
+
+impl Kb {
+    /// Store an explanation's graph under its episode; an explanation that does not reach its
+    /// goal is not recorded (and removes an earlier one).
+    pub fn put_explanation(&self, x: &Explanation) -> Result<(), StoreError> {
+        let g = x.achieved.then(|| graph(x));
+        self.put_explanation_record(&x.episode, g.as_ref())
+    }
+
+    /// The stored explanation graph of an episode.
+    pub fn explanation_graph(&self, episode: &str) -> Result<Option<ExplanationGraph>, StoreError> {
+        self.explanation_record(episode)
+    }
+
+    /// Store a learned schema under its goal (see [`Kb::store_schema`]).
+    pub fn store_learned(&self, learned: &Learned) -> Result<StoredSchema, LoadError> {
+        self.store_schema(&learned.schema, format!("learned from {}", learned.schema.learned_from.clone().unwrap_or_default()))
+    }
+}
+
+/// Validate `docs` (facts and solid models) and write them in one batch, or write nothing.
+pub fn load_checked(kb: &Kb, docs: &[Doc], replace: bool) -> Result<LoadReport, RobbieError> {
+    let prepared = kb.prepare_load(docs, replace)?;
+    for (ep, doc) in &prepared.episodes {
+        crate::checks::check_solids(ep, doc)?;
+    }
+    Ok(kb.commit(prepared)?)
+}
+
+/// The schema library of `kb` (its knowledge clauses and schemata), plus a file's own.
+pub fn library(kb: &Kb, file: Option<&Doc>) -> Result<Library, RobbieError> {
+    let k: Doc = kb.knowledge()?;
+    let mut docs = vec![&k];
+    docs.extend(file);
+    Ok(Library::from_docs(&docs)?)
+}
+
+/// robbie over one store.
+pub struct Robbie {
+    kb: Kb,
+    seeded: bool,
+}
+
+impl Robbie {
+    /// Open the store in `dir` (created when absent); a new, empty store is seeded with the
+    /// built-in domain knowledge and schema library.
+    pub fn open(dir: &Path) -> Result<Robbie, RobbieError> {
+        Robbie::with(Kb::open(dir)?)
+    }
+
+    /// A fresh, seeded store in memory.
+    pub fn in_memory() -> Result<Robbie, RobbieError> {
+        Robbie::with(Kb::in_memory())
+    }
+
+    fn with(kb: Kb) -> Result<Robbie, RobbieError> {
+        let empty = kb.knowledge()?.module.items.is_empty() && kb.episode_names()?.is_empty();
+        if empty {
+            let mut docs = vec![Doc::parse(crate::embedded_files::DOMAIN.0, crate::embedded_files::DOMAIN.1)?];
+            for (file, text) in crate::embedded_files::SCHEMATA {
+                docs.push(Doc::parse(file, text)?);
+            }
+            kb.load(&docs, false)?;
+        }
+        Ok(Robbie { kb, seeded: empty })
+    }
+
+    /// Whether opening seeded a new store.
+    pub fn seeded(&self) -> bool {
+        self.seeded
+    }
+
+    /// The store.
+    pub fn kb(&self) -> &Kb {
+        &self.kb
+    }
+
+    /// Load facts files, checked (facts and solid models), all or nothing.
+    pub fn load(&self, docs: &[Doc], replace: bool) -> Result<LoadReport, RobbieError> {
+        let report = load_checked(&self.kb, docs, replace)?;
+        self.kb.flush()?;
+        Ok(report)
+    }
+
+    /// The stored episode `name`.
+    pub fn episode(&self, name: &str) -> Result<Option<Episode>, RobbieError> {
+        Ok(self.kb.episode(name)?)
+    }
+
+    /// The episode `name` of a document (not stored), read against the stored knowledge and
+    /// checked against the solid model.
+    pub fn episode_of(&self, doc: &Doc, name: &str) -> Result<Episode, RobbieError> {
+        check_doc(doc)?;
+        let stored = self.kb.knowledge()?;
+        let ep = episode_of(doc, &knowledge_srcs(&[&stored]), name)?;
+        crate::checks::check_solids(&ep, doc)?;
+        Ok(ep)
+    }
+
+    /// The schema library: the store's, plus a file's own schemata and knowledge.
+    pub fn library(&self, file: Option<&Doc>) -> Result<Library, RobbieError> {
+        library(&self.kb, file)
+    }
+
+    /// Explain `ep` with the library and store the explanation's graph.
+    pub fn explain(&self, ep: &Episode, lib: &Library) -> Result<Explanation, RobbieError> {
+        let x = explain(ep, lib, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })?;
+        self.kb.put_explanation(&x)?;
+        self.kb.flush()?;
+        Ok(x)
+    }
+
+    /// Learn the goal of `ep` afresh (without what was learned of that goal before): explain
+    /// it, store the explanation, generalize it and store the schema under its goal.
+    pub fn learn(&self, ep: &Episode, lib: &Library) -> Result<(Explanation, Learned, StoredSchema), RobbieError> {
+        let concept = ep.goal.as_ref().map(|g| g.pred.clone()).unwrap_or_default();
+        let fresh = lib.without_learned_for(&concept);
+        let x = explain(ep, &fresh, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })?;
+        self.kb.put_explanation(&x)?;
+        let learned = generalize(&x, &fresh)?;
+        let stored = self.kb.store_learned(&learned)?;
+        self.kb.flush()?;
+        Ok((x, learned, stored))
+    }
+
+    /// Plan `goal` in `ep`'s world with the schemata the store's goal index has for it.
+    pub fn plan(&self, ep: &Episode, goal: &Atom, lib: &Library, budget: Budget) -> Result<Plan, RobbieError> {
+        let names = self.kb.schemata_for_goal(&goal.pred)?;
+        let schemata: Vec<&Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
+        self.kb.flush()?;
+        Ok(crate::planner::plan(&ep.world, goal, lib, &schemata, budget))
+    }
+}
