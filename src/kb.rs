@@ -71,15 +71,33 @@ pub struct PreparedLoad {
 
 /// The knowledge base of one store.
 pub struct Kb {
-    storage: Box<dyn Storage>,
+    pub(crate) storage: Box<dyn Storage>,
 }
 
 impl Kb {
-    /// Open the on-disk store in `dir` (created when absent).
+    /// Open the on-disk store in `dir` (created when absent), failing at once when another
+    /// process holds it.
     pub fn open(dir: &Path) -> Result<Kb, StoreError> {
-        let kb = Kb { storage: Box::new(SledStorage::open(dir)?) };
+        Kb::open_wait(dir, std::time::Duration::ZERO)
+    }
+
+    /// Open the on-disk store in `dir`, waiting up to `wait` for another process to let go.
+    pub fn open_wait(dir: &Path, wait: std::time::Duration) -> Result<Kb, StoreError> {
+        let kb = Kb { storage: Box::new(SledStorage::open_wait(dir, wait)?) };
         kb.check_format(&dir.display().to_string())?;
         Ok(kb)
+    }
+
+    /// A copy of everything stored, in memory: readers take one and let go of the store at
+    /// once, so other processes can use it while they work.
+    pub fn snapshot(&self) -> Result<Kb, StoreError> {
+        let mem = MemStorage::new();
+        let mut b = Batch::default();
+        for (k, v) in self.storage.scan_prefix(b"")? {
+            b.put(k, v);
+        }
+        mem.apply(b)?;
+        Ok(Kb { storage: Box::new(mem) })
     }
 
     /// A fresh store in memory.

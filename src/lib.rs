@@ -22,6 +22,7 @@ mod rules;
 mod schema;
 mod solid;
 mod storage;
+mod store_check;
 mod vocab;
 mod world;
 
@@ -33,7 +34,8 @@ pub mod embedded {
 pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad, StoredSchema};
 pub use knowledge::{check_doc, read_episode, read_pose, Doc, Episode, Src, MAX_LENGTH};
 pub use lang::{LangError, LangErrorKind};
-pub use storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
+pub use storage::{Batch, Manifest, MemStorage, SledStorage, Storage, StoreError};
+pub use store_check::{check_records, check_store, repair_store, CheckReport, Problem, RepairReport};
 pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };

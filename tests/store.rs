@@ -36,7 +36,9 @@ fn a_store_open_in_another_process_is_in_use() {
     let store = dir.path().join("store");
     assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
     let held = robbie::Kb::open(&store).expect("the store opens");
-    let run = robbie_at(&store, &["facts"]);
+    let started = std::time::Instant::now();
+    let run = robbie_at(&store, &["--wait", "0.5", "facts"]);
+    assert!(started.elapsed() >= std::time::Duration::from_millis(500), "it waited for the store");
     assert_eq!(run.code, 4, "{}", run.stderr);
     assert!(run.stderr.contains("store in use"), "{}", run.stderr);
     drop(held);
@@ -84,4 +86,131 @@ fn the_store_option_works_after_the_subcommand_and_from_the_environment() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&out.stdout).contains("fig5: 3 piece(s)"));
+}
+
+#[test]
+fn a_database_without_its_manifest_is_refused_not_reused() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    std::fs::remove_file(store.join("robbie-manifest")).unwrap();
+    let run = robbie_at(&store, &["load", "facts/paper/fig5.robbie"]);
+    assert_eq!(run.code, 4, "{}", run.stderr);
+    assert!(run.stderr.contains("not a robbie store, or one whose manifest is lost: robbie store repair"), "{}", run.stderr);
+    // repair keeps the records that read back: the episode is still there, fig5 is not
+    let repair = robbie_at(&store, &["store", "repair"]);
+    assert_eq!(repair.code, 0, "{}", repair.stderr);
+    assert!(repair.stdout.contains("dropped 0"), "{}", repair.stdout);
+    assert_eq!(robbie_at(&store, &["store", "check"]).code, 0);
+    let dump = store_dump(&store);
+    assert!(dump.contains("fig4: ") && !dump.contains("fig5: "), "{dump}");
+}
+
+#[test]
+fn garbage_in_place_of_the_database_is_refused_and_repair_keeps_the_evidence() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    std::fs::create_dir_all(&store).unwrap();
+    let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+    std::fs::write(store.join("db"), &garbage).unwrap();
+    let run = robbie_at(&store, &["facts"]);
+    assert_eq!(run.code, 4, "{}", run.stderr);
+    assert!(run.stderr.contains("manifest is lost"), "{}", run.stderr);
+    assert!(std::fs::read(store.join("db")).unwrap() == garbage, "the evidence is untouched");
+    let repair = robbie_at(&store, &["store", "repair"]);
+    assert_eq!(repair.code, 0, "{}", repair.stderr);
+    assert!(std::fs::read(store.join("damaged-1/db")).unwrap() == garbage, "repair moves the old files aside");
+    assert_eq!(robbie_at(&store, &["store", "check"]).code, 0);
+}
+
+#[test]
+fn an_unfinished_sled_snapshot_is_removed_on_open() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let before = store_dump(&store);
+    let snap = store.join("snap.00000000000A0000.generating");
+    std::fs::write(&snap, b"").unwrap();
+    let check = robbie_at(&store, &["store", "check"]);
+    assert_eq!(check.code, 0, "{}{}", check.stdout, check.stderr);
+    assert!(check.stdout.contains("removed an unfinished sled snapshot"), "{}", check.stdout);
+    assert!(!snap.exists());
+    assert_eq!(store_dump(&store), before);
+}
+
+#[test]
+fn store_check_names_a_record_that_does_not_read_back_and_repair_drops_only_it() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie", "facts/paper/fig5.robbie"]).code, 0);
+    {
+        let kb = robbie::SledStorage::open(&store).unwrap();
+        use robbie::Storage;
+        let mut b = robbie::Batch::default();
+        b.put(b"e/fig5".to_vec(), b"{not json".to_vec());
+        kb.apply(b).unwrap();
+        kb.flush().unwrap();
+    }
+    let check = robbie_at(&store, &["store", "check"]);
+    assert_eq!(check.code, 4, "{}", check.stdout);
+    assert!(check.stdout.contains("unreadable: e/fig5"), "{}", check.stdout);
+    let repair = robbie_at(&store, &["store", "repair"]);
+    assert_eq!(repair.code, 0, "{}", repair.stderr);
+    assert!(repair.stdout.contains("dropped e/fig5") && repair.stdout.contains("dropped 1;"), "{}", repair.stdout);
+    assert_eq!(robbie_at(&store, &["store", "check"]).code, 0);
+    assert!(store_dump(&store).contains("fig4: "));
+}
+
+#[test]
+fn a_database_behind_its_manifest_file_has_lost_writes_and_is_refused() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let m = std::fs::read_to_string(store.join("robbie-manifest")).unwrap();
+    let g: u64 = m.lines().nth(1).unwrap().strip_prefix("generation ").unwrap().parse().unwrap();
+    std::fs::write(store.join("robbie-manifest"), format!("robbie-store 2\ngeneration {}\n", g + 1)).unwrap();
+    let run = robbie_at(&store, &["facts"]);
+    assert_eq!(run.code, 4);
+    assert!(run.stderr.contains("lost committed writes"), "{}", run.stderr);
+}
+
+#[test]
+fn four_plans_started_together_on_one_store_all_succeed() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie", "facts/paper/fig5.robbie"]).code, 0);
+    assert_eq!(robbie_at(&store, &["learn", "fig4"]).code, 0);
+    let children: Vec<_> = (0..4)
+        .map(|_| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_robbie"))
+                .current_dir(root())
+                .arg("--store")
+                .arg(&store)
+                .args(["plan", "fig5"])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in children {
+        let out = c.wait_with_output().unwrap();
+        assert!(out.status.success(), "a plan failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+#[test]
+fn a_writer_waits_for_a_reader_instead_of_failing_at_once() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let held = robbie::SledStorage::open(&store).expect("the store opens");
+    let releaser = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(400));
+        drop(held);
+    });
+    let run = robbie_at(&store, &["--wait", "10", "load", "facts/paper/fig5.robbie"]);
+    releaser.join().unwrap();
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(store_dump(&store).contains("fig5: "));
 }

@@ -4,8 +4,10 @@ use super::{Cli, CliError, Cmd};
 use anyhow::{anyhow, Context};
 use robbie::{Doc, Episode, Kb};
 use std::path::Path;
+pub use super::store::open_reader;
 
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
+    super::store::set_wait(cli.wait);
     match cli.command {
         Cmd::Load { files, replace } => {
             let kb = open_kb(&cli.store)?;
@@ -28,7 +30,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Cmd::Facts { episode } => {
-            let kb = open_kb(&cli.store)?;
+            let kb = open_reader(&cli.store)?;
             match episode {
                 Some(name) => {
                     let rec = kb.episode_record(&name)?.ok_or_else(|| {
@@ -70,13 +72,13 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Cmd::Simulate { target, episode, json, full } => {
-            let kb = open_kb(&cli.store)?;
+            let kb = open_reader(&cli.store)?;
             let (ep, _) = resolve_episode(&kb, &target, episode.as_deref())?;
             kb.flush()?;
             super::simulate::run(&ep, json, full)
         }
         Cmd::Render { target, episode, step, view, storyboard, out } => {
-            let kb = open_kb(&cli.store)?;
+            let kb = open_reader(&cli.store)?;
             let (ep, file) = resolve_episode(&kb, &target, episode.as_deref())?;
             let done = super::render::run(&kb, &ep, file.as_ref(), &super::render::Request { step, view, storyboard, out });
             kb.flush()?;
@@ -99,6 +101,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             &cli.store,
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
         ),
+        Cmd::Store { action } => super::store::run(&cli.store, &action),
         Cmd::Demo { out } => {
             let kb = open_kb(&cli.store)?;
             super::demo::run(&kb, &cli.store, &out)
@@ -109,7 +112,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
 /// Open the store; a new, empty store is seeded with the built-in domain knowledge and
 /// schema library.
 pub fn open_kb(dir: &Path) -> Result<Kb, CliError> {
-    let kb = Kb::open(dir)?;
+    let kb = Kb::open_wait(dir, super::store::wait())?;
     if kb.knowledge()?.module.items.is_empty() && kb.episode_names()?.is_empty() {
         let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1)?];
         for (file, text) in robbie::embedded::SCHEMATA {

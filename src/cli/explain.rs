@@ -1,6 +1,6 @@
 //! `robbie explain` and `robbie why`: explain an episode with the stored schema library, store the explanation, answer why.
 
-use super::commands::{open_kb, resolve_episode};
+use super::commands::{open_kb, open_reader, resolve_episode};
 use super::CliError;
 use robbie::{explain, Doc, ExplainConfig, Explanation, Kb, Library};
 use std::path::Path;
@@ -15,12 +15,14 @@ pub fn library(kb: &Kb, file: Option<&Doc>) -> Result<Library, CliError> {
 
 /// Explain TARGET (a file or a stored episode) and store the explanation graph.
 pub fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<(Kb, Explanation), CliError> {
-    let kb = open_kb(store)?;
+    // read a copy of the store, explain without holding it, then record the explanation
+    let kb = open_reader(store)?;
     let (ep, file) = resolve_episode(&kb, target, which)?;
     let lib = library(&kb, file.as_ref())?;
     let x = explain(&ep, &lib, ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
-    kb.put_explanation(&x)?;
-    kb.flush()?;
+    let writer = open_kb(store)?;
+    writer.put_explanation(&x)?;
+    writer.flush()?;
     Ok((kb, x))
 }
 

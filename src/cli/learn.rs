@@ -47,7 +47,7 @@ pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) ->
 }
 
 pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), CliError> {
-    let kb = open_kb(store)?;
+    let kb = super::commands::open_reader(store)?;
     let recs = kb.schema_records()?;
     kb.flush()?;
     if let Some(name) = show {

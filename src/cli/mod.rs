@@ -3,6 +3,9 @@
 //! Exit codes: 0 success; 1 other failure; 2 usage error (clap); 3 bad facts input (file, line,
 //! column named); 4 store unusable (in use, corrupt); 5 a simulated command could not be
 //! executed (named by its number).
+//!
+//! `store check` exits 0 when the store is sound and 4 when it is not; `load` of a file with
+//! nothing in it exits 3 ("nothing to load").
 
 mod commands;
 mod demo;
@@ -12,6 +15,7 @@ mod plan;
 mod query;
 mod render;
 mod simulate;
+mod store;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -23,6 +27,9 @@ pub struct Cli {
     /// The store directory (created when absent).
     #[arg(long, global = true, env = "ROBBIE_STORE", default_value = "store")]
     pub store: PathBuf,
+    /// Seconds to wait for the store while another robbie process has it open.
+    #[arg(long, global = true, value_name = "SECS", default_value_t = 5.0)]
+    pub wait: f64,
     #[command(subcommand)]
     pub command: Cmd,
 }
@@ -151,6 +158,11 @@ pub enum Cmd {
         /// Where the pictures go.
         #[arg(long, default_value = "robbie-demo")]
         out: PathBuf,
+    },
+    /// Check the store (every record re-read) or repair it (keep what reads back).
+    Store {
+        #[command(subcommand)]
+        action: store::StoreCmd,
     },
     /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
     Render {

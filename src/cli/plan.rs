@@ -1,6 +1,6 @@
 //! `robbie plan`: retrieve a schema by the goal, bind it, plan, prove the plan in the emulator, print or save it.
 
-use super::commands::{open_kb, resolve_episode};
+use super::commands::{open_reader, resolve_episode};
 use super::explain::library;
 use super::CliError;
 use robbie::lang::ast::{Atom, Term};
@@ -18,7 +18,7 @@ pub struct PlanArgs<'a> {
 }
 
 pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
-    let kb = open_kb(store)?;
+    let kb = open_reader(store)?;
     let (ep, file) = resolve_episode(&kb, a.target, a.episode)?;
     let lib = library(&kb, file.as_ref())?;
     let goal: Atom = match a.goal {

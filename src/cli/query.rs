@@ -1,6 +1,6 @@
 //! `robbie query FILE`: runs a file's rules and queries against the store's knowledge and one stored episode's facts.
 
-use super::commands::{open_kb, read_doc};
+use super::commands::{open_reader, read_doc};
 use super::explain::library;
 use super::CliError;
 use robbie::lang::ast::{Clause, Item, Term};
@@ -15,7 +15,7 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
 }
 
 pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool) -> Result<(), CliError> {
-    let kb = open_kb(store)?;
+    let kb = open_reader(store)?;
     let doc = read_doc(file)?;
     // the episode: --episode, else an `episode(NAME)` fact of the file
     let named = doc.clauses().find(|c| c.head.pred == "episode" && c.body.is_empty()).and_then(|c| match c.head.args.as_slice() {

@@ -7,7 +7,7 @@ mod memory;
 mod sled_backend;
 
 pub use memory::MemStorage;
-pub use sled_backend::SledStorage;
+pub use sled_backend::{Manifest, SledStorage};
 
 /// A failure of the store itself (not of the facts in it).
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -16,9 +16,12 @@ pub enum StoreError {
     #[error("store in use: {dir} is open in another robbie process; wait for it to finish or use --store DIR")]
     #[diagnostic(code(robbie::store_in_use))]
     InUse { dir: String },
-    #[error("corrupt store at {dir}: {detail}; move the directory away (or delete it) and load the facts again")]
+    #[error("corrupt store at {dir}: {detail}; `robbie store repair` keeps every record that reads back")]
     #[diagnostic(code(robbie::store_corrupt))]
     Corrupt { dir: String, detail: String },
+    #[error("{dir} is not a robbie store, or one whose manifest is lost: robbie store repair")]
+    #[diagnostic(code(robbie::store_manifest_lost))]
+    ManifestLost { dir: String },
     #[error("cannot open the store at {dir}: {detail}")]
     #[diagnostic(code(robbie::store_io))]
     Io { dir: String, detail: String },
