@@ -52,7 +52,7 @@ pub fn check_store(dir: &Path, wait: Duration) -> Result<CheckReport, StoreError
 /// manifest, and say what was dropped.
 pub fn repair_store(dir: &Path, wait: Duration) -> Result<RepairReport, StoreError> {
     // Hold sled's lock while the files move: a store in use is not repaired under its user.
-    let lock = lock_db_file(dir, wait)?;
+    let lock = crate::storage::lock_db_file(dir, wait)?;
     // The old files go aside untouched; sled reads a copy of them (opening rewrites files).
     let moved_to = move_aside(dir)?;
     let work = dir.join(".repair-work");
@@ -85,23 +85,6 @@ pub fn repair_store(dir: &Path, wait: Duration) -> Result<RepairReport, StoreErr
     fresh.apply(b)?;
     fresh.flush()?;
     Ok(RepairReport { kept: kept.len(), dropped, unreadable, moved_to: Some(moved_to) })
-}
-
-/// Take the lock sled takes (an exclusive `flock` of `db`), retrying for up to `wait`.
-fn lock_db_file(dir: &Path, wait: Duration) -> Result<Option<std::fs::File>, StoreError> {
-    use std::os::unix::io::AsRawFd;
-    let Ok(f) = std::fs::File::open(dir.join("db")) else { return Ok(None) };
-    let deadline = std::time::Instant::now() + wait;
-    loop {
-        // SAFETY: flock on a file descriptor this function owns.
-        if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0 {
-            return Ok(Some(f));
-        }
-        if std::time::Instant::now() >= deadline {
-            return Err(StoreError::InUse { dir: dir.display().to_string() });
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {

@@ -8,6 +8,7 @@ mod sled_backend;
 
 pub use memory::MemStorage;
 pub use sled_backend::{Manifest, SledStorage};
+pub(crate) use sled_backend::lock_db_file;
 
 /// A failure of the store itself (not of the facts in it).
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

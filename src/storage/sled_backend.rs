@@ -227,9 +227,9 @@ fn open_retrying(dir: &Path, wait: Duration, repairing: bool) -> Result<SledStor
     if dir.exists() && !dir.is_dir() {
         return Err(StoreError::Io { dir: shown, detail: "it is a file, not a directory".into() });
     }
-    let manifest = dir.join(MANIFEST_FILE);
+    let has_manifest = dir.join(MANIFEST_FILE).exists();
     let has_db = dir.join("db").exists() || dir.join("conf").exists();
-    if !manifest.exists() {
+    if !has_manifest {
         if has_db && !repairing {
             return Err(StoreError::ManifestLost { dir: shown });
         }
@@ -241,7 +241,19 @@ fn open_retrying(dir: &Path, wait: Duration, repairing: bool) -> Result<SledStor
     let mut pause = Duration::from_millis(5);
     let mut removed = Vec::new();
     loop {
-        removed.extend(remove_unfinished_snapshots(dir));
+        // only with sled's lock held: another process may be writing a snapshot right now
+        match lock_db_file(dir, Duration::ZERO) {
+            Ok(lock) => {
+                removed.extend(remove_unfinished_snapshots(dir));
+                drop(lock);
+            }
+            Err(_) if Instant::now() < deadline => {
+                std::thread::sleep(pause);
+                pause = (pause * 2).min(Duration::from_millis(50));
+                continue;
+            }
+            Err(e) => return Err(e),
+        }
         match open_sled(dir, &shown) {
             Ok(db) => return Ok(SledStorage { db, dir: shown, path: dir.to_path_buf(), removed }),
             Err(StoreError::InUse { .. }) if Instant::now() < deadline => {
@@ -300,7 +312,7 @@ fn read_file_generation(dir: &Path) -> Result<u64, String> {
 fn write_manifest_file(dir: &Path, generation: u64) -> std::io::Result<()> {
     use std::io::Write;
     let path = dir.join(MANIFEST_FILE);
-    let tmp = dir.join(format!("{MANIFEST_FILE}.tmp"));
+    let tmp = dir.join(format!("{MANIFEST_FILE}.{}.tmp", std::process::id()));
     let mut f = std::fs::File::create(&tmp)?;
     f.write_all(format!("{FORMAT_LINE}\ngeneration {generation}\n").as_bytes())?;
     f.sync_all()?;
@@ -381,3 +393,21 @@ impl Storage for SledStorage {
         Ok(())
     }
 }
+
+/// Take the lock sled takes (an exclusive `flock` of `db`), retrying for up to `wait`.
+pub fn lock_db_file(dir: &Path, wait: Duration) -> Result<Option<std::fs::File>, StoreError> {
+    use std::os::unix::io::AsRawFd;
+    let Ok(f) = std::fs::File::open(dir.join("db")) else { return Ok(None) };
+    let deadline = std::time::Instant::now() + wait;
+    loop {
+        // SAFETY: flock on a file descriptor this function owns.
+        if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0 {
+            return Ok(Some(f));
+        }
+        if std::time::Instant::now() >= deadline {
+            return Err(StoreError::InUse { dir: dir.display().to_string() });
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
