@@ -1,5 +1,8 @@
 //! The crate's front door: [`Robbie`] over one store (seeded when new), with checked loads, the schema library, and explain, learn and plan as the CLI uses them.
 //!
+//! `Robbie::open` holds the store (sled locks it); a reader takes a [`Robbie::snapshot`] and
+//! lets go, and opens the store again only to record what it computed.
+//!
 //! The store ([`Kb`]) keeps records; this layer computes them: it explains an episode and
 //! hands the store the explanation's graph, generalizes it and hands the store the learned
 //! schema. It does no IO of its own beyond the store.
@@ -12,7 +15,6 @@ use crate::lang::LangError;
 use crate::learn::{generalize, LearnError, Learned};
 use crate::planner::{Budget, Plan};
 use crate::schema::Schema;
-use crate::solid::SolidError;
 use crate::storage::StoreError;
 use crate::vocab::Library;
 use std::path::Path;
@@ -26,8 +28,6 @@ pub enum RobbieError {
     Facts(#[from] LangError),
     #[error(transparent)]
     Store(#[from] StoreError),
-    #[error(transparent)]
-    Solid(#[from] SolidError),
     /// The episode could not be explained at all.
     #[error("cannot explain {episode}: {source}")]
     Explain { episode: String, source: ExplainError },
@@ -85,7 +85,18 @@ impl Robbie {
     /// Open the store in `dir` (created when absent); a new, empty store is seeded with the
     /// built-in domain knowledge and schema library.
     pub fn open(dir: &Path) -> Result<Robbie, RobbieError> {
-        Robbie::with(Kb::open(dir)?)
+        Robbie::open_wait(dir, std::time::Duration::ZERO)
+    }
+
+    /// [`Robbie::open`], waiting up to `wait` for another process to let go of the store.
+    pub fn open_wait(dir: &Path, wait: std::time::Duration) -> Result<Robbie, RobbieError> {
+        Robbie::with(Kb::open_wait(dir, wait)?)
+    }
+
+    /// A copy of everything stored, in memory (see [`Kb::snapshot`]): a reader takes one and
+    /// lets go of the store; what it records goes to the copy only.
+    pub fn snapshot(&self) -> Result<Robbie, RobbieError> {
+        Ok(Robbie { kb: self.kb.snapshot()?, seeded: self.seeded })
     }
 
     /// A fresh, seeded store in memory.
@@ -142,12 +153,17 @@ impl Robbie {
         library(&self.kb, file)
     }
 
-    /// Explain `ep` with the library and store the explanation's graph.
+    /// Explain `ep` with the library (nothing is stored; see [`Robbie::record`]).
     pub fn explain(&self, ep: &Episode, lib: &Library) -> Result<Explanation, RobbieError> {
-        let x = explain(ep, lib, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })?;
-        self.kb.put_explanation(&x)?;
+        explain(ep, lib, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })
+    }
+
+    /// Store an explanation's graph under its episode (one that does not reach its goal
+    /// removes an earlier record).
+    pub fn record(&self, x: &Explanation) -> Result<(), RobbieError> {
+        self.kb.put_explanation(x)?;
         self.kb.flush()?;
-        Ok(x)
+        Ok(())
     }
 
     /// Learn the goal of `ep` afresh (without what was learned of that goal before): explain
@@ -155,7 +171,7 @@ impl Robbie {
     pub fn learn(&self, ep: &Episode, lib: &Library) -> Result<(Explanation, Learned, StoredSchema), RobbieError> {
         let concept = ep.goal.as_ref().map(|g| g.pred.clone()).unwrap_or_default();
         let fresh = lib.without_learned_for(&concept);
-        let x = explain(ep, &fresh, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })?;
+        let x = self.explain(ep, &fresh)?;
         self.kb.put_explanation(&x)?;
         let learned = generalize(&x, &fresh)?;
         let stored = self.kb.store_learned(&learned)?;

@@ -17,7 +17,7 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 #[test]
 fn every_rust_file_opens_with_a_module_doc_line() {
     let mut files = Vec::new();
-    for d in ["src", "tests", "benches"] {
+    for d in ["src", "tests", "benches", "examples"] {
         if root().join(d).exists() {
             rust_files(&root().join(d), &mut files);
         }
@@ -174,5 +174,46 @@ fn nothing_parses_a_fact_back_from_text() {
     for f in files {
         let code = without_test_items(&std::fs::read_to_string(&f).unwrap());
         assert!(!code.contains("parse_fact"), "{} parses facts from text", f.display());
+    }
+}
+
+/// The binary's modules import each other without a circle: `mod.rs` parses and maps errors,
+/// `commands.rs` dispatches to the subcommands, and what they share is in `input.rs`.
+#[test]
+fn the_cli_has_no_import_circle() {
+    let dir = root().join("src/cli");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    let names: Vec<String> = files.iter().map(|f| f.file_stem().unwrap().to_string_lossy().into_owned()).filter(|n| n != "mod").collect();
+    let mut edges: Vec<(String, String)> = Vec::new();
+    for f in &files {
+        let me = f.file_stem().unwrap().to_string_lossy().into_owned();
+        if me == "mod" {
+            continue;
+        }
+        let code = without_test_items(&std::fs::read_to_string(f).unwrap());
+        for other in &names {
+            if *other != me && code.contains(&format!("super::{other}::")) {
+                edges.push((me.clone(), other.clone()));
+            }
+        }
+    }
+    assert!(!edges.is_empty(), "no imports between the CLI's modules found: the check reads nothing");
+    // depth-first search for a cycle
+    fn visit(n: &str, edges: &[(String, String)], path: &mut Vec<String>, done: &mut Vec<String>) {
+        if done.iter().any(|d| d == n) {
+            return;
+        }
+        assert!(!path.iter().any(|p| p == n), "the CLI imports in a circle: {} -> {n}", path.join(" -> "));
+        path.push(n.to_string());
+        for (_, to) in edges.iter().filter(|(from, _)| from == n) {
+            visit(to, edges, path, done);
+        }
+        path.pop();
+        done.push(n.to_string());
+    }
+    let mut done = Vec::new();
+    for n in &names {
+        visit(n, &edges, &mut Vec::new(), &mut done);
     }
 }

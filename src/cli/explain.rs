@@ -1,29 +1,19 @@
 //! `robbie explain` and `robbie why`: explain an episode with the stored schema library, store the explanation, answer why.
 
-use super::commands::{open_kb, open_reader, resolve_episode};
+use super::input::{open, open_reader, resolve_episode};
 use super::CliError;
-use robbie::{explain, Doc, ExplainConfig, Explanation, Kb, Library};
+use robbie::Explanation;
 use std::path::Path;
 
-/// The library of the store (its knowledge clauses and schemata), plus a file's own.
-pub fn library(kb: &Kb, file: Option<&Doc>) -> Result<Library, CliError> {
-    let k: Doc = kb.knowledge()?;
-    let mut docs = vec![&k];
-    docs.extend(file);
-    Ok(Library::from_docs(&docs)?)
-}
-
 /// Explain TARGET (a file or a stored episode) and store the explanation graph.
-pub fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<(Kb, Explanation), CliError> {
+fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<Explanation, CliError> {
     // read a copy of the store, explain without holding it, then record the explanation
-    let kb = open_reader(store)?;
-    let (ep, file) = resolve_episode(&kb, target, which)?;
-    let lib = library(&kb, file.as_ref())?;
-    let x = explain(&ep, &lib, ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
-    let writer = open_kb(store)?;
-    writer.put_explanation(&x)?;
-    writer.flush()?;
-    Ok((kb, x))
+    let reader = open_reader(store)?;
+    let (ep, file) = resolve_episode(&reader, target, which)?;
+    let lib = reader.library(file.as_ref())?;
+    let x = reader.explain(&ep, &lib)?;
+    open(store)?.record(&x)?;
+    Ok(x)
 }
 
 pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {
@@ -32,7 +22,7 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
             return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; give a file name ending in .svg", out.display()).into());
         }
     }
-    let (_kb, x) = explanation(store, target, which)?;
+    let x = explanation(store, target, which)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&x.to_json()).unwrap_or_default());
     } else if dot {
@@ -48,7 +38,7 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
 }
 
 pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<u32>, piece: Option<&str>, json: bool) -> Result<(), CliError> {
-    let (_kb, x) = explanation(store, target, which)?;
+    let x = explanation(store, target, which)?;
     let why = match (command, piece) {
         (Some(n), None) => x.why_command(n).ok_or_else(|| {
             anyhow::anyhow!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())

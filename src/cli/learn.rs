@@ -1,25 +1,20 @@
 //! `robbie learn` and `robbie schemas`: generalize an explained episode into a stored schema; list and show the library.
 
-use super::commands::open_kb;
+use super::input::{open, open_reader, read_doc, resolve_episode};
 use super::CliError;
 use std::path::Path;
 
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
-    let kb = open_kb(store)?;
+    let robbie = open(store)?;
     // a file is loaded first: its goal's definition (and its pieces' shapes) must outlive it
     if Path::new(target).exists() {
-        let doc = super::commands::read_doc(Path::new(target))?;
-        super::commands::load_checked(&kb, &[doc], false)?;
+        let doc = read_doc(Path::new(target))?;
+        robbie.load(&[doc], false)?;
     }
-    let (ep, file) = super::commands::resolve_episode(&kb, target, which)?;
+    let (ep, file) = resolve_episode(&robbie, target, which)?;
     // learn the goal afresh: explain without what was learned of this goal before
-    let concept = ep.goal.as_ref().map(|g| g.pred.clone()).unwrap_or_default();
-    let lib = super::explain::library(&kb, file.as_ref())?.without_learned_for(&concept);
-    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).map_err(|e| anyhow::anyhow!("cannot explain {}: {e}", ep.name))?;
-    kb.put_explanation(&x)?;
-    let learned = robbie::generalize(&x, &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let stored = kb.store_learned(&learned)?;
-    kb.flush()?;
+    let lib = robbie.library(file.as_ref())?;
+    let (x, learned, stored) = robbie.learn(&ep, &lib)?;
     if json {
         let out = serde_json::json!({
             "schema": stored.name,
@@ -47,7 +42,8 @@ pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) ->
 }
 
 pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), CliError> {
-    let kb = super::commands::open_reader(store)?;
+    let robbie = open_reader(store)?;
+    let kb = robbie.kb();
     let recs = kb.schema_records()?;
     kb.flush()?;
     if let Some(name) = show {

@@ -10,6 +10,8 @@
 mod commands;
 mod demo;
 mod explain;
+mod facts;
+mod input;
 mod learn;
 mod plan;
 mod query;
@@ -203,6 +205,17 @@ pub enum CliError {
     Refused(String),
     #[error(transparent)]
     Other(#[from] anyhow::Error),
+}
+
+impl From<robbie::RobbieError> for CliError {
+    fn from(e: robbie::RobbieError) -> CliError {
+        match e {
+            robbie::RobbieError::Facts(f) => CliError::Facts(f),
+            robbie::RobbieError::Store(s) => CliError::Store(s),
+            robbie::RobbieError::Load(l) => CliError::from(l),
+            other => CliError::Other(anyhow::anyhow!(other.to_string())),
+        }
+    }
 }
 
 impl From<robbie::LoadError> for CliError {

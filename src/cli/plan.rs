@@ -1,7 +1,6 @@
 //! `robbie plan`: retrieve a schema by the goal, bind it, plan, prove the plan in the emulator, print or save it.
 
-use super::commands::{open_reader, resolve_episode};
-use super::explain::library;
+use super::input::{open_reader, resolve_episode};
 use super::CliError;
 use robbie::lang::ast::{Atom, Term};
 use robbie::{Budget, Plan, StopReason};
@@ -18,9 +17,9 @@ pub struct PlanArgs<'a> {
 }
 
 pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
-    let kb = open_reader(store)?;
-    let (ep, file) = resolve_episode(&kb, a.target, a.episode)?;
-    let lib = library(&kb, file.as_ref())?;
+    let robbie = open_reader(store)?;
+    let (ep, file) = resolve_episode(&robbie, a.target, a.episode)?;
+    let lib = robbie.library(file.as_ref())?;
     let goal: Atom = match a.goal {
         Some(text) => match robbie::lang::parse_term(text, "--goal")? {
             Term::Compound(f, args, sp) => Atom { pred: f, args, span: sp },
@@ -30,10 +29,7 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
         None => ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", a.target))?,
     };
     // retrieval by goal: the library's goal index
-    let names = kb.schemata_for_goal(&goal.pred)?;
-    let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
-    kb.flush()?;
-    let plan = robbie::plan(&ep.world, &goal, &lib, &schemata, Budget { nodes: a.nodes, ..Budget::default() });
+    let plan = robbie.plan(&ep, &goal, &lib, Budget { nodes: a.nodes, ..Budget::default() })?;
     if let Some(path) = a.save {
         std::fs::write(path, episode_text(&ep, &plan, file.as_ref())).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());

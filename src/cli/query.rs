@@ -1,7 +1,6 @@
 //! `robbie query FILE`: runs a file's rules and queries against the store's knowledge and one stored episode's facts.
 
-use super::commands::{open_reader, read_doc};
-use super::explain::library;
+use super::input::{open_reader, read_doc};
 use super::CliError;
 use robbie::lang::ast::{Clause, Item, Term};
 use robbie::{Doc, LangError};
@@ -15,7 +14,8 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
 }
 
 pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool) -> Result<(), CliError> {
-    let kb = open_reader(store)?;
+    let robbie = open_reader(store)?;
+    let kb = robbie.kb();
     let doc = read_doc(file)?;
     // the episode: --episode, else an `episode(NAME)` fact of the file
     let named = doc.clauses().find(|c| c.head.pred == "episode" && c.body.is_empty()).and_then(|c| match c.head.args.as_slice() {
@@ -28,7 +28,7 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
         None => None,
     };
     kb.flush()?;
-    let lib = library(&kb, None)?;
+    let lib = robbie.library(None)?;
     let mut engine = robbie::episode_engine(ep.as_ref(), &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
     let own: Vec<&Clause> = doc.clauses().filter(|c| c.head.pred != "episode").collect();
     engine.add_clauses(&own).map_err(|e| located(&doc, e))?;

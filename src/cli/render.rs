@@ -1,9 +1,10 @@
 //! `robbie render`: draws an episode's state at one step as SVG or PNG, or its storyboard as
 //! HTML with each command's reason from the explanation (`robbie why`) when there is one.
 
+use super::input::{open_reader, resolve_episode};
 use super::CliError;
 use anyhow::{anyhow, Context};
-use robbie::{Doc, Episode, Kb, SvgConfig, View};
+use robbie::{Doc, Episode, Robbie, SvgConfig, View};
 use std::path::{Path, PathBuf};
 
 /// What to draw and where.
@@ -24,7 +25,15 @@ const FONTS: &[&str] = &[
     "C:\\Windows\\Fonts\\arial.ttf",
 ];
 
-pub fn run(kb: &Kb, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(), CliError> {
+pub fn run(store: &Path, target: &str, which: Option<&str>, req: &Request) -> Result<(), CliError> {
+    let robbie = open_reader(store)?;
+    let (ep, file) = resolve_episode(&robbie, target, which)?;
+    let done = draw(&robbie, &ep, file.as_ref(), req);
+    robbie.kb().flush()?;
+    done
+}
+
+fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(), CliError> {
     let view = View::from_name(&req.view).ok_or_else(|| anyhow!("unknown view `{}` (iso, front, top, side)", req.view))?;
     let ext = req.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
     let bytes: Vec<u8> = match ext.as_str() {
@@ -32,7 +41,7 @@ pub fn run(kb: &Kb, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(
             if req.step.is_some() {
                 return Err(anyhow!("--step does not apply to a storyboard, which shows every step").into());
             }
-            let reasons = reasons(kb, ep, file)?;
+            let reasons = reasons(robbie, ep, file)?;
             robbie::storyboard(ep, &reasons, view).map_err(anyhow::Error::from)?.into_bytes()
         }
         "svg" | "png" if req.storyboard => {
@@ -61,11 +70,8 @@ pub fn run(kb: &Kb, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(
 /// Why each command is there, from the explanation with the store's library (and the
 /// file's own clauses); none when the episode cannot be explained (no goal, say), with a note.
 /// The explanation is not stored: rendering changes nothing.
-fn reasons(kb: &Kb, ep: &Episode, file: Option<&Doc>) -> Result<Vec<Option<String>>, CliError> {
-    let knowledge = kb.knowledge()?;
-    let mut docs = vec![&knowledge];
-    docs.extend(file);
-    let lib = robbie::Library::from_docs(&docs)?;
+fn reasons(robbie: &Robbie, ep: &Episode, file: Option<&Doc>) -> Result<Vec<Option<String>>, CliError> {
+    let lib = robbie.library(file)?;
     match robbie::explain(ep, &lib, robbie::ExplainConfig::default()) {
         Ok(x) => Ok((1..=ep.commands.len() as u32)
             .map(|t| {

@@ -1,9 +1,11 @@
 //! `robbie simulate`: runs an episode in the emulator and prints each step's outcome and state.
 
+use super::input::{open_reader, resolve_episode};
 use super::CliError;
 use robbie::lang::ast::{Atom, Term};
 use robbie::{Episode, Outcome, Trace};
 use std::collections::BTreeSet;
+use std::path::Path;
 
 /// A state fact without its time argument, as text (`on(D, B)` for `on(10, D, B)`).
 pub fn untimed(a: &Atom) -> String {
@@ -23,7 +25,11 @@ pub fn holding(facts: &[Atom]) -> Option<String> {
     facts.iter().find(|a| a.pred == robbie::state::HOLDING).and_then(|a| a.args.get(1)).map(|t| t.to_string())
 }
 
-pub fn run(ep: &Episode, json: bool, full: bool) -> Result<(), CliError> {
+pub fn run(store: &Path, target: &str, which: Option<&str>, json: bool, full: bool) -> Result<(), CliError> {
+    let robbie = open_reader(store)?;
+    let (ep, _) = resolve_episode(&robbie, target, which)?;
+    robbie.kb().flush()?;
+    let ep = &ep;
     let trace = robbie::simulate(&ep.world, &ep.commands).map_err(|e| anyhow::anyhow!("episode {}: {e}", ep.name))?;
     if json {
         print_json(ep, &trace);

@@ -1,37 +1,8 @@
-//! `robbie store check` and `robbie store repair`, and how every command opens the store: writers wait for it, readers copy what they need and let go.
-//!
-//! sled locks its directory for as long as a database is open, so two processes cannot have
-//! one store open at once. Readers (`facts`, `schemas`, `simulate`, `render`, `query`, `plan`,
-//! and `explain`/`why` until they record the explanation) therefore open the store, copy its
-//! records into memory ([`robbie::Kb::snapshot`]), and close it again within milliseconds;
-//! every open, reader or writer, retries while the directory is locked, for up to `--wait`
-//! seconds (default 5), and only then says "store in use".
+//! `robbie store check` and `robbie store repair` (how every command opens the store, waiting for it or copying it, is `input.rs`).
 
+use super::input::wait;
 use super::CliError;
-use robbie::Kb;
 use std::path::Path;
-use std::sync::OnceLock;
-use std::time::Duration;
-
-static WAIT: OnceLock<Duration> = OnceLock::new();
-
-/// Set how long opening the store waits for another process (once, from `--wait`).
-pub fn set_wait(secs: f64) {
-    let _ = WAIT.set(Duration::from_secs_f64(secs.clamp(0.0, 86_400.0)));
-}
-
-/// How long opening the store waits for another process.
-pub fn wait() -> Duration {
-    WAIT.get().copied().unwrap_or(Duration::from_secs(5))
-}
-
-/// Open the store for reading: seed it when new, copy it into memory, let go of it.
-pub fn open_reader(dir: &Path) -> Result<Kb, CliError> {
-    let kb = super::commands::open_kb(dir)?;
-    let copy = kb.snapshot()?;
-    drop(kb);
-    Ok(copy)
-}
 
 #[derive(clap::Subcommand, Debug)]
 pub enum StoreCmd {

@@ -1,0 +1,77 @@
+//! What every subcommand reads: the store (seeded when new, with a note), facts files, and the episode a TARGET names.
+//!
+//! sled locks its directory for as long as a database is open, so two processes cannot have
+//! one store open at once. Readers (`facts`, `schemas`, `simulate`, `render`, `query`, `plan`,
+//! and `explain`/`why` until they record the explanation) therefore open the store, copy its
+//! records into memory ([`open_reader`]), and close it again within milliseconds; every open,
+//! reader or writer, retries while the directory is locked, for up to `--wait` seconds
+//! (default 5), and only then says "store in use".
+
+use super::CliError;
+use anyhow::{anyhow, Context};
+use robbie::{Doc, Episode, Robbie};
+use std::path::Path;
+use std::sync::OnceLock;
+use std::time::Duration;
+
+static WAIT: OnceLock<Duration> = OnceLock::new();
+
+/// Set how long opening the store waits for another process (once, from `--wait`).
+pub fn set_wait(secs: f64) {
+    let _ = WAIT.set(Duration::from_secs_f64(secs.clamp(0.0, 86_400.0)));
+}
+
+/// How long opening the store waits for another process.
+pub fn wait() -> Duration {
+    WAIT.get().copied().unwrap_or(Duration::from_secs(5))
+}
+
+/// Open the store for reading: seed it when new, copy it into memory, let go of it.
+pub fn open_reader(dir: &Path) -> Result<Robbie, CliError> {
+    let robbie = open(dir)?;
+    let copy = robbie.snapshot()?;
+    drop(robbie);
+    Ok(copy)
+}
+
+/// Open the store to write, waiting up to `--wait` for another process; a new one is seeded
+/// with the built-in domain knowledge and schema library.
+pub fn open(dir: &Path) -> Result<Robbie, CliError> {
+    let robbie = Robbie::open_wait(dir, wait())?;
+    if robbie.seeded() {
+        eprintln!(
+            "note: new store at {}, seeded with the built-in domain knowledge and schema library (facts/domain.robbie, facts/schemata/)",
+            dir.display()
+        );
+    }
+    Ok(robbie)
+}
+
+/// A facts file, parsed.
+pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Doc::parse(&path.display().to_string(), &text)?)
+}
+
+/// A facts file (its one episode, or `--episode`), or else a stored episode's name; with
+/// the file's document when it came from a file (its own knowledge counts too).
+pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Result<(Episode, Option<Doc>), CliError> {
+    let path = Path::new(target);
+    if path.exists() {
+        let doc = read_doc(path)?;
+        robbie::check_doc(&doc)?;
+        let names: Vec<String> = doc.episodes().map(|b| b.name.clone()).collect();
+        let name = match (which, names.as_slice()) {
+            (Some(w), _) => w.to_string(),
+            (None, [one]) => one.clone(),
+            (None, []) => return Err(anyhow!("{target} holds no `episode NAME {{ ... }}` block").into()),
+            (None, _) => return Err(anyhow!("{target} holds several episodes ({}); choose one with --episode", names.join(", ")).into()),
+        };
+        let ep = robbie.episode_of(&doc, &name)?;
+        return Ok((ep, Some(doc)));
+    }
+    match robbie.episode(target)? {
+        Some(ep) => Ok((ep, None)),
+        None => Err(anyhow!("`{target}` is neither a file nor a stored episode (stored: {})", robbie.kb().episode_names()?.join(", ")).into()),
+    }
+}
