@@ -7,7 +7,7 @@
 //! hands the store the explanation's graph, generalizes it and hands the store the learned
 //! schema. It does no IO of its own beyond the store.
 
-use crate::explain::{explain, graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph};
+use crate::explain::{explain, graph, ExplainConfig, ExplainError, Explanation};
 use crate::kb::{episode_of, knowledge_srcs, Kb, LoadError, LoadReport, StoredSchema};
 use crate::knowledge::{check_doc, Doc, Episode};
 use crate::lang::ast::Atom;
@@ -45,11 +45,6 @@ impl Kb {
     pub fn put_explanation(&self, x: &Explanation) -> Result<(), StoreError> {
         let g = x.achieved.then(|| graph(x));
         self.put_explanation_record(&x.episode, g.as_ref())
-    }
-
-    /// The stored explanation graph of an episode.
-    pub fn explanation_graph(&self, episode: &str) -> Result<Option<ExplanationGraph>, StoreError> {
-        self.explanation_record(episode)
     }
 
     /// Store a learned schema under its goal (see [`Kb::store_schema`]).

@@ -39,6 +39,34 @@ pub struct EpisodeRecord {
     pub text: String,
 }
 
+/// A node of the stored explanation graph.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum GraphNode {
+    Goal(String),
+    Instance { schema: String, text: String, commands: Vec<u32> },
+    Command { index: u32, text: String, needed: bool },
+    Given(String),
+}
+
+/// An edge of the stored explanation graph.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum GraphEdge {
+    /// The source instance is a part of the target.
+    PartOf,
+    /// The source made this fluent true for the target.
+    Achieves(String),
+    /// The command is covered by the instance.
+    Covers,
+    /// The instance is what the goal's definition rests on.
+    Defines,
+    /// A given fact used by the target.
+    Uses,
+}
+
+/// An explanation as the store keeps it: a graph (`petgraph::StableGraph`, serde) that
+/// `explain::graph` builds.
+pub type ExplanationGraph = petgraph::stable_graph::StableGraph<GraphNode, GraphEdge>;
+
 /// Where a learned schema went.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredSchema {
@@ -305,7 +333,7 @@ impl Kb {
 
     /// Store an explanation record (its graph, serialized) under `x/<episode>`, replacing an
     /// earlier one; `None` (an explanation that does not reach its goal) removes it.
-    pub fn put_explanation_record<G: serde::Serialize>(&self, episode: &str, graph: Option<&G>) -> Result<(), StoreError> {
+    pub fn put_explanation_record(&self, episode: &str, graph: Option<&ExplanationGraph>) -> Result<(), StoreError> {
         let mut b = Batch::default();
         match graph {
             Some(g) => {
@@ -317,8 +345,8 @@ impl Kb {
         self.storage.apply(b)
     }
 
-    /// The stored explanation record of an episode.
-    pub fn explanation_record<G: serde::de::DeserializeOwned>(&self, episode: &str) -> Result<Option<G>, StoreError> {
+    /// The stored explanation graph of an episode.
+    pub fn explanation_graph(&self, episode: &str) -> Result<Option<ExplanationGraph>, StoreError> {
         match self.storage.get(format!("x/{episode}").as_bytes())? {
             None => Ok(None),
             Some(v) => serde_json::from_slice(&v)

@@ -17,6 +17,7 @@ mod plan;
 mod planner;
 mod knowledge;
 mod learn;
+mod markup;
 mod render;
 mod rules;
 mod schema;

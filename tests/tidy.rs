@@ -136,10 +136,10 @@ fn no_library_module_imports_cli() {
     }
 }
 
-/// The store sits below the stages it serves: `kb.rs` names none of them.
+/// The store sits below the stages it serves: `kb.rs` and its checker name none of them.
 #[test]
 fn the_store_imports_no_stage_above_it() {
-    for (f, code) in code_of("kb") {
+    for (f, code) in code_of("kb").into_iter().chain(code_of("store_check")).chain(code_of("storage")) {
         for stage in ["explain", "learn", "planner", "plan", "emulator", "api", "render", "rules"] {
             for needle in [format!("crate::{stage}::"), format!("crate::{stage}}}"), format!("use crate::{stage};")] {
                 assert!(!code.contains(&needle), "{} imports the stage `{stage}`", f.display());

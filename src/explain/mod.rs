@@ -358,32 +358,7 @@ fn distance(p: &Term, g: &Term) -> usize {
     }
 }
 
-/// A node of the stored explanation graph.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum GraphNode {
-    Goal(String),
-    Instance { schema: String, text: String, commands: Vec<u32> },
-    Command { index: u32, text: String, needed: bool },
-    Given(String),
-}
-
-/// An edge of the stored explanation graph.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum GraphEdge {
-    /// The source instance is a part of the target.
-    PartOf,
-    /// The source made this fluent true for the target.
-    Achieves(String),
-    /// The command is covered by the instance.
-    Covers,
-    /// The instance is what the goal's definition rests on.
-    Defines,
-    /// A given fact used by the target.
-    Uses,
-}
-
-/// The explanation as a graph, as stored (`petgraph::StableGraph`, serde).
-pub type ExplanationGraph = petgraph::stable_graph::StableGraph<GraphNode, GraphEdge>;
+pub use crate::kb::{ExplanationGraph, GraphEdge, GraphNode};
 
 /// Build the stored graph of an explanation.
 pub fn graph(x: &Explanation) -> ExplanationGraph {

@@ -654,30 +654,13 @@ fn text_w(text: &str, bold: bool) -> f64 {
     text.chars().count() as f64 * if bold { CHAR_W_BOLD } else { CHAR_W }
 }
 
-/// A number rounded to 0.1, without a trailing `.0` and never `-0`.
+/// A number rounded to 0.1 px (see [`crate::markup::num`]).
 fn f(v: f64) -> String {
-    let r = (v * 10.0).round() / 10.0;
-    let r = if r == 0.0 { 0.0 } else { r };
-    if r.fract() == 0.0 {
-        format!("{}", r as i64)
-    } else {
-        format!("{r:.1}")
-    }
+    crate::markup::num(v, 1)
 }
 
 fn esc(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    out
+    crate::markup::escape(text, crate::markup::Quotes::Both)
 }
 
 #[cfg(test)]

@@ -124,16 +124,12 @@ fn pt(p: &[f64; 2]) -> String {
     format!("{},{}", num(p[0]), num(p[1]))
 }
 
-/// A number rounded to 0.01, without a negative zero or trailing zeros.
+/// A number rounded to 0.01 mm (see [`crate::markup::num`]).
 pub(crate) fn num(x: f64) -> String {
-    let r = (x * 100.0).round() / 100.0;
-    let r = if r == 0.0 || !r.is_finite() { 0.0 } else { r };
-    let t = format!("{r:.2}");
-    let t = t.trim_end_matches('0').trim_end_matches('.');
-    t.to_string()
+    crate::markup::num(x, 2)
 }
 
 /// Text escaped for XML content and attributes.
 pub(crate) fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    crate::markup::escape(s, crate::markup::Quotes::Double)
 }
