@@ -217,3 +217,26 @@ fn the_cli_has_no_import_circle() {
         visit(n, &edges, &mut Vec::new(), &mut done);
     }
 }
+
+/// The planner names no fluent and no schema: which fluents to make true, in which order,
+/// comes from a schema (data), and which operator makes a kind of fluent true is the
+/// operators' layer (`plan/achieve.rs`).
+#[test]
+fn the_planner_names_no_fluent_or_schema() {
+    let mut names: Vec<String> = robbie::RELATIONS.iter().filter(|r| r.kind == robbie::RelKind::State).map(|r| r.name.to_string()).collect();
+    names.push("clear".into());
+    for d in std::fs::read_dir(root().join("facts/schemata")).unwrap() {
+        let text = std::fs::read_to_string(d.unwrap().path()).unwrap();
+        for line in text.lines() {
+            if let Some(rest) = line.trim_start().strip_prefix("schema ") {
+                names.push(rest.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap().to_string());
+            }
+        }
+    }
+    assert!(names.len() > 15, "{names:?}");
+    for (f, code) in code_of("planner") {
+        for n in &names {
+            assert!(!code.contains(&format!("\"{n}\"")), "{} names `{n}`", f.display());
+        }
+    }
+}

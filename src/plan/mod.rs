@@ -17,6 +17,7 @@
 //! has no gripper body, and neither do these operators: a half turn leaves the hotspot
 //! approaching from below, and fingers are never checked against the table or other pieces.
 
+mod achieve;
 mod grasp;
 mod ops;
 mod space;
@@ -32,6 +33,7 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
+pub use achieve::{applications, holds, step_effects, Achiever};
 pub use space::Footprint;
 
 /// Numeric margins of the operators (mm, degrees). They are clearances that make a motion

@@ -1,20 +1,20 @@
 //! The reference planner: uniform-cost search over every operator application (no schema), the oracle the schema planner's plans are checked against on small problems.
 //!
 //! A node is an emulator state and the commands that led to it; its children apply, in every
-//! way the world allows, the operators the schema planner uses: move a piece resting on
-//! another aside, turn a hole up, stack a piece on another with two holes aligned, insert a
-//! shaft into a hole or through two stacked coaxial holes. The cost is the number of
+//! way the world allows, the operators the schema planner uses (`plan::applications`: move a
+//! piece resting on another aside, turn a hole up, stack a piece on another with two holes
+//! aligned, insert a shaft into a hole or through two stacked coaxial holes). The cost is the number of
 //! commands, so the first state where the goal holds gives a shortest plan over these
 //! operators. States are told apart by the rounded poses of the pieces.
 
 use super::goal::{goal_holds, goal_rules};
-use super::{holds, Budget, StopReason};
+use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::vocab::Library;
-use crate::lang::ast::{Atom, Term};
-use crate::plan::{run_commands, Operators};
+use crate::lang::ast::Atom;
+use crate::plan::{applications, run_commands, Operators};
 use crate::solid::Model;
-use crate::world::{Command, PieceId, World};
+use crate::world::{Command, World};
 use std::collections::{BinaryHeap, HashSet};
 
 /// What the exhaustive search found.
@@ -87,7 +87,7 @@ pub fn exhaustive_plan(world: &World, goal: &Atom, lib: &Library, budget: Budget
         if nodes > budget.nodes || started.elapsed() > budget.time {
             return ExhaustiveResult { commands: None, nodes, stop: StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() } };
         }
-        for cmds in actions(&ops, &n.emu, world, &model) {
+        for cmds in applications(&ops, &n.emu, world, &model) {
             let mut emu = n.emu.clone();
             let stop_ok = cmds.iter().position(|c| matches!(c, Command::Translate { .. }));
             if run_commands(&mut emu, &cmds, stop_ok).is_err() {
@@ -100,75 +100,4 @@ pub fn exhaustive_plan(world: &World, goal: &Atom, lib: &Library, budget: Budget
         }
     }
     ExhaustiveResult { commands: None, nodes, stop: StopReason::Refused("no sequence of operators reaches the goal".into()) }
-}
-
-/// Every operator application that succeeds in this state.
-fn actions(ops: &Operators, emu: &Emulator, world: &World, model: &Model) -> Vec<Vec<Command>> {
-    let mut out = Vec::new();
-    let ids: Vec<PieceId> = world.piece_ids().collect();
-    let name = |p: PieceId| Term::sym(world.name(p));
-    let holes = |p: PieceId| -> Vec<String> { model.piece(p).map(|m| m.holes().iter().map(|h| h.name.clone()).collect()).unwrap_or_default() };
-    let shafts = |p: PieceId| -> Vec<String> { model.piece(p).map(|m| m.shafts().iter().map(|s| s.name.clone()).collect()).unwrap_or_default() };
-    for &x in &ids {
-        let rests_on_piece = ids.iter().any(|&y| y != x && holds(emu, world, &Term::app("on", vec![name(x), name(y)])));
-        if rests_on_piece {
-            if let Ok(c) = ops.move_aside(emu, x) {
-                out.push(c);
-            }
-        }
-        for h in holes(x) {
-            if !holds(emu, world, &Term::app("facing", vec![name(x), Term::sym(&h), Term::sym("up")])) {
-                if let Ok(c) = ops.orient_feature_up(emu, x, &h) {
-                    out.push(c);
-                }
-            }
-        }
-    }
-    for &c in &ids {
-        for &a in &ids {
-            if a == c {
-                continue;
-            }
-            for hc in holes(c) {
-                for ha in holes(a) {
-                    let done = holds(emu, world, &Term::app("on", vec![name(c), name(a)]))
-                        && holds(emu, world, &Term::app("coaxial", vec![name(c), Term::sym(&hc), name(a), Term::sym(&ha)]));
-                    if !done {
-                        if let Ok(cmds) = ops.stack_aligned(emu, c, &hc, a, &ha) {
-                            out.push(cmds);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    for &p in &ids {
-        for s in shafts(p) {
-            for &q in &ids {
-                if q == p {
-                    continue;
-                }
-                for h in holes(q) {
-                    if let Ok(c) = ops.insert(emu, p, &s, q, &h) {
-                        out.push(c);
-                    }
-                    for &r in &ids {
-                        if r == p || r == q {
-                            continue;
-                        }
-                        for g in holes(r) {
-                            let stacked = holds(emu, world, &Term::app("on", vec![name(q), name(r)]))
-                                && holds(emu, world, &Term::app("coaxial", vec![name(q), Term::sym(&h), name(r), Term::sym(&g)]));
-                            if stacked {
-                                if let Ok(c) = ops.insert_through(emu, p, &s, &[(q, h.as_str()), (r, g.as_str())]) {
-                                    out.push(c);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    out
 }

@@ -5,9 +5,9 @@
 //! satisfies the schema's `applicable` conditions, or the reason there is none), and for each
 //! binding walks the schema: each subgoal in order is skipped when its fluents already hold
 //! (serendipity) and otherwise achieved by the operator that makes that kind of fluent true
-//! (`facing(p, f, up)`: turn the feature up; `clear(q)`: move aside what rests on q;
-//! `on` + `coaxial`: stack aligned; `inserted`: insert through the holes on the axis); an
-//! operator blocked because a piece is covered first clears it. The schema's steps come last.
+//! (the operators' layer says which: `plan::Achiever`); an operator blocked because a piece
+//! is covered first clears it. No fluent or schema is named here: which fluents, in which
+//! order, is the schema's. The schema's steps come last.
 //! Every command is run in the emulator as it is emitted, and the plan is reported verified
 //! only if the goal holds at the end by the explanation's own joint rules (`goal.rs`). The
 //! shortest plan over the bindings wins. The planner never edits the world; it asks the
@@ -22,13 +22,13 @@ pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
 pub use goal::{goal_holds, goal_rules};
 
 use crate::emulator::Emulator;
-use crate::lang::term::{match_term, substitute};
-use crate::vocab::{untimed_term, Library};
+use crate::lang::term::substitute;
+use crate::vocab::Library;
 use crate::lang::ast::{Atom, Clause, Term};
-use crate::plan::{command_text, run_commands, Operators, PlanFailure};
+use crate::plan::{command_text, holds, run_commands, step_effects, Achiever, Operators, PlanFailure};
 use crate::schema::Schema;
 use crate::solid::Model;
-use crate::world::{Command, PieceId, World};
+use crate::world::{Command, World};
 use std::collections::HashMap;
 
 /// Limits of a planning run.
@@ -155,25 +155,6 @@ fn binding_text(b: &Binding) -> String {
     b.iter().map(|(r, v)| format!("?{r} = {v}")).collect::<Vec<_>>().join(", ")
 }
 
-/// The emulator's current fluents, untimed, with the derived `clear(p)`.
-fn fluents(emu: &Emulator, world: &World) -> Vec<Term> {
-    let facts = emu.state_facts(0);
-    let mut out: Vec<Term> = facts.iter().map(untimed_term).collect();
-    for id in world.piece_ids() {
-        let name = world.name(id);
-        let covered = facts.iter().any(|a| a.pred == "on" && a.args.get(2).is_some_and(|s| s.to_string() == name));
-        if !covered {
-            out.push(Term::app("clear", vec![Term::sym(name)]));
-        }
-    }
-    out
-}
-
-/// Does a fluent (free variables match anything) hold now?
-pub fn holds(emu: &Emulator, world: &World, f: &Term) -> bool {
-    fluents(emu, world).iter().any(|g| match_term(f, g, &mut HashMap::new()))
-}
-
 struct Run<'a> {
     world: &'a World,
     ops: &'a Operators<'a>,
@@ -182,10 +163,6 @@ struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    fn id(&self, t: &Term) -> Result<PieceId, String> {
-        self.world.find(&t.to_string()).ok_or_else(|| format!("{t} is not a piece"))
-    }
-
     fn emit(&mut self, commands: Vec<Command>, reason: &str, stop_ok: Option<usize>) -> Result<(), String> {
         run_commands(&mut self.emu, &commands, stop_ok).map_err(|e| e.to_string())?;
         for c in commands {
@@ -220,70 +197,16 @@ impl<'a> Run<'a> {
 
     /// Make the fluents true with the operator for their kind.
     fn achieve(&mut self, fluents: &[Term], how: &Term, reason: &str) -> Result<(), String> {
-        let first = fluents.first().ok_or("no fluent")?;
-        let Term::Compound(kind, args, _) = first else { return Err(format!("cannot make {first} true")) };
-        match (kind.as_str(), args.as_slice()) {
-            ("facing", [p, f, Term::Sym(up, _)]) if up == "up" => {
-                let id = self.id(p)?;
-                let f = f.to_string();
-                self.act(reason, 0, &move |o: &Operators, e: &Emulator| o.orient_feature_up(e, id, &f))
-            }
-            ("clear", [q]) => {
-                let q = q.to_string();
-                let on_it: Vec<String> = fluents_of(&self.emu, self.world)
-                    .iter()
-                    .filter_map(|g| match g {
-                        Term::Compound(f, a, _) if f == "on" && a.len() == 2 && a[1].to_string() == q => Some(a[0].to_string()),
-                        _ => None,
-                    })
-                    .collect();
+        match Achiever::of(fluents, how, &self.emu, self.world)? {
+            Achiever::MoveAside(on_it) => {
                 for x in on_it {
                     self.clear_by_moving(&x, reason, 0)?;
                 }
                 Ok(())
             }
-            ("on", _) | ("coaxial", _) => {
-                // on(c, a) with coaxial(c, h, a, g): stack aligned
-                let co = fluents.iter().find_map(|f| match f {
-                    Term::Compound(k, a, _) if k == "coaxial" && a.len() == 4 => Some(a.clone()),
-                    _ => None,
-                });
-                match co {
-                    Some(a) => {
-                        let (c, h, q, g) = (self.id(&a[0])?, a[1].to_string(), self.id(&a[2])?, a[3].to_string());
-                        self.act(reason, 0, &move |o: &Operators, e: &Emulator| o.stack_aligned(e, c, &h, q, &g))
-                    }
-                    None => Err(format!("no operator makes {first} true without an alignment (how: {how})")),
-                }
-            }
-            ("inserted", [p, s, ..]) => {
-                let peg = self.id(p)?;
-                let shaft = s.to_string();
-                let mut holes: Vec<(PieceId, String)> = Vec::new();
-                for f in fluents {
-                    if let Term::Compound(k, a, _) = f {
-                        if k == "inserted" && a.len() == 5 {
-                            holes.push((self.id(&a[2])?, a[3].to_string()));
-                        }
-                    }
-                }
-                // top-most piece first along the axis
-                holes.sort_by(|x, y| {
-                    let z = |id: PieceId| self.emu.pose(id).map(|p| p.translation.vector.z).unwrap_or(0.0);
-                    z(y.0).partial_cmp(&z(x.0)).unwrap_or(std::cmp::Ordering::Equal)
-                });
-                self.act(reason, 0, &move |o: &Operators, e: &Emulator| {
-                    let hs: Vec<(PieceId, &str)> = holes.iter().map(|(i, h)| (*i, h.as_str())).collect();
-                    o.insert_through(e, peg, &shaft, &hs)
-                })
-            }
-            _ => Err(format!("no operator makes {first} true (how: {how})")),
+            a => self.act(reason, 0, &move |o: &Operators, e: &Emulator| a.commands(o, e)),
         }
     }
-}
-
-fn fluents_of(emu: &Emulator, world: &World) -> Vec<Term> {
-    fluents(emu, world)
 }
 
 /// Plan with one schema and one binding: subgoals in order (skipped when they hold), then the
@@ -316,7 +239,7 @@ fn plan_binding(
         run.achieve(&fl, &how, &reason)?;
     }
     // the steps: the fluents they make true, by the operator for their kind
-    let effects: Vec<Term> = s.effects.iter().map(|e| substitute(e, &env)).filter(|e| matches!(e, Term::Compound(k, _, _) if k == "inserted")).collect();
+    let effects: Vec<Term> = step_effects(s.effects.iter().map(|e| substitute(e, &env)).collect());
     for st in &s.steps {
         let how = substitute(&Term::app(st.pred.clone(), st.args.clone()), &env);
         let reason = format!("step: {how}");
