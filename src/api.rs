@@ -56,6 +56,7 @@ impl Kb {
 /// Validate `docs` (facts and solid models) and write them in one batch, or write nothing.
 pub fn load_checked(kb: &Kb, docs: &[Doc], replace: bool) -> Result<LoadReport, RobbieError> {
     let prepared = kb.prepare_load(docs, replace)?;
+    crate::checks::check_rules(&prepared.knowledge, docs)?;
     for (ep, doc) in &prepared.episodes {
         crate::checks::check_solids(ep, doc)?;
     }

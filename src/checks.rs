@@ -26,3 +26,34 @@ pub fn check_solids(ep: &Episode, doc: &Doc) -> Result<(), LangError> {
         .unwrap_or_default();
     Err(doc.error(span, format!("the solid of piece `{}` is not valid: {}", e.piece, e.kind)))
 }
+
+/// The rules of the knowledge as it will be stored must make one valid program (safe,
+/// stratifiable), as `query` and `explain` will build it; an error points at the incoming
+/// clause it concerns (a negation on the cycle, when the program cannot be stratified).
+pub fn check_rules(knowledge: &Doc, incoming: &[Doc]) -> Result<(), LangError> {
+    let lib = crate::vocab::Library::from_docs(&[knowledge])?;
+    let Err(e) = crate::explain::episode_engine(None, &lib) else { return Ok(()) };
+    let full = e.to_string();
+    let text = full.strip_prefix("the schema library's rules are not valid: ").unwrap_or(&full).to_string();
+    // the incoming clause to blame: a negation whose predicate and head both name the cycle
+    let cycle: Vec<&str> = text
+        .split(['(', ')', ' ', '>', '-'])
+        .filter(|w| !w.is_empty() && *w != "not")
+        .collect();
+    for d in incoming {
+        for c in d.clauses() {
+            for l in &c.body {
+                if let crate::lang::ast::Literal::Neg(a) = l {
+                    if text.contains("stratified") && cycle.contains(&a.pred.as_str()) && cycle.contains(&c.head.pred.as_str()) {
+                        return Err(d.error(a.span, format!("refused: {text}")));
+                    }
+                }
+            }
+        }
+    }
+    let at = incoming.first();
+    Err(match at {
+        Some(d) => d.error(Default::default(), format!("refused: the rules as they would be stored are not a valid program: {text}")),
+        None => LangError::meaning(Default::default(), text),
+    })
+}

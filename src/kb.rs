@@ -95,6 +95,8 @@ pub struct PreparedLoad {
     batch: Batch,
     pub report: LoadReport,
     pub episodes: Vec<(Episode, Doc)>,
+    /// The stored knowledge as it will read back after the commit.
+    pub knowledge: Doc,
 }
 
 /// The knowledge base of one store.
@@ -156,16 +158,9 @@ impl Kb {
 
     /// The stored top-level knowledge and schemata, as one document named `store:knowledge`.
     pub fn knowledge(&self) -> Result<Doc, LoadError> {
-        let mut text = String::new();
-        for (k, _) in self.storage.scan_prefix(b"k/")? {
-            text.push_str(&String::from_utf8_lossy(&k[2..]));
-            text.push('\n');
-        }
-        for (_, v) in self.storage.scan_prefix(b"s/")? {
-            let rec: EpisodeRecord = serde_json::from_slice(&v)
-                .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })?;
-            text.push_str(&rec.text);
-        }
+        let k = self.storage.scan_prefix(b"k/")?;
+        let s = self.storage.scan_prefix(b"s/")?;
+        let text = knowledge_text(k.iter().map(|(key, _)| &key[..]), s.iter().map(|(_, v)| &v[..]))?;
         Ok(Doc::parse("store:knowledge", &text)?)
     }
 
@@ -227,6 +222,7 @@ impl Kb {
                     continue;
                 }
                 report.knowledge_added += 1;
+                reread_clause(d, c, &text)?;
                 batch.put(format!("k/{text}"), serde_json::json!({ "file": d.file }).to_string());
             }
         }
@@ -255,6 +251,7 @@ impl Kb {
                         report.schemata_added.push(b.name.clone())
                     }
                 }
+                reread_block(d, b, &text)?;
                 let rec = EpisodeRecord { name: b.name.clone(), file: d.file.clone(), text };
                 batch.put(format!("s/{}", b.name), record_bytes(&rec)?);
                 if let Some(concept) = Schema::read(d, b)?.goal_concept() {
@@ -301,10 +298,12 @@ impl Kb {
                 Some(_) => report.episodes_replaced.push(name.clone()),
                 None => report.episodes_added.push(name.clone()),
             }
-            let rec = EpisodeRecord { name: name.clone(), file: d.file.clone(), text: text.clone() };
+            reread_block(d, b, &text)?;
+            let rec = EpisodeRecord { name: name.clone(), file: d.file.clone(), text };
             batch.put(format!("e/{name}"), record_bytes(&rec)?);
-            let stored_doc = Doc::parse(&d.file, &d.text)?;
-            episodes.push((ep, stored_doc));
+            // the episode's own document: its block only (the file's text is shared, not copied)
+            let own_doc = Doc { file: d.file.clone(), text: d.text.clone(), module: Module { items: vec![Item::Block((*b).clone())] } };
+            episodes.push((ep, own_doc));
         }
         // Stored episodes must still read under the new knowledge.
         for name in self.episode_names()? {
@@ -319,7 +318,33 @@ impl Kb {
         if !batch.is_empty() {
             batch.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
         }
-        Ok(PreparedLoad { batch, report, episodes })
+        // The knowledge as it will be read back after the commit, read now with the same reader.
+        let knowledge = self.knowledge_after(&batch).map_err(|e| match e {
+            LoadError::Facts(f) => LoadError::Facts(LangError::meaning(Default::default(), format!("the stored knowledge would not read back: {f}")).in_file(&docs[0].file, &docs[0].text)),
+            other => other,
+        })?;
+        read_schemata(&[&knowledge])?;
+        Ok(PreparedLoad { batch, report, episodes, knowledge })
+    }
+
+    /// The knowledge document [`Kb::knowledge`] would read once `batch` is written.
+    fn knowledge_after(&self, batch: &Batch) -> Result<Doc, LoadError> {
+        let mut k: BTreeMap<Vec<u8>, ()> = self.storage.scan_prefix(b"k/")?.into_iter().map(|(key, _)| (key, ())).collect();
+        let mut s: BTreeMap<Vec<u8>, Vec<u8>> = self.storage.scan_prefix(b"s/")?.into_iter().collect();
+        for (key, v) in &batch.ops {
+            if key.starts_with(b"k/") {
+                match v {
+                    Some(_) => k.insert(key.clone(), ()),
+                    None => k.remove(key),
+                };
+            } else if key.starts_with(b"s/") {
+                match v {
+                    Some(v) => s.insert(key.clone(), v.clone()),
+                    None => s.remove(key),
+                };
+            }
+        }
+        Ok(Doc::parse("store:knowledge", &knowledge_text(k.keys().map(|key| &key[..]), s.values().map(|v| &v[..]))?)?)
     }
 
     /// Write a prepared load in one atomic batch and flush.
@@ -407,6 +432,39 @@ impl Kb {
     pub fn load(&self, docs: &[Doc], replace: bool) -> Result<LoadReport, LoadError> {
         let p = self.prepare_load(docs, replace)?;
         Ok(self.commit(p)?)
+    }
+}
+
+/// The knowledge text: each `k/` key's clause on its line, then each schema record's text.
+fn knowledge_text<'a>(k_keys: impl Iterator<Item = &'a [u8]>, s_values: impl Iterator<Item = &'a [u8]>) -> Result<String, StoreError> {
+    let mut text = String::new();
+    for key in k_keys {
+        text.push_str(&String::from_utf8_lossy(&key[2..]));
+        text.push('\n');
+    }
+    for v in s_values {
+        let rec: EpisodeRecord = serde_json::from_slice(v)
+            .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })?;
+        text.push_str(&rec.text);
+    }
+    Ok(text)
+}
+
+/// `text`, the stored form of clause `c` of `d`, must parse back to `c`.
+fn reread_clause(d: &Doc, c: &crate::lang::ast::Clause, text: &str) -> Result<(), LangError> {
+    match crate::lang::parse(text, &d.file) {
+        Ok(m) if m.items.len() == 1 && matches!(&m.items[0], Item::Clause(back) if back == c) => Ok(()),
+        Ok(_) => Err(d.error(c.span, format!("this clause would be stored as `{text}`, which reads back as something else"))),
+        Err(e) => Err(d.error(c.span, format!("this clause would be stored in a form that does not read back: {}", e.message))),
+    }
+}
+
+/// `text`, the stored form of block `b` of `d`, must parse back to `b`.
+fn reread_block(d: &Doc, b: &crate::lang::ast::Block, text: &str) -> Result<(), LangError> {
+    match crate::lang::parse(text, &d.file) {
+        Ok(m) if m.items.len() == 1 && matches!(&m.items[0], Item::Block(back) if back == b) => Ok(()),
+        Ok(_) => Err(d.error(b.span, format!("{} {} would be stored in a form that reads back as something else", b.kind, b.name))),
+        Err(e) => Err(d.error(b.span, format!("{} {} would be stored in a form that does not read back: {}", b.kind, b.name, e.message))),
     }
 }
 

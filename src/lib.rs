@@ -40,13 +40,13 @@ pub use store_check::{check_records, check_store, repair_store, CheckReport, Pro
 pub use world::{
     Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
-pub use checks::check_solids;
+pub use checks::{check_rules, check_solids};
 pub use api::{library, load_checked, Robbie, RobbieError};
 pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
 pub use vocab::Library;
 pub use rules::{
-    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot,
+    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS,
 };
 pub use learn::{generalize, LearnError, Learned};
 pub use planner::{

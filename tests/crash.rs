@@ -51,7 +51,9 @@ fn stored_episodes(store: &Path) -> Option<BTreeSet<String>> {
 /// Run `robbie ARGS` on `store` and kill it after `delay` unless it finished first; `true`
 /// when it finished with exit 0 (the write was acknowledged).
 fn run_or_kill(store: &Path, args: &[&str], delay: Duration) -> (bool, bool) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_robbie"))
+    // ROBBIE_BIN: a copy of the binary, so a long run is not disturbed by a rebuild
+    let bin = std::env::var("ROBBIE_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_robbie").to_string());
+    let mut child = Command::new(bin)
         .current_dir(root())
         .arg("--store")
         .arg(store)

@@ -106,3 +106,27 @@ fn numbers_rules_and_blocks_parse_as_written() {
         "p(-1.5, 2000, [x, \"s\"]).\nh(?x) :- p(?x, ?y), not q(?y), ?y >= 2, ?z = ?y * (1 + 2).\nepisode e {\n    goal(G(A)).\n}\n?- h(?x).\n"
     );
 }
+
+#[test]
+fn a_long_chain_within_the_limit_prints_and_reads_back_the_same() {
+    // 150 operators: the tree is 151 deep; printed with parentheses it must read back alike
+    let src = format!("p({}).\n", vec!["1"; 151].join(" - "));
+    let m = parse(&src, "chain.robbie").expect("within the limit");
+    let printed = print(&m);
+    assert_eq!(parse(&printed, "printed.robbie").expect("the printed form reads back"), m);
+    // one level more than the limit is refused, however it is written
+    let deep = format!("p({}).\n", vec!["1"; 201].join(" - "));
+    assert!(parse(&deep, "deep.robbie").unwrap_err().message.contains("nested at most 200 deep"));
+}
+
+#[test]
+fn errors_far_along_a_long_line_render_without_panicking() {
+    for col in [10usize, 65_536, 65_537, 200_000] {
+        let src = format!("{}q(.\n", " ".repeat(col));
+        let e = parse(&src, "long.robbie").unwrap_err();
+        assert!(e.to_string().contains(&format!("long.robbie:1:{}:", col + 3)), "{e}");
+        let shown = format!("{:?}", miette::Report::new(e));
+        assert!(shown.contains("q(."), "{shown}");
+        assert!(shown.len() < 2_000, "the shown line is cut: {} bytes", shown.len());
+    }
+}

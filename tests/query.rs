@@ -75,3 +75,51 @@ fn an_unsafe_rule_in_a_query_file_is_located() {
     assert_eq!(run.code, 3, "{}", run.stderr);
     assert!(run.stderr.contains("bad.robbie:2:10: unsafe variable ?z"), "{}", run.stderr);
 }
+
+/// Run `robbie query` on a rules file written to a scratch store.
+fn query_file(text: &str, extra: &[&str]) -> Run {
+    let dir = scratch();
+    let file = dir.path().join("q.robbie");
+    std::fs::write(&file, text).unwrap();
+    let f = file.display().to_string();
+    let mut args = vec!["query"];
+    args.extend_from_slice(extra);
+    args.push(&f);
+    let run = robbie_at(&dir.path().join("store"), &args);
+    drop(dir);
+    run
+}
+
+#[test]
+fn a_rule_that_counts_forever_stops_at_the_fact_budget_naming_the_rule() {
+    let started = std::time::Instant::now();
+    let run = query_file("nat(0).\nnat(?y) :- nat(?x), ?y = ?x + 1.\n?- nat(5).\n", &["--max-facts", "20000"]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(run.stderr.contains("rule evaluation stopped: it derived more than 20000 facts"), "{}", run.stderr);
+    assert!(run.stderr.contains("the rule that keeps growing: nat(?y) :- nat(?x), ?y = ?x + 1."), "{}", run.stderr);
+    assert!(started.elapsed() < std::time::Duration::from_secs(10));
+}
+
+#[test]
+fn a_rule_that_counts_forever_stops_at_the_time_budget() {
+    let started = std::time::Instant::now();
+    let run = query_file("nat(0).\nnat(?y) :- nat(?x), ?y = ?x + 1.\n?- nat(5).\n", &["--max-facts", "1000000000", "--max-seconds", "0.5"]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(run.stderr.contains("ran for more than 0.5 s"), "{}", run.stderr);
+    assert!(started.elapsed() < std::time::Duration::from_secs(10));
+}
+
+#[test]
+fn a_rule_that_builds_ever_deeper_terms_stops_at_the_nesting_limit() {
+    let run = query_file("d(0, a).\nd(?m, f(?t)) :- d(?n, ?t), ?n < 100000, ?m = ?n + 1.\n?- d(100000, ?t).\n", &[]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(run.stderr.contains("built a term nested more than 200 deep"), "{}", run.stderr);
+    assert!(run.stderr.contains("d(?m, f(?t)) :- d(?n, ?t)"), "{}", run.stderr);
+}
+
+#[test]
+fn a_terminating_count_within_the_budget_answers() {
+    let run = query_file("n(0).\nn(?y) :- n(?x), ?x < 1000, ?y = ?x + 1.\n?- n(1000).\n", &[]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("?- n(1000).  # 1 answer(s)"), "{}", run.stdout);
+}

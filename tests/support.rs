@@ -14,7 +14,8 @@ pub struct Run {
 
 /// Run `robbie ARGS` with `--store store` inside `dir`.
 pub fn robbie(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_robbie"))
+    let bin = std::env::var("ROBBIE_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_robbie").to_string());
+    let out = Command::new(bin)
         .current_dir(dir)
         .env_remove("ROBBIE_STORE")
         .args(args)

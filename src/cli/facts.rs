@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 pub fn run_load(store: &Path, files: &[PathBuf], replace: bool) -> Result<(), CliError> {
     let robbie = open(store)?;
     let docs = files.iter().map(|f| read_doc(f)).collect::<Result<Vec<_>, _>>()?;
+    if let Some(empty) = docs.iter().find(|d| d.module.items.is_empty()) {
+        return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.file, &empty.text).into());
+    }
     let report = robbie.load(&docs, replace)?;
     println!(
         "loaded {} file(s) into {}: {} new knowledge clause(s) ({} already stored); episodes added: [{}], replaced: [{}], unchanged: [{}]; schemata added: [{}], replaced: [{}], unchanged: [{}]",

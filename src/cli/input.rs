@@ -47,10 +47,21 @@ pub fn open(dir: &Path) -> Result<Robbie, CliError> {
     Ok(robbie)
 }
 
-/// A facts file, parsed.
+/// A facts file, parsed; text that is not UTF-8 is a located error.
 pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(Doc::parse(&path.display().to_string(), &text)?)
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let file = path.display().to_string();
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let byte = e.as_bytes()[at];
+            let shown = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            let span = robbie::lang::ast::Span::new(at, at + 1);
+            return Err(robbie::LangError::syntax(span, robbie::lang::Expected::Text("UTF-8 text".into()), format!("the byte 0x{byte:02x}")).in_file(&file, &shown).into());
+        }
+    };
+    Ok(Doc::parse(&file, &text)?)
 }
 
 /// A facts file (its one episode, or `--episode`), or else a stored episode's name; with

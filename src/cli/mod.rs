@@ -115,6 +115,12 @@ pub enum Cmd {
         /// Print each answer's proof as a Graphviz digraph.
         #[arg(long, conflicts_with_all = ["json", "why"])]
         dot: bool,
+        /// Budget: facts the rules may derive before evaluation stops with an error.
+        #[arg(long, value_name = "N", default_value_t = robbie::MAX_DERIVED)]
+        max_facts: usize,
+        /// Budget: seconds the rules may run before evaluation stops with an error.
+        #[arg(long, value_name = "SECS", default_value_t = robbie::MAX_MILLIS as f64 / 1000.0)]
+        max_seconds: f64,
     },
     /// Explain an episode, generalize the explanation into a task schema and store it by goal.
     Learn {

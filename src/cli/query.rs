@@ -13,7 +13,8 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
     CliError::Facts(LangError::meaning(span, e.to_string()).in_file(&doc.file, &doc.text))
 }
 
-pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool) -> Result<(), CliError> {
+/// `budget`: derived facts and milliseconds the rules may take.
+pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool, budget: (usize, u64)) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let kb = robbie.kb();
     let doc = read_doc(file)?;
@@ -30,6 +31,7 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
     kb.flush()?;
     let lib = robbie.library(None)?;
     let mut engine = robbie::episode_engine(ep.as_ref(), &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
+    engine.set_budget(budget.0, budget.1);
     let own: Vec<&Clause> = doc.clauses().filter(|c| c.head.pred != "episode").collect();
     engine.add_clauses(&own).map_err(|e| located(&doc, e))?;
     let queries: Vec<&robbie::lang::ast::Query> = doc.module.items.iter().filter_map(|i| if let Item::Query(q) = i { Some(q) } else { None }).collect();

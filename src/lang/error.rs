@@ -38,6 +38,8 @@ pub struct LangError {
     /// File name, 1-based line and column, once the source is known.
     pub location: Option<(String, usize, usize)>,
     source_text: Option<Arc<miette::NamedSource<String>>>,
+    /// `span` within the shown text.
+    shown_span: Span,
 }
 
 impl LangError {
@@ -48,18 +50,40 @@ impl LangError {
             span,
             location: None,
             source_text: None,
+            shown_span: span,
         }
     }
 
     pub fn meaning(span: Span, message: impl Into<String>) -> LangError {
-        LangError { kind: LangErrorKind::Meaning, message: message.into(), span, location: None, source_text: None }
+        LangError { kind: LangErrorKind::Meaning, message: message.into(), span, location: None, source_text: None, shown_span: span }
     }
 
-    /// Attach the file name and its text, so the error can say line and column.
+    /// Attach the file name and its text, so the error can say line and column. The text
+    /// shown under the message is the error's line, cut to [`SHOWN`] bytes around the error
+    /// when longer (miette cannot draw columns past 65,536, and a megabyte line helps no one);
+    /// the headline keeps the true line and column.
     pub fn in_file(mut self, file: &str, src: &str) -> LangError {
         let (line, col) = line_col(src, self.span.start);
         self.location = Some((file.to_string(), line, col));
-        self.source_text = Some(Arc::new(miette::NamedSource::new(file, src.to_string())));
+        let at = floor_char(src, self.span.start.min(src.len()));
+        let line_start = src[..at].rfind(['\n', '\r']).map_or(0, |i| i + 1);
+        let line_end = src[at..].find(['\n', '\r']).map_or(src.len(), |i| at + i);
+        let from = floor_char(src, at.saturating_sub(SHOWN / 2).max(line_start));
+        let to = floor_char(src, (from + SHOWN).min(line_end));
+        let end = self.span.end.clamp(at, to.max(at));
+        // the shown text: as many empty lines as come before, then the window of the error's line
+        let mut shown = "\n".repeat(line - 1);
+        let offset = shown.len();
+        if from > line_start {
+            shown.push_str("...");
+        }
+        let lead = shown.len() - offset;
+        shown.push_str(&src[from..to]);
+        if to < line_end {
+            shown.push_str("...");
+        }
+        self.shown_span = Span::new(offset + lead + (at - from), offset + lead + (end - from));
+        self.source_text = Some(Arc::new(miette::NamedSource::new(file, shown)));
         self
     }
 
@@ -83,25 +107,40 @@ impl miette::Diagnostic for LangError {
     }
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
         self.source_text.as_ref()?;
-        Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(Some("here".into()), self.span))))
+        Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(Some("here".into()), self.shown_span))))
     }
 }
 
-/// 1-based line and column (in characters) of byte offset `at`.
+/// How much of a long line an error shows around its position (bytes).
+pub const SHOWN: usize = 160;
+
+fn floor_char(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// 1-based line and column (in characters) of byte offset `at`. A line ends at LF, CRLF or a
+/// lone CR.
 pub fn line_col(src: &str, at: usize) -> (usize, usize) {
     let at = at.min(src.len());
     let mut line = 1;
     let mut col = 1;
+    let mut prev_cr = false;
     for (i, ch) in src.char_indices() {
         if i >= at {
             break;
         }
-        if ch == '\n' {
-            line += 1;
-            col = 1;
-        } else {
-            col += 1;
+        match ch {
+            '\n' if prev_cr => {}
+            '\n' | '\r' => {
+                line += 1;
+                col = 1;
+            }
+            _ => col += 1,
         }
+        prev_cr = ch == '\r';
     }
     (line, col)
 }

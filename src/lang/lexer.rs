@@ -75,11 +75,12 @@ impl Tok {
     }
 }
 
-/// Tokens of `src`, each with its span; the last is `Eof`.
+/// Tokens of `src`, each with its span; the last is `Eof`. Lines end at LF, CRLF or a lone
+/// CR; a byte-order mark at the start is skipped.
 pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
     let bytes = src.as_bytes();
     let mut out = Vec::new();
-    let mut i = 0;
+    let mut i = if src.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
     while i < bytes.len() {
         let c = bytes[i];
         let start = i;
@@ -89,7 +90,7 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
                 continue;
             }
             b'#' => {
-                while i < bytes.len() && bytes[i] != b'\n' {
+                while i < bytes.len() && bytes[i] != b'\n' && bytes[i] != b'\r' {
                     i += 1;
                 }
                 continue;
@@ -181,7 +182,7 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
                 let mut text = String::new();
                 loop {
                     match bytes.get(i) {
-                        None | Some(b'\n') => {
+                        None | Some(b'\n') | Some(b'\r') => {
                             return Err(LangError::syntax(
                                 Span::new(start, i),
                                 Expected::Text("a closing `\"` on the same line".into()),

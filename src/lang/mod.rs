@@ -13,6 +13,7 @@ mod printer;
 pub mod term;
 
 pub use error::{line_col, Expected, LangError, LangErrorKind};
+pub use parser::{term_height, MAX_DEPTH};
 pub use printer::{fmt_num, write_quoted};
 
 /// Parse `src`, the text of the file `file`; errors name the file, line and column.

@@ -45,8 +45,20 @@ struct Parser {
     depth: usize,
 }
 
-/// The deepest nesting of terms a file may have.
-const MAX_DEPTH: usize = 200;
+/// The deepest nesting a file may have: of terms (as trees, so a chain `1 - 1 - ... - 1` of
+/// n operators is n deep however it is parenthesized), and of blocks. Everything that walks a
+/// syntax tree (the printer, the rule engine, the store's re-read) may rely on it.
+pub const MAX_DEPTH: usize = 200;
+
+/// The height of a term's tree (a leaf is 1). Callers only ask of terms the parser built,
+/// whose height is at most [`MAX_DEPTH`], so the recursion is bounded.
+pub fn term_height(t: &Term) -> usize {
+    match t {
+        Term::Compound(_, args, _) | Term::List(args, _) => 1 + args.iter().map(term_height).max().unwrap_or(0),
+        Term::Arith(_, l, r, _) => 1 + term_height(l).max(term_height(r)),
+        _ => 1,
+    }
+}
 
 impl Parser {
     fn peek(&self) -> &Tok {
@@ -93,16 +105,13 @@ impl Parser {
             (Tok::Ident(kind), Tok::Ident(name)) => {
                 let start = self.bump().1;
                 self.bump();
-                self.expect(&Tok::LBrace, &format!("`{{` to open the {kind} block `{name}`"))?;
-                let mut items = Vec::new();
-                while !self.at(&Tok::RBrace) {
-                    if self.at(&Tok::Eof) {
-                        return Err(self.error(&format!("`}}` to close the {kind} block `{name}`")));
-                    }
-                    items.push(self.item()?);
+                if self.depth >= MAX_DEPTH {
+                    return Err(LangError::syntax(start, Expected::Text(format!("blocks nested at most {MAX_DEPTH} deep")), "a deeper nesting".into()));
                 }
-                let end = self.bump().1;
-                Ok(Item::Block(Block { kind, name, items, span: start.to(end) }))
+                self.depth += 1;
+                let r = self.block_rest(kind, name, start);
+                self.depth -= 1;
+                r
             }
             (Tok::Ask, _) => {
                 let start = self.bump().1;
@@ -113,6 +122,19 @@ impl Parser {
             (Tok::Ident(_), _) => Ok(Item::Clause(self.clause()?)),
             _ => Err(self.error("a fact, a rule, a query `?- ...` or a block `episode NAME { ... }`")),
         }
+    }
+
+    fn block_rest(&mut self, kind: String, name: String, start: Span) -> Result<Item, LangError> {
+        self.expect(&Tok::LBrace, &format!("`{{` to open the {kind} block `{name}`"))?;
+        let mut items = Vec::new();
+        while !self.at(&Tok::RBrace) {
+            if self.at(&Tok::Eof) {
+                return Err(self.error(&format!("`}}` to close the {kind} block `{name}`")));
+            }
+            items.push(self.item()?);
+        }
+        let end = self.bump().1;
+        Ok(Item::Block(Block { kind, name, items, span: start.to(end) }))
     }
 
     fn clause(&mut self) -> Result<Clause, LangError> {
@@ -203,18 +225,40 @@ impl Parser {
         }
     }
 
+    fn too_deep(&self, at: Span) -> LangError {
+        LangError::syntax(at, Expected::Text(format!("terms nested at most {MAX_DEPTH} deep")), "a deeper nesting".into())
+    }
+
+    /// An expression; its tree (counting the blocks around it) is at most `MAX_DEPTH` deep.
     fn expr(&mut self) -> Result<Term, LangError> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
-            return Err(LangError::syntax(self.span(), Expected::Text(format!("terms nested at most {MAX_DEPTH} deep")), "a deeper nesting".into()));
+            return Err(self.too_deep(self.span()));
         }
         let r = self.expr_inner();
         self.depth -= 1;
-        r
+        let t = r?;
+        // `self.depth` enclosing expressions, each at least one level above this one
+        if term_height(&t) + self.depth > MAX_DEPTH {
+            return Err(self.too_deep(t.span()));
+        }
+        Ok(t)
+    }
+
+    /// Left-associated `left OP right`, refused once the chain is deeper than `MAX_DEPTH`.
+    fn chain(&self, op: ArithOp, left: Term, left_height: &mut usize, right: Term) -> Result<Term, LangError> {
+        let h = (*left_height).max(term_height(&right)) + 1;
+        let span = left.span().to(right.span());
+        if h + self.depth > MAX_DEPTH {
+            return Err(self.too_deep(span));
+        }
+        *left_height = h;
+        Ok(Term::Arith(op, Box::new(left), Box::new(right), span))
     }
 
     fn expr_inner(&mut self) -> Result<Term, LangError> {
         let mut left = self.mul()?;
+        let mut h = term_height(&left);
         loop {
             let op = match self.peek() {
                 Tok::Plus => ArithOp::Add,
@@ -223,13 +267,13 @@ impl Parser {
             };
             self.bump();
             let right = self.mul()?;
-            let span = left.span().to(right.span());
-            left = Term::Arith(op, Box::new(left), Box::new(right), span);
+            left = self.chain(op, left, &mut h, right)?;
         }
     }
 
     fn mul(&mut self) -> Result<Term, LangError> {
         let mut left = self.unary()?;
+        let mut h = term_height(&left);
         loop {
             let op = match self.peek() {
                 Tok::Star => ArithOp::Mul,
@@ -238,8 +282,7 @@ impl Parser {
             };
             self.bump();
             let right = self.unary()?;
-            let span = left.span().to(right.span());
-            left = Term::Arith(op, Box::new(left), Box::new(right), span);
+            left = self.chain(op, left, &mut h, right)?;
         }
     }
 

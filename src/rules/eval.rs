@@ -19,7 +19,7 @@ use super::program::{node_args, Pat, Plan, Rule, Step};
 use super::relation::{Db, Inserted, Origin, Relation, NO_ROW};
 use super::strata::Stratum;
 use super::value::{arith, hash_ids, Interner, Node, ValueId};
-use super::RelId;
+use super::{RelId, RuleId};
 use crate::lang::ast::CmpOp;
 
 /// What one join may read and write.
@@ -313,6 +313,10 @@ pub(crate) fn build(p: &Pat, binding: &[ValueId], interner: &mut Interner) -> Op
 struct Derive<'r> {
     head: &'r [Pat],
     slot_rels: &'r [RelId],
+    /// Tuples this join may still emit.
+    room: usize,
+    /// A head value came out deeper than `lang::MAX_DEPTH`.
+    too_deep: bool,
     provenance: bool,
     out: Vec<ValueId>,
     heights: Vec<u32>,
@@ -332,6 +336,12 @@ impl Sink for Derive<'_> {
                 }
             }
         }
+        // a value deeper than the language allows could not be printed or read back
+        if self.out[start..].iter().any(|v| cx.interner.depth(*v) > crate::lang::MAX_DEPTH) {
+            self.out.truncate(start);
+            self.too_deep = true;
+            return false;
+        }
         if self.provenance {
             let mut h = 0;
             for (s, &row) in rows.iter().enumerate() {
@@ -343,7 +353,7 @@ impl Sink for Derive<'_> {
         } else {
             self.heights.push(1);
         }
-        true
+        self.heights.len() < self.room
     }
 }
 
@@ -379,6 +389,25 @@ pub struct EvalStats {
     pub rounds: usize,
     /// The first stratum recomputed from scratch (incremental evaluation through negation).
     pub recomputed_from: Option<usize>,
+    /// The evaluation ran out of budget (the model is incomplete).
+    pub stopped: Option<super::Stopped>,
+}
+
+/// The budgets of one evaluation.
+pub(crate) struct Budget {
+    max_derived: usize,
+    max_millis: u64,
+    deadline: std::time::Instant,
+}
+
+impl Budget {
+    pub(crate) fn new(c: &super::Config) -> Budget {
+        Budget {
+            max_derived: c.max_derived,
+            max_millis: c.max_millis,
+            deadline: std::time::Instant::now() + std::time::Duration::from_millis(c.max_millis),
+        }
+    }
 }
 
 /// Where a stratum's evaluation starts.
@@ -398,8 +427,26 @@ pub(crate) fn eval_stratum(
     start: Start<'_>,
     provenance: bool,
     stats: &mut EvalStats,
+    budget: &Budget,
 ) {
     let n = db.rels.len();
+    // tuples derived by each rule of this stratum, to name the one that keeps growing
+    let mut by_rule: Vec<(RuleId, usize)> = stratum.rules.iter().map(|r| (*r, 0)).collect();
+    let stop = |stats: &mut EvalStats, by_rule: &[(RuleId, usize)]| -> bool {
+        if stats.stopped.is_some() {
+            return true;
+        }
+        let limit = if stats.derived > budget.max_derived {
+            super::Limit::Derived(budget.max_derived)
+        } else if std::time::Instant::now() > budget.deadline {
+            super::Limit::Millis(budget.max_millis)
+        } else {
+            return false;
+        };
+        let rule = by_rule.iter().max_by_key(|(_, n)| *n).map(|(r, _)| *r).unwrap_or(RuleId(0));
+        stats.stopped = Some(super::Stopped { limit, rule });
+        true
+    };
     let (marks, fresh): (&[u32], bool) = match start {
         Start::Scratch => (&[], true),
         Start::From(m) => (m, false),
@@ -411,8 +458,9 @@ pub(crate) fn eval_stratum(
         stats.rounds += 1;
         for &rid in &stratum.rules {
             let Some(rule) = rules.get(rid.index()) else { continue };
+            let before = stats.derived;
             if first && fresh && rule.slot_rels.is_empty() {
-                fire(db, builtins, rule, &rule.plan, &[], provenance, stats);
+                fire(db, builtins, rule, &rule.plan, &[], provenance, stats, budget.max_derived);
             }
             for (s, &rel) in rule.slot_rels.iter().enumerate() {
                 if lo[rel.index()] >= hi[rel.index()] {
@@ -436,8 +484,14 @@ pub(crate) fn eval_stratum(
                     continue;
                 }
                 if let Some(plan) = rule.delta_plans.get(s) {
-                    fire(db, builtins, rule, plan, &ranges, provenance, stats);
+                    fire(db, builtins, rule, plan, &ranges, provenance, stats, budget.max_derived);
                 }
+            }
+            if let Some(e) = by_rule.iter_mut().find(|(r, _)| *r == rid) {
+                e.1 += stats.derived - before;
+            }
+            if stop(stats, &by_rule) {
+                return;
             }
         }
         first = false;
@@ -465,11 +519,15 @@ fn fire(
     ranges: &[Range],
     provenance: bool,
     stats: &mut EvalStats,
+    max_derived: usize,
 ) {
     let Some(head_rel) = rule.head_rel else { return };
     let mut sink = Derive {
         head: &rule.head,
         slot_rels: &rule.slot_rels,
+        // one join may not emit more than the whole budget (it is cut, and the caller stops)
+        room: max_derived.saturating_sub(stats.derived).saturating_add(1),
+        too_deep: false,
         provenance,
         out: Vec::new(),
         heights: Vec::new(),
@@ -481,6 +539,9 @@ fn fire(
         let mut cx = Ctx { rels, interner, builtins };
         let binding = vec![ValueId::NONE; rule.var_names.len()];
         run(&mut cx, plan, ranges, binding, &mut sink);
+    }
+    if sink.too_deep {
+        stats.stopped = Some(super::Stopped { limit: super::Limit::Depth(crate::lang::MAX_DEPTH), rule: rule.id });
     }
     let rule_no = rule_index(rule);
     let arity = rule.head.len();

@@ -49,6 +49,7 @@ use crate::lang::ast::{self, ClauseKind, Item};
 
 pub use builtin::{ArgMode, BuiltinFn, BuiltinId};
 pub use eval::EvalStats;
+
 pub use provenance::{Answer, Candidate, Fact, Proof, WhyNot};
 pub use value::Value;
 
@@ -103,11 +104,49 @@ pub struct Config {
     /// Build every index the rules can probe at the end of an evaluation, so that the first
     /// incremental insertion does not pay for the indexes only delta joins use.
     pub warm_indexes: bool,
+    /// Budget: tuples the rules may derive in one evaluation before it stops.
+    pub max_derived: usize,
+    /// Budget: milliseconds one evaluation may take before it stops.
+    pub max_millis: u64,
 }
+
+/// Default [`Config::max_derived`]: far beyond any episode's model (thousands of tuples).
+pub const MAX_DERIVED: usize = 1_000_000;
+/// Default [`Config::max_millis`].
+pub const MAX_MILLIS: u64 = 10_000;
 
 impl Default for Config {
     fn default() -> Config {
-        Config { provenance: true, max_proof_nodes: 2000, why_not_budget: 100_000, warm_indexes: true }
+        Config { provenance: true, max_proof_nodes: 2000, why_not_budget: 100_000, warm_indexes: true, max_derived: MAX_DERIVED, max_millis: MAX_MILLIS }
+    }
+}
+
+/// Why an evaluation stopped before its fixpoint: the budget it ran out of, and the rule that
+/// derived the most in the stratum it was evaluating (the one that keeps growing).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Stopped {
+    pub limit: Limit,
+    pub rule: RuleId,
+}
+
+/// A budget of [`Config`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Limit {
+    /// More than this many derived tuples.
+    Derived(usize),
+    /// More than this many milliseconds.
+    Millis(u64),
+    /// A value nested deeper than this (the facts language's limit).
+    Depth(usize),
+}
+
+impl std::fmt::Display for Limit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Limit::Derived(n) => write!(f, "derived more than {n} facts (the budget; raise it with --max-facts)"),
+            Limit::Millis(ms) => write!(f, "ran for more than {:.1} s (the budget; raise it with --max-seconds)", *ms as f64 / 1000.0),
+            Limit::Depth(n) => write!(f, "built a term nested more than {n} deep (the facts language's limit)"),
+        }
     }
 }
 
@@ -124,6 +163,14 @@ pub enum RulesError {
         var: String,
         reason: &'static str,
         #[label("?{var} is not bound here")]
+        span: miette::SourceSpan,
+    },
+    #[error("rule evaluation stopped: it {limit}; the rule that keeps growing: {rule}")]
+    #[diagnostic(code(rules::budget), help("a rule that makes new values from old ones (`?y = ?x + 1`, `f(?x)`) derives without end"))]
+    Budget {
+        limit: Limit,
+        rule: String,
+        #[label("this rule keeps deriving")]
         span: miette::SourceSpan,
     },
     #[error("the program cannot be stratified: negation through recursion ({cycle})")]
@@ -196,6 +243,8 @@ pub struct Engine {
     evaluated: bool,
     /// Relation lengths at the end of the last evaluation.
     marks: Vec<u32>,
+    /// The last evaluation ran out of budget: the model is incomplete.
+    stopped: Option<Stopped>,
 }
 
 impl Default for Engine {
@@ -215,6 +264,7 @@ impl Engine {
             compiled: true,
             evaluated: false,
             marks: Vec::new(),
+            stopped: None,
         }
     }
 
@@ -320,17 +370,14 @@ impl Engine {
             }
         }
         let mut stats = EvalStats::default();
+        let budget = eval::Budget::new(&self.config);
         for s in &self.strata {
-            eval::eval_stratum(
-                &mut self.db,
-                &self.builtins,
-                &self.rules,
-                s,
-                Start::Scratch,
-                self.config.provenance,
-                &mut stats,
-            );
+            eval::eval_stratum(&mut self.db, &self.builtins, &self.rules, s, Start::Scratch, self.config.provenance, &mut stats, &budget);
+            if stats.stopped.is_some() {
+                break;
+            }
         }
+        self.stopped = stats.stopped;
         self.finish();
         stats
     }
@@ -339,6 +386,7 @@ impl Engine {
     /// negates a changed relation is recomputed from scratch together with all later strata.
     fn evaluate_incremental(&mut self) -> EvalStats {
         let mut stats = EvalStats::default();
+        let budget = eval::Budget::new(&self.config);
         let n = self.db.rels.len();
         let marks: Vec<u32> = (0..n).map(|i| self.marks.get(i).copied().unwrap_or(0)).collect();
         let mut recompute = false;
@@ -353,7 +401,13 @@ impl Engine {
                 }
             }
             let start = if recompute { Start::Scratch } else { Start::From(&marks) };
-            eval::eval_stratum(&mut self.db, &self.builtins, &self.rules, s, start, self.config.provenance, &mut stats);
+            eval::eval_stratum(&mut self.db, &self.builtins, &self.rules, s, start, self.config.provenance, &mut stats, &budget);
+            if stats.stopped.is_some() {
+                break;
+            }
+        }
+        if stats.stopped.is_some() {
+            self.stopped = stats.stopped;
         }
         self.finish();
         stats
@@ -401,6 +455,7 @@ impl Engine {
         if !self.evaluated || !self.compiled {
             self.evaluate();
         }
+        self.check_budget()?;
         let clause = ast::Clause {
             kind: ClauseKind::Rule,
             head: ast::Atom::new("?-", vec![]),
@@ -449,6 +504,28 @@ impl Engine {
                 premises: rule.slot_rels.iter().zip(rows).map(|(&rel, row)| FactId { rel, row }).collect(),
             })
             .collect())
+    }
+
+    /// Change the evaluation budgets (see [`Config::max_derived`], [`Config::max_millis`]).
+    pub fn set_budget(&mut self, max_derived: usize, max_millis: u64) {
+        self.config.max_derived = max_derived;
+        self.config.max_millis = max_millis;
+    }
+
+    /// Why the last evaluation stopped before its fixpoint, if it did.
+    pub fn stopped(&self) -> Option<&Stopped> {
+        self.stopped.as_ref()
+    }
+
+    /// An error when the model is incomplete because an evaluation ran out of budget.
+    pub fn check_budget(&self) -> Result<(), RulesError> {
+        let Some(st) = &self.stopped else { return Ok(()) };
+        let clause = self.rules.get(st.rule.index()).map(|r| &r.clause);
+        Err(RulesError::Budget {
+            limit: st.limit,
+            rule: clause.map(|c| c.to_string()).unwrap_or_default(),
+            span: clause.map(|c| c.span).unwrap_or_default().into(),
+        })
     }
 
     /// The proofs of an answer's premises.

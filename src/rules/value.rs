@@ -95,6 +95,8 @@ pub(crate) enum Node {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Interner {
     nodes: Vec<Node>,
+    /// The height of each node's tree (a leaf is 1), saturating.
+    depths: Vec<u16>,
     map: HashMap<Node, ValueId, FxBuild>,
 }
 
@@ -104,9 +106,19 @@ impl Interner {
             return id;
         }
         let id = ValueId(self.nodes.len() as u32);
+        let depth = match &node {
+            Node::Compound(_, xs) | Node::List(xs) => xs.iter().map(|x| self.depths.get(x.0 as usize).copied().unwrap_or(1)).max().unwrap_or(0).saturating_add(1),
+            _ => 1,
+        };
         self.nodes.push(node.clone());
+        self.depths.push(depth);
         self.map.insert(node, id);
         id
+    }
+
+    /// The height of the value's tree (a leaf is 1).
+    pub(crate) fn depth(&self, id: ValueId) -> usize {
+        self.depths.get(id.0 as usize).copied().unwrap_or(1) as usize
     }
 
     pub(crate) fn num(&mut self, x: f64) -> ValueId {
