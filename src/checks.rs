@@ -1,14 +1,33 @@
-//! Builds an episode's solid model at load time and turns a solid error into a located facts error.
+//! Builds an episode's solid model at load time and checks its start state, turning a solid
+//! or start error into a located facts error.
 
 use crate::knowledge::{Doc, Episode};
 use crate::lang::ast::{Item, Term};
 use crate::lang::LangError;
 use crate::solid::Model;
 
-/// Build the solids of `ep` (read from `doc`); an error points at the piece's `piece(..)` fact.
+/// Build the solids of `ep` (read from `doc`) and check its start state
+/// ([`crate::check_start`]); an error points at the first named piece's `piece(..)` or
+/// `place(..)` fact.
 pub fn check_solids(ep: &Episode, doc: &Doc) -> Result<(), LangError> {
-    let Err(e) = Model::build(&ep.world) else { return Ok(()) };
-    let span = doc
+    let e = match Model::build(&ep.world) {
+        Ok(_) => match crate::emulator::check_start(&ep.world) {
+            Ok(()) => return Ok(()),
+            Err(e) => {
+                let first = e.pieces().first().map(|s| s.to_string()).unwrap_or_default();
+                let span = fact_span(ep, doc, "place", &first);
+                return Err(doc.error(span, format!("the start state is not physical: {e}")));
+            }
+        },
+        Err(e) => e,
+    };
+    let span = fact_span(ep, doc, "piece", &e.piece);
+    Err(doc.error(span, format!("the solid of piece `{}` is not valid: {}", e.piece, e.kind)))
+}
+
+/// The span of the episode's `pred(piece, ..)` fact, or the default span.
+fn fact_span(ep: &Episode, doc: &Doc, pred: &str, piece: &str) -> crate::lang::ast::Span {
+    doc
         .module
         .items
         .iter()
@@ -18,13 +37,12 @@ pub fn check_solids(ep: &Episode, doc: &Doc) -> Result<(), LangError> {
         })
         .flat_map(|b| b.items.iter())
         .filter_map(|i| match i {
-            Item::Clause(c) if c.head.pred == "piece" => Some(c),
+            Item::Clause(c) if c.head.pred == pred => Some(c),
             _ => None,
         })
-        .find(|c| matches!(c.head.args.first(), Some(Term::Sym(n, _)) if *n == e.piece))
+        .find(|c| matches!(c.head.args.first(), Some(Term::Sym(n, _)) if *n == piece))
         .map(|c| c.span)
-        .unwrap_or_default();
-    Err(doc.error(span, format!("the solid of piece `{}` is not valid: {}", e.piece, e.kind)))
+        .unwrap_or_default()
 }
 
 /// The rules of the knowledge as it will be stored must make one valid program (safe,

@@ -9,12 +9,20 @@
 //! | `loose_clearance(c)` | " | clearance of at least `c`: loose fit, turns freely |
 //! | `align_tolerance(offset, degrees)` | " | two axes this close are coaxial |
 //! | `gripper_max_opening(w)` | " | widest grasp, mm |
+//! | `gripper_finger(length, width, thickness)` | " | each finger's box, mm |
+//! | `gripper_tcp(d)` | " | the hotspot lies d mm from the palm along the fingers |
+//! | `gripper_palm(width, thickness)` | " | the palm's box across and along the approach |
+//! | `gripper_wrist(radius, length)` | " | the wrist (flange) cylinder behind the palm |
+//! | `gripper_friction(mu)` | " | the pads' Coulomb friction |
+//! | `gripper_min_contact(d)` | " | least extent of each pad's contact, mm |
+//! | `gripper_reach(r)` | " (optional) | the hotspot stays within r mm of the world origin |
 //! | `gripper_home(POSE)` | " | hotspot pose at the start of an episode |
 //! | `table(x_min, x_max, y_min, y_max)` | " | usable table area at z = 0 |
 //! | `shape(NAME, SOLID)` | top level | a named solid that pieces may use |
 //! | `piece(NAME, SOLID)` | episode | a piece; SOLID may be a shape's name |
 //! | `place(NAME, POSE)` | episode | initial pose of a piece |
 //! | `gripper_start(POSE, open or closed)` | episode | overrides `gripper_home` |
+//! | `start_holding(PIECE)` | episode | the gripper holds PIECE at the start, on purpose |
 //! | `command(N, CMD)` | episode | the N-th command, N = 1, 2, ... in order |
 //! | `goal(CONCEPT(ARGS))` | episode | the goal the episode is meant to reach |
 //!
@@ -120,7 +128,15 @@ const EPISODE_PREDICATES: &[&str] = &[
     "loose_clearance",
     "align_tolerance",
     "gripper_max_opening",
+    "gripper_finger",
+    "gripper_tcp",
+    "gripper_palm",
+    "gripper_wrist",
+    "gripper_friction",
+    "gripper_min_contact",
+    "gripper_reach",
     "gripper_home",
+    "start_holding",
     "table",
 ];
 
@@ -203,7 +219,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
         }
     }
 
-    let mut start = GripperStart { hotspot: params.home, open: true };
+    let mut start = GripperStart { hotspot: params.home, open: true, holding: None };
     let mut seen_start = false;
     for s in own.iter().filter(|s| s.clause.head.pred == "gripper_start") {
         if seen_start {
@@ -217,6 +233,21 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
             "closed" => false,
             other => return Err(s.err(args[1].span(), format!("expected `open` or `closed`, found `{other}`"))),
         };
+    }
+
+    for s in own.iter().filter(|s| s.clause.head.pred == "start_holding") {
+        let args = args_n(s, 1, "start_holding(PIECE)")?;
+        let pname = sym(s, &args[0], "a piece name")?;
+        let Some(i) = pieces.iter().position(|p| p.name == pname) else {
+            return Err(s.err(args[0].span(), format!("unknown piece `{pname}`; declare it with piece({pname}, SOLID) first")));
+        };
+        if start.holding.is_some() {
+            return Err(s.err(s.clause.span, "start_holding is given twice"));
+        }
+        if start.open {
+            return Err(s.err(s.clause.span, "start_holding needs a closed gripper: add gripper_start(POSE, closed)"));
+        }
+        start.holding = Some(PieceId(i as u32));
     }
 
     let mut cmds: Vec<(u32, Command, String, Src<'_>)> = Vec::new();
@@ -263,7 +294,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
     let world = World {
         pieces,
         placements: placed,
-        gripper: GripperSpec { max_opening: params.max_opening },
+        gripper: params.gripper,
         start,
         tolerances: params.tolerances,
         table: params.table,
@@ -279,7 +310,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
 
 struct Params {
     tolerances: Tolerances,
-    max_opening: f64,
+    gripper: GripperSpec,
     home: Pose,
     table: Table,
 }
@@ -331,6 +362,45 @@ impl Params {
             return Err(s.err(s.clause.span, format!("loose_clearance ({loose}) must be at least snug_clearance ({snug})")));
         }
         let max_opening = one_num("gripper_max_opening", "gripper_max_opening(100)")?;
+        let nums = |pred: &str, form: &str, n: usize| -> Result<Vec<f64>, LangError> {
+            let s = find(all, own, pred)?.ok_or_else(|| missing(pred, form))?;
+            let a = args_n(&s, n, form)?;
+            a.iter()
+                .map(|t| {
+                    let x = num(&s, t, "a number")?;
+                    if x <= 0.0 || x > MAX_LENGTH {
+                        return Err(s.err(t.span(), format!("expected a positive length up to {MAX_LENGTH} mm, found {}", show(x))));
+                    }
+                    Ok(x)
+                })
+                .collect()
+        };
+        let finger = nums("gripper_finger", "gripper_finger(50, 20, 10)", 3)?;
+        let tcp = nums("gripper_tcp", "gripper_tcp(45)", 1)?[0];
+        if tcp > finger[0] {
+            let s = find(all, own, "gripper_tcp")?.ok_or_else(|| missing("gripper_tcp", ""))?;
+            return Err(s.err(s.clause.span, format!("gripper_tcp ({tcp}) must be at most the finger length ({})", finger[0])));
+        }
+        let palm = nums("gripper_palm", "gripper_palm(30, 20)", 2)?;
+        let wrist = nums("gripper_wrist", "gripper_wrist(15, 60)", 2)?;
+        let friction = nums("gripper_friction", "gripper_friction(0.5)", 1)?[0];
+        let min_contact = nums("gripper_min_contact", "gripper_min_contact(5)", 1)?[0];
+        let reach = match find(all, own, "gripper_reach")? {
+            Some(_) => Some(nums("gripper_reach", "gripper_reach(600)", 1)?[0]),
+            None => None,
+        };
+        let gripper = GripperSpec {
+            max_opening,
+            finger: FingerSpec { length: finger[0], width: finger[1], thickness: finger[2] },
+            tcp,
+            palm_width: palm[0],
+            palm_thickness: palm[1],
+            wrist_radius: wrist[0],
+            wrist_length: wrist[1],
+            friction,
+            min_contact,
+            reach,
+        };
         let (align_offset, align_angle_deg) = {
             let s = find(all, own, "align_tolerance")?.ok_or_else(|| missing("align_tolerance", "align_tolerance(0.1, 0.5)"))?;
             let a = args_n(&s, 2, "align_tolerance(OFFSET_MM, ANGLE_DEGREES)")?;
@@ -357,7 +427,7 @@ impl Params {
         };
         Ok(Params {
             tolerances: Tolerances { contact, snug_clearance: snug, loose_clearance: loose, align_offset, align_angle_deg },
-            max_opening,
+            gripper,
             home,
             table,
         })

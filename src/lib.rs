@@ -38,7 +38,7 @@ pub use lang::{LangError, LangErrorKind};
 pub use storage::{Batch, Manifest, MemStorage, SledStorage, Storage, StoreError};
 pub use store_check::{check_records, check_store, repair_store, CheckReport, Problem, RepairReport};
 pub use world::{
-    Command, CommandIndex, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
+    Command, CommandIndex, FingerSpec, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::{check_rules, check_solids};
 pub use api::{library, load_checked, Robbie, RobbieError};
@@ -55,7 +55,7 @@ pub use planner::{
 pub use plan::{command_text, plan_text, run_commands, Footprint, Operators, PlanConfig, PlanFailure};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
-pub use emulator::{facts as state, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StepReport, Trace, TraceStep};
+pub use emulator::{facts as state, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};
 pub use solid::{
     coaxial_axis_axis, facing_frame, fit_shaft_hole, BoundKind, Facing, Fit, Hole, HoleKind, Holes, Model, Obstacle, PieceModel, Shaft,
     SolidError, SolidErrorKind, Surface, Sweep, Travel,

@@ -61,11 +61,44 @@ pub struct PieceDef {
 }
 
 /// The gripper of section 4.1: a parallel-jaw gripper whose hotspot frame sits between the
-/// fingertips, Z = approach direction, X = closing direction.
+/// fingers, Z = approach direction (wrist to fingertips), X = closing direction, Y = Z x X.
+/// Its body is a solid built from these sizes (`solid::gripper_parts`): two finger boxes
+/// (thickness along X, width along Y, length along Z) whose inner faces are `opening / 2`
+/// from the hotspot, a palm box behind them spanning the widest opening, and a wrist
+/// cylinder behind the palm.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GripperSpec {
     /// Widest piece (along the closing axis) the fingers can take.
     pub max_opening: f64,
+    /// `gripper_finger(length, width, thickness)`.
+    pub finger: FingerSpec,
+    /// `gripper_tcp(d)`: the hotspot lies d mm from the palm along the fingers (d <= length;
+    /// the fingertips reach `length - d` past it).
+    pub tcp: f64,
+    /// `gripper_palm(width, thickness)`: palm size along Y and along Z (along X it spans the
+    /// widest opening and both fingers).
+    pub palm_width: f64,
+    pub palm_thickness: f64,
+    /// `gripper_wrist(radius, length)`: the wrist (flange) cylinder behind the palm.
+    pub wrist_radius: f64,
+    pub wrist_length: f64,
+    /// `gripper_friction(mu)`: Coulomb friction of the finger pads; a grasp holds when the
+    /// closing line lies within atan(mu) of both contact normals.
+    pub friction: f64,
+    /// `gripper_min_contact(d)`: each pad must touch the piece over at least d mm, along or
+    /// across the finger.
+    pub min_contact: f64,
+    /// `gripper_reach(r)`: the hotspot stays within r mm of the arm's base (the world origin,
+    /// 0 mm above the table), if given.
+    pub reach: Option<f64>,
+}
+
+/// A finger of the parallel-jaw gripper (mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FingerSpec {
+    pub length: f64,
+    pub width: f64,
+    pub thickness: f64,
 }
 
 /// The gripper's state at the start of an episode.
@@ -73,6 +106,9 @@ pub struct GripperSpec {
 pub struct GripperStart {
     pub hotspot: Pose,
     pub open: bool,
+    /// `start_holding(PIECE)`: the gripper holds this piece at the start, on purpose (the
+    /// start is then closed on it and the piece is exempt from the support checks).
+    pub holding: Option<PieceId>,
 }
 
 /// One of the five gripper primitives. Directions are unit vectors in the world frame.

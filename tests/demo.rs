@@ -20,7 +20,7 @@ fn the_demo_tells_the_story_and_can_run_twice() {
         "Why was command 18: translate([0, 0, -1], 50) needed?",
         "stored MakeWheelAndPegAssembly for the goal WheelAndPegAssembly(?a, ?c)",
         "plan for WheelAndPegAssembly(A, C) in fig5: 5 command(s), schema MakeWheelAndPegAssembly, verified in the emulator",
-        "plan for WheelAndPegAssembly(A, C) in fig6: 21 command(s), schema MakeWheelAndPegAssembly, verified in the emulator",
+        "plan for WheelAndPegAssembly(A, C) in fig6: 23 command(s), schema MakeWheelAndPegAssembly, verified in the emulator",
         "Pictures in",
     ] {
         assert!(first.stdout.contains(needle), "`{needle}` missing from\n{}", first.stdout);

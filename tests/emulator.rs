@@ -166,10 +166,12 @@ fn a_released_piece_lands_on_the_highest_support_below_it() {
 }
 
 #[test]
-fn closing_on_a_piece_wider_than_the_gripper_grasps_nothing() {
+fn the_open_fingers_cannot_reach_around_a_piece_wider_than_the_opening() {
+    // The fingers open to 100 mm; across the slab's 150 mm they would end inside it.
     let text = "episode wide {\n piece(Slab, block(150, 40, 10)).\n place(Slab, pose([0, 0, 5])).\n command(1, move_to(pose([0, 0, 5], rot(x, 180)))).\n command(2, close).\n}\n";
     let (j, code, err) = simulate_text(text);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains("command 1 (move_to(pose([0, 0, 5], rot(x, 180)))) could not be executed: the first finger would end in piece Slab"), "{err}");
     assert!(outcome(&j, 2).starts_with("closed on nothing"), "{}", outcome(&j, 2));
     check(&j, 2, &["empty", "gripper(closed)", "on(Slab, table)"], &["holding(Slab)"]);
 }

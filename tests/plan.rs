@@ -53,12 +53,14 @@ fn figure_5_takes_five_commands_and_no_fewer() {
     assert_eq!(p.commands.len(), oracle.commands.unwrap().len());
 }
 
+/// Figure 6 under the physical arm: the paper's 22 commands (and the point gripper's 21)
+/// turned A over by approaching from below; the side grasp, lift and rotate that replace it
+/// cost two more commands. The oracle, with the same operators, decides the length.
 #[test]
-fn figure_6_takes_at_most_22_commands_and_no_more_than_the_oracle() {
+fn figure_6_takes_no_more_commands_than_the_oracle() {
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");
     let p = plan_world(&kb, &ep, &lib);
     assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
-    assert!(p.commands.len() <= 22, "{} commands", p.commands.len());
     replays(&ep, &lib, &p);
     let oracle = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 5_000, ..Budget::default() });
     assert_eq!(oracle.stop, StopReason::Verified, "{:?} after {} nodes", oracle.stop, oracle.nodes);
@@ -131,7 +133,8 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     assert_eq!(j["bindings"]["p1"], "D");
     assert_eq!(j["verified"], true);
     let n = j["commands"].as_array().unwrap().len();
-    assert!(n <= 22);
+    let (kb, ep, lib) = setup("facts/paper/fig6.robbie");
+    assert_eq!(n, plan_world(&kb, &ep, &lib).commands.len(), "the CLI plans as the library does");
     assert_eq!(j["reasons"].as_array().unwrap().len(), n);
     // the saved plan is an episode: explain it and ask why its insertion was needed
     let x = robbie_at(&store, &["explain", &s, "--json"]);

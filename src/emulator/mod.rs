@@ -1,44 +1,65 @@
 //! The arm emulator of section 4.1: a parallel-jaw gripper driven by the five primitives
 //! (`Open`, `Close`, `Rotate`, `Translate`, `MoveTo`), moving the pieces of a [`World`] and
-//! reporting each step's outcome and the state facts after it.
+//! reporting each step's outcome, its events and the state facts after it.
 //!
-//! Physics, as implemented (the gripper's own body and fingers are not solids; only the held
-//! piece and the other pieces collide):
-//! - **Close** grasps the piece whose filled solid contains the hotspot (within the contact
-//!   tolerance; the deepest if several) when its width along the hotspot's X (closing) axis
-//!   through the hotspot is at most `max_opening`; otherwise the gripper closes on nothing
-//!   (an outcome, not an error). The grasp offset (hotspot to piece) is fixed at Close and the
-//!   held piece then moves rigidly with the hotspot. Closing a closed gripper is refused.
-//! - **Open** releases the held piece (opening an open gripper does nothing).
-//! - **MoveTo** ignores collisions along its path but is refused (state unchanged) if the
-//!   held piece would end interpenetrating another piece with holes *filled*, or below the
-//!   table; so it can never end in an inserted pose. Without a held piece it always succeeds.
-//! - **Translate(dir, d)** is a guarded straight move ([`Model::sweep_piece_pieces`]): the
-//!   held piece moves along dir until it would interpenetrate (holes honoured) another piece
-//!   or the table, and stops there touching; the hotspot moves with it. A shaft therefore
-//!   passes through a bore or into a socket only when aligned and fitting. Without a held
-//!   piece the hotspot moves the whole distance.
-//! - **Rotate(axis, deg)** turns the hotspot (and the held piece) about the axis through the
-//!   hotspot; refused if the held piece would end interpenetrating (holes honoured) another
-//!   piece or the table.
-//! - **Settling**: after every command, each unheld piece that rests on nothing
-//!   ([`Model::support_piece_pieces`]) falls straight down by a guarded move along -Z onto the
-//!   table or the highest surface under it, lowest pieces first; the report lists who fell
-//!   and how far. A piece resting on the held piece stays where it is.
+//! Physics, as implemented. The gripper is a solid ([`crate::solid::gripper_parts`], sizes
+//! from the gripper facts): two fingers, a palm and a wrist. The *carried set* of a motion is
+//! the held piece, every piece fixed to a carried piece by a snug fit (a shaft inserted in a
+//! hole with a snug clearance, either way round) and every unheld piece resting on a carried
+//! piece, transitively; it moves with the hotspot as one rigid body, and is reported as
+//! carried along. Collisions are never checked between the gripper and its carried set.
+//! - **MoveTo** ignores the path (as the paper's MoveTo does) but its end pose must be
+//!   possible: refused (state unchanged) if the approach would point up (the hotspot
+//!   approaching from below), if the hotspot would leave the reach, if a gripper part would
+//!   end in the table or in a piece not carried, or if a carried piece would end in the table
+//!   or interpenetrating another piece with holes *filled* (so it never ends inserted).
+//! - **Translate(dir, d)** is a guarded straight move of the gripper and the carried set: it
+//!   stops, touching, at the first contact of any of them (holes honoured for pieces) with
+//!   the table or a piece not carried, and names what touched what. A shaft therefore passes
+//!   through a bore or into a socket only when aligned and fitting.
+//! - **Rotate(axis, deg)** turns the gripper and the carried set about the axis through the
+//!   hotspot; it is checked along the whole turn (steps of at most 1 mm of travel for the
+//!   farthest point, then the end): refused if anything would hit, if the approach would
+//!   point up at any step, or if the turn tilts a carried piece that rests loose on another.
+//! - **Close** holds a piece only on a real grasp: the piece whose filled solid holds the
+//!   hotspot; the fingers close along X onto the first and last points of it on the closing
+//!   line; they hold when that width is within the opening, both contact normals lie within
+//!   the friction angle atan(mu) of the closing line (antipodal grasp: parallel faces of a
+//!   block, the two sides of a cylinder), each pad touches the piece (holes honoured) over at
+//!   least `min_contact` along or across the finger, and the closed fingers hit no other piece.
+//!   Otherwise the gripper closes on nothing (an outcome, with the reason). The grasp offset
+//!   is then fixed. Closing a closed gripper is refused.
+//! - **Open** releases the held piece; the fingers open to the widest opening (refused if they
+//!   would hit a piece on the way). The released piece settles; if it or anything else would
+//!   not be stable where it lands, the Open is refused and the state left unchanged.
+//! - **Settling** ends every command: each unheld, uncarried piece that rests on nothing
+//!   ([`Model::support_piece_pieces`]) falls straight down onto the table or the highest
+//!   surface under it, lowest first; the report lists who fell and how far (events).
+//! - **Stability**: a piece at rest is stable when its centre of mass lies over the convex
+//!   hull of its contacts with what supports it, within the contact tolerance
+//!   ([`Emulator::stability`]); contacts are the hull points of both bodies and a grid of
+//!   vertical probes over their overlap in plan view.
+//! - **Start states** are checked by [`check_start`]: no two pieces interpenetrate, none is
+//!   below the table, every piece not held at the start (`start_holding`) rests on something
+//!   and is stable, and the gripper itself hits nothing.
 //! - Non-finite or negative command arguments are refused with a reason.
 
 mod commands;
 pub mod facts;
+mod motion;
+mod stability;
 #[cfg(test)]
 mod tests;
 
 use std::fmt;
 
 use crate::lang::ast::Atom;
-use crate::solid::{Model, Obstacle, SolidError};
-use crate::world::{Command, PieceId, Pose, World};
+use crate::solid::{Jaws, Model, Obstacle, SolidError};
+use crate::world::{Command, GripperSpec, PieceId, Pose, World};
 
+pub use commands::approach_up;
 pub use facts::{pose_from_term, pose_term, PoseTermError};
+pub use stability::{check_start, StartError, Unstable};
 
 /// The emulated arm and workspace.
 #[derive(Clone, Debug)]
@@ -48,7 +69,9 @@ pub struct Emulator {
     poses: Vec<Pose>,
     hotspot: Pose,
     open: bool,
-    max_opening: f64,
+    gripper: GripperSpec,
+    /// The fingers' inner faces along the closing axis.
+    jaws: Jaws,
     /// The held piece and its pose in the hotspot frame.
     held: Option<(PieceId, Pose)>,
 }
@@ -75,8 +98,9 @@ impl fmt::Display for Blocker {
 pub enum Outcome {
     /// The command did what it asked.
     Done,
-    /// A guarded translate stopped early, touching `blocker`.
-    StoppedAtContact { travelled: f64, requested: f64, blocker: Blocker },
+    /// A guarded translate stopped early, touching `blocker`: the held piece, or `body` (a
+    /// gripper part or another carried piece) when it was that which touched.
+    StoppedAtContact { travelled: f64, requested: f64, blocker: Blocker, body: Option<String> },
     /// The command was not carried out; nothing changed.
     Refused { reason: String },
     /// The gripper closed but holds nothing.
@@ -87,13 +111,31 @@ impl fmt::Display for Outcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Outcome::Done => f.write_str("done"),
-            Outcome::StoppedAtContact { travelled, requested, blocker } => write!(
+            Outcome::StoppedAtContact { travelled, requested, blocker, body: None } => write!(
                 f,
                 "stopped at contact with {blocker} after {travelled:.3} of {requested:.3} mm"
+            ),
+            Outcome::StoppedAtContact { travelled, requested, blocker, body: Some(body) } => write!(
+                f,
+                "stopped at contact of {body} with {blocker} after {travelled:.3} of {requested:.3} mm"
             ),
             Outcome::Refused { reason } => write!(f, "refused: {reason}"),
             Outcome::ClosedOnNothing { reason } => write!(f, "closed on nothing: {reason}"),
         }
+    }
+}
+
+/// What a motion hit: the moving body (a gripper part or a carried piece) and the obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hit {
+    /// `first finger`, `second finger`, `palm`, `wrist`, or a carried piece's name.
+    pub body: String,
+    pub blocker: Blocker,
+}
+
+impl fmt::Display for Hit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} would hit {}", self.body, self.blocker)
     }
 }
 
@@ -113,16 +155,22 @@ impl fmt::Display for Fall {
     }
 }
 
-/// The outcome of one command and the pieces that fell after it.
+/// The outcome of one command, the pieces carried along with the held one, and the pieces
+/// that fell after it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepReport {
     pub outcome: Outcome,
+    /// Pieces other than the held one that moved with it (riders and snug-fixed pieces).
+    pub carried: Vec<String>,
     pub fallen: Vec<Fall>,
 }
 
 impl fmt::Display for StepReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.outcome)?;
+        if !self.carried.is_empty() {
+            write!(f, "; {} carried along", self.carried.join(", "))?;
+        }
         for fall in &self.fallen {
             write!(f, "; {fall}")?;
         }
@@ -162,22 +210,43 @@ impl Emulator {
     /// An emulator in the world's initial state (pieces as placed, gripper as started, empty).
     pub fn new(world: &World) -> Result<Emulator, SolidError> {
         let model = Model::build(world)?;
-        Ok(Emulator {
+        let mut emu = Emulator {
             model,
             names: world.pieces.iter().map(|p| p.name.clone()).collect(),
             poses: world.placements.clone(),
             hotspot: world.start.hotspot,
             open: world.start.open,
-            max_opening: world.gripper.max_opening,
+            gripper: world.gripper.clone(),
+            jaws: if world.start.open { Jaws::open(&world.gripper) } else { Jaws::shut() },
             held: None,
-        })
+        };
+        if let Some(p) = world.start.holding {
+            if let Some(pose) = emu.poses.get(p.index()).copied() {
+                emu.held = Some((p, emu.hotspot.inv_mul(&pose)));
+                if let Some(j) = emu.grasp_jaws(p) {
+                    emu.jaws = j;
+                }
+            }
+        }
+        Ok(emu)
     }
 
     /// Carry out one command, then let unsupported pieces settle.
     pub fn step(&mut self, cmd: &Command) -> StepReport {
-        let outcome = self.execute(cmd);
-        let fallen = self.settle();
-        StepReport { outcome, fallen }
+        let done = self.execute(cmd);
+        let mut fallen = done.fallen;
+        fallen.extend(self.settle());
+        let carried = done.carried.into_iter().map(|p| self.name(p).to_string()).collect();
+        StepReport { outcome: done.outcome, carried, fallen }
+    }
+
+    /// The gripper's facts (sizes, opening, friction).
+    pub fn gripper(&self) -> &GripperSpec {
+        &self.gripper
+    }
+    /// The fingers' inner faces along the closing axis (hotspot frame).
+    pub fn jaws(&self) -> Jaws {
+        self.jaws
     }
 
     /// The state facts after command `t` (the relations are listed in [`facts`]).

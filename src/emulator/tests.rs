@@ -96,10 +96,8 @@ fn assert_stopped(r: &StepReport, travelled: f64, blocker: &str) {
 
 /// The 19 observed commands of paper-example.md.
 fn paper_commands() -> Vec<Command> {
-    let grasp_a = Pose::from_parts(
-        nalgebra::Translation3::new(-150.0, 0.0, 30.0),
-        UnitQuaternion::from_basis_unchecked(&[Vector3::y(), Vector3::x(), -Vector3::z()]),
-    );
+    // Closing along X, the axis A is turned about (as facts/paper/fig4.robbie says why).
+    let grasp_a = down(-150.0, 0.0, 30.0);
     let turn = UnitQuaternion::from_axis_angle(&x(), 90f64.to_radians());
     let place_a = Pose::from_parts(nalgebra::Translation3::new(-100.0, -100.0, 20.0), turn * grasp_a.rotation);
     vec![
@@ -217,20 +215,21 @@ fn paper_pieces_negative_physics() {
     let hs = emu.hotspot().translation.vector;
     let dp = emu.pose(d).expect("pose").translation.vector;
     assert!((dp - (hs + Vector3::new(-50.0, 0.0, 0.0))).norm() < 1e-6, "{dp:?} vs {hs:?}");
-    // Opened over C, D (now lying along X, head over the bore) drops until its head rests
-    // on the bore's rim where the head's end discs (x = +-5) cross it, at y^2 = 12^2 - 5^2.
+    // Opened over C, D (now lying along X, head over the bore) would drop onto the bore's
+    // rim, touching it at points only: it would not stay, so the Open is refused.
     let mut over_c = emu.clone();
+    let before = over_c.clone();
     let r = over_c.step(&Command::Open);
-    assert_eq!(r.fallen.len(), 1, "{r}");
-    let rest = 60.0 + (18.0f64 * 18.0 - (12.0 * 12.0 - 5.0 * 5.0)).sqrt();
-    // An oblique rim contact is found by sampling: it may end up to ~2 tolerances deep.
-    assert!((z_of(&over_c, "D") - rest).abs() < 0.1, "{r}: {} vs {rest}", z_of(&over_c, "D"));
-    check_facts(&over_c.state_facts(1), &["on(1, D, C)"], &["on(1, D, table)"]);
-    // Opened clear of the stack, it drops flat onto the table.
+    assert!(matches!(&r.outcome, Outcome::Refused { reason } if reason.starts_with("D would not stay on C")), "{r}");
+    assert_eq!(over_c.poses(), before.poses());
+    assert_eq!(over_c.holding(), before.holding());
+    // Opened clear of the stack it would lie on its head alone, its centre of mass (34.01 mm
+    // from the shaft's tip: shaft 14137 mm^3 at 22.5, head 10179 mm^3 at 50) 10.99 mm short of
+    // the head's contact line (45 to 55 mm from the tip): refused too.
     let r = run(&mut emu, &[tr(x(), 200.0), Command::Open]);
-    assert_eq!(r[1].fallen.len(), 1, "{}", r[1]);
-    assert!((z_of(&emu, "D") - 18.0).abs() < 1e-9);
-    check_facts(&emu.state_facts(1), &["on(1, D, table)"], &[]);
+    let Outcome::Refused { reason } = &r[1].outcome else { panic!("{}", r[1]) };
+    assert!(reason.starts_with("D would not stay on the table: its centre is 10.9"), "{reason}");
+    assert_eq!(emu.holding(), emu.find("D"));
 }
 
 #[test]
@@ -250,8 +249,11 @@ fn closing_on_nothing() {
     let mut emu = Emulator::new(&world_of(vec![("beam", block(150.0, 20.0, 20.0), pos(0.0, 0.0, 10.0))])).expect("builds");
     let r = emu.step(&Command::Close);
     assert!(matches!(&r.outcome, Outcome::ClosedOnNothing { reason } if reason.contains("no piece")), "{r}");
-    let r = run(&mut emu, &[Command::Open, mv(down(0.0, 0.0, 10.0)), Command::Close]);
-    assert!(matches!(&r[2].outcome, Outcome::ClosedOnNothing { reason } if reason.contains("150.000 mm wide")), "{}", r[2]);
+    // Open across the beam's length, the fingers would end inside it: the MoveTo is refused.
+    let r = run(&mut emu, &[Command::Open, mv(down(0.0, 0.0, 10.0))]);
+    assert!(matches!(&r[1].outcome, Outcome::Refused { reason } if reason.contains("finger would end in piece beam")), "{}", r[1]);
+    assert_eq!(emu.hotspot(), &down(0.0, 0.0, 400.0));
+    assert!(matches!(emu.step(&Command::Close).outcome, Outcome::ClosedOnNothing { .. }));
     assert_eq!(emu.holding(), None);
     assert!(matches!(emu.step(&Command::Close).outcome, Outcome::Refused { .. }));
     // Turned 90 deg about Z the fingers close across the beam (20 mm): grasped.
@@ -300,9 +302,10 @@ fn own_assembly_negative_physics() {
     // The ring on the plinth around the well.
     let mut w = own_world();
     w.placements[1] = pos(120.0, -50.0, 30.0);
-    // The dowel (r 9) is too thick for the hub (r 8): stood up over it, it stops on the ring.
+    // The dowel (r 9) is too thick for the hub (r 8): grasped across its diameter (the turn's
+    // axis) and stood up over the hub, it stops on the ring.
     let mut emu = Emulator::new(&w).expect("builds");
-    run(&mut emu, &[mv(down(150.0, 120.0, 9.0)), Command::Close]);
+    run(&mut emu, &[mv(rot_pose(150.0, 120.0, 9.0, Vector3::z(), 90.0) * down(0.0, 0.0, 0.0)), Command::Close]);
     assert_eq!(emu.holding(), emu.find("dowel"));
     let target = hotspot_for(&emu, &pos(120.0, -50.0, 60.0));
     let r = run(&mut emu, &[mv(target), tr(neg(z()), 30.0)]);

@@ -4,6 +4,8 @@
 
 use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use super::space::turn_between;
+
 use super::space::{footprint_piece, top_piece};
 use super::{run_commands, Operators, PlanFailure};
 use crate::emulator::Emulator;
@@ -24,10 +26,11 @@ pub(crate) fn grasp_from_above(g: &Point3<f64>, yaw: f64) -> Pose {
 
 impl Operators<'_> {
     /// Grasp piece `p` from above: `MoveTo(grasp pose), Close`, with an `Open` first when the
-    /// gripper is closed and empty (nothing when it already holds `p`). The closing axis is
-    /// the narrowest horizontal direction through the grasp point (first of the tried angles
-    /// on ties). Fails when something rests on `p`, when it is wider than the opening in every
-    /// tried direction, or when the gripper holds another piece.
+    /// gripper is closed and empty (nothing when it already holds `p`). The closing axes are
+    /// tried narrowest first (first of the tried angles on ties), each verified in the
+    /// emulator (the gripper's body must fit and the grasp must hold); the first that holds
+    /// is taken. Fails when something rests on `p`, when it is wider than the opening in
+    /// every tried direction, when no grasp holds, or when the gripper holds another piece.
     pub fn pick(&self, emu: &Emulator, p: PieceId) -> Result<Vec<Command>, PlanFailure> {
         self.pick_closing(emu, p, None)
     }
@@ -40,9 +43,14 @@ impl Operators<'_> {
         p: PieceId,
         prefer: Option<&Vector3<f64>>,
     ) -> Result<Vec<Command>, PlanFailure> {
+        self.pick_at(emu, p, prefer, None)
+    }
+
+    /// Checks shared by every pick: `Some(empty)` when `p` is already held.
+    fn pick_ready(&self, emu: &Emulator, p: PieceId) -> Result<Option<Vec<Command>>, PlanFailure> {
         let name = self.name(emu, p)?;
         match emu.holding() {
-            Some(h) if h == p => return Ok(Vec::new()),
+            Some(h) if h == p => return Ok(Some(Vec::new())),
             Some(h) => return Err(PlanFailure::HoldingOther { held: emu.name(h).to_string(), wanted: name }),
             None => {}
         }
@@ -50,20 +58,182 @@ impl Operators<'_> {
         if !by.is_empty() {
             return Err(PlanFailure::Covered { piece: name, by });
         }
-        let g = self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?;
-        let yaw = self.closing_yaw(emu, p, &g, prefer)?;
+        Ok(None)
+    }
+
+    /// Run `[Open,] MoveTo(hotspot), Close`; the commands when the gripper then holds `p`.
+    fn try_grasp(&self, emu: &Emulator, p: PieceId, hotspot: Pose) -> Result<Vec<Command>, PlanFailure> {
         let mut cmds = Vec::new();
         if !emu.is_open() {
             cmds.push(Command::Open);
         }
-        cmds.push(Command::MoveTo(grasp_from_above(&g, yaw)));
+        cmds.push(Command::MoveTo(hotspot));
         cmds.push(Command::Close);
         let mut sim = emu.clone();
         run_commands(&mut sim, &cmds, None)?;
         if sim.holding() != Some(p) {
-            return Err(PlanFailure::NotAchieved { fluent: format!("holding({name})") });
+            return Err(PlanFailure::NotAchieved { fluent: format!("holding({})", emu.name(p)) });
         }
         Ok(cmds)
+    }
+
+    /// [`Operators::pick_closing`] at the grasp point `at` (default [`Operators::grasp_point`]).
+    pub(crate) fn pick_at(
+        &self,
+        emu: &Emulator,
+        p: PieceId,
+        prefer: Option<&Vector3<f64>>,
+        at: Option<Point3<f64>>,
+    ) -> Result<Vec<Command>, PlanFailure> {
+        if let Some(done) = self.pick_ready(emu, p)? {
+            return Ok(done);
+        }
+        let name = self.name(emu, p)?;
+        let g = match at {
+            Some(g) => g,
+            None => self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?,
+        };
+        let mut first_err = None;
+        for yaw in self.closing_yaws(emu, p, &g, prefer)? {
+            match self.try_grasp(emu, p, grasp_from_above(&g, yaw)) {
+                Ok(c) => return Ok(c),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(PlanFailure::NotAchieved { fluent: format!("holding({name})") }))
+    }
+
+    /// Grasp `p` from the side: the approach horizontal along `k` (either way), closing along
+    /// the horizontal `k x z`, the hotspot at the grasp point `at` (default
+    /// [`Operators::grasp_point`]). Verified like [`Operators::pick`].
+    pub(crate) fn pick_side(&self, emu: &Emulator, p: PieceId, k: &Vector3<f64>, at: Option<Point3<f64>>) -> Result<Vec<Command>, PlanFailure> {
+        if let Some(done) = self.pick_ready(emu, p)? {
+            return Ok(done);
+        }
+        let name = self.name(emu, p)?;
+        let g = match at {
+            Some(g) => g,
+            None => self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?,
+        };
+        let k = Vector3::new(k.x, k.y, 0.0);
+        if k.norm() < WIDTH_TIE {
+            return Err(PlanFailure::NoGraspPoint { piece: name });
+        }
+        let k = k.normalize();
+        let mut first_err = None;
+        for a in [k, -k] {
+            let c = a.cross(&Vector3::z()).normalize();
+            let r = nalgebra::Rotation3::from_basis_unchecked(&[c, a.cross(&c), a]);
+            let hotspot = Pose::from_parts(Translation3::from(g.coords), UnitQuaternion::from_rotation_matrix(&r));
+            match self.try_grasp(emu, p, hotspot) {
+                Ok(cmds) => return Ok(cmds),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(PlanFailure::NotAchieved { fluent: format!("holding({name})") }))
+    }
+
+    /// Pick `p` so that it can be turned taking its direction `from` onto `to`: when the turn
+    /// is about a horizontal axis by at most a quarter turn, a grasp from above closing along
+    /// that axis, the turn left to the transfer's `MoveTo` (returned as pending); otherwise a
+    /// side grasp approaching along a horizontal turn axis, a lift that clears the table for
+    /// everything the turn sweeps, and a `Rotate` about the approach (nothing pending). The
+    /// commands, the emulator after them and the pending turn.
+    pub(crate) fn pick_turned(
+        &self,
+        emu: &Emulator,
+        p: PieceId,
+        from: &Vector3<f64>,
+        to: &Vector3<f64>,
+        at: Option<Point3<f64>>,
+    ) -> Result<(Vec<Command>, Emulator, UnitQuaternion<f64>), PlanFailure> {
+        let after = |cmds: &[Command]| -> Result<Emulator, PlanFailure> {
+            let mut sim = emu.clone();
+            run_commands(&mut sim, cmds, None)?;
+            Ok(sim)
+        };
+        let turn = UnitQuaternion::rotation_between(from, to);
+        let angle = turn.map(|t| t.angle()).unwrap_or(std::f64::consts::PI);
+        if angle < 1e-9 || emu.holding() == Some(p) {
+            let cmds = self.pick_at(emu, p, None, at)?;
+            let sim = after(&cmds)?;
+            let pending = turn_between(from, to, &Unit::new_normalize(sim.hotspot().rotation * Vector3::x()));
+            return Ok((cmds, sim, pending));
+        }
+        let mut first_err = None;
+        if let Some(t) = turn.filter(|_| angle <= std::f64::consts::FRAC_PI_2 + 1e-9) {
+            if let Some(axis) = t.axis() {
+                match self.pick_at(emu, p, Some(&axis.into_inner()), at) {
+                    Ok(cmds) => {
+                        let sim = after(&cmds)?;
+                        let x = sim.hotspot().rotation * Vector3::x();
+                        if x.cross(&axis).norm() < 1e-6 && !crate::emulator::approach_up(&(t * sim.hotspot())) {
+                            return Ok((cmds, sim, t));
+                        }
+                    }
+                    Err(e) => first_err = Some(e),
+                }
+            }
+        }
+        // Side grasp and roll about the approach.
+        let axes: Vec<Vector3<f64>> = match turn.and_then(|t| t.axis()) {
+            Some(a) => vec![a.into_inner()],
+            None => {
+                let n = if self.config.yaw_step_deg > 0.0 { (180.0 / self.config.yaw_step_deg).ceil() as usize } else { 1 };
+                (0..n).map(|i| (i as f64 * self.config.yaw_step_deg).to_radians()).map(|y| Vector3::new(y.cos(), y.sin(), 0.0)).collect()
+            }
+        };
+        for k in axes {
+            let mut cmds = match self.pick_side(emu, p, &k, at) {
+                Ok(c) => c,
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                    continue;
+                }
+            };
+            let sim = after(&cmds)?;
+            let q = UnitQuaternion::rotation_between(from, to)
+                .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Unit::new_normalize(k), std::f64::consts::PI));
+            let (axis, ang) = q.axis_angle().map(|(a, g)| (a, g)).unwrap_or((Unit::new_normalize(k), 0.0));
+            let lift = self.roll_lift(&sim, p, &axis);
+            if lift > 0.0 {
+                cmds.push(Command::Translate { dir: Vector3::z_axis(), distance: lift });
+            }
+            cmds.push(Command::Rotate { axis, degrees: ang.to_degrees() });
+            match after(&cmds) {
+                Ok(sim) => return Ok((cmds, sim, UnitQuaternion::identity())),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(PlanFailure::NoGraspPoint { piece: self.name(emu, p)? }))
+    }
+
+    /// How far to lift before turning about `axis` through the hotspot so that nothing the
+    /// turn sweeps (gripper and held piece) comes within `drop` of the table.
+    fn roll_lift(&self, sim: &Emulator, p: PieceId, axis: &Unit<Vector3<f64>>) -> f64 {
+        let h = sim.hotspot();
+        let o = h.translation.vector;
+        let mut pts: Vec<Point3<f64>> = Vec::new();
+        for part in crate::solid::gripper_parts(sim.gripper(), sim.jaws()) {
+            pts.extend(crate::solid::hull_points_prim(&part.shape, &(h * part.pose)));
+        }
+        if let Some(pose) = sim.pose(p) {
+            pts.extend(sim.model().hull_points_piece(p, pose));
+        }
+        let r = pts
+            .iter()
+            .map(|x| {
+                let d = x.coords - o;
+                (d - axis.into_inner() * d.dot(axis)).norm()
+            })
+            .fold(0.0, f64::max);
+        (r + self.config.drop - o.z).max(0.0)
     }
 
     /// The names of the unheld pieces resting on `p`.
@@ -133,9 +303,10 @@ impl Operators<'_> {
         best.filter(|b| b.0 > 0.0).map(|(_, z0, z1)| Point3::new(x, y, (z0 + z1) / 2.0))
     }
 
-    /// The closing angle (radians from world +X): `prefer` when the piece fits along it, else
-    /// the narrowest of the angles 0, step, 2 step, ... below 180 degrees.
-    fn closing_yaw(&self, emu: &Emulator, p: PieceId, g: &Point3<f64>, prefer: Option<&Vector3<f64>>) -> Result<f64, PlanFailure> {
+    /// The closing angles (radians from world +X) to try: `prefer` when the piece fits along
+    /// it, then the angles 0, step, 2 step, ... below 180 degrees along which it fits, narrowest
+    /// first (ties by angle).
+    fn closing_yaws(&self, emu: &Emulator, p: PieceId, g: &Point3<f64>, prefer: Option<&Vector3<f64>>) -> Result<Vec<f64>, PlanFailure> {
         let model = emu.model();
         let pose = emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
         let max = self.world.gripper.max_opening;
@@ -143,21 +314,26 @@ impl Operators<'_> {
             let d = Unit::new_normalize(Vector3::new(yaw.cos(), yaw.sin(), 0.0));
             model.width_piece_line(p, pose, g, &d).unwrap_or(f64::INFINITY)
         };
+        let mut out = Vec::new();
         if let Some(v) = prefer {
             if v.x.hypot(v.y) > WIDTH_TIE {
                 let yaw = v.y.atan2(v.x).rem_euclid(std::f64::consts::PI);
                 if width(yaw) <= max {
-                    return Ok(yaw);
+                    out.push(yaw);
                 }
             }
         }
         let step = self.config.yaw_step_deg;
         let n = if step > 0.0 && step.is_finite() { (180.0 / step).ceil() as usize } else { 1 };
-        let widths: Vec<(f64, f64)> = (0..n).map(|k| (k as f64 * step).to_radians()).map(|y| (y, width(y))).collect();
+        let mut widths: Vec<(f64, f64)> = (0..n).map(|k| (k as f64 * step).to_radians()).map(|y| (y, width(y))).collect();
         let narrowest = widths.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
-        if narrowest > max {
+        if narrowest > max && out.is_empty() {
             return Err(PlanFailure::TooWide { piece: emu.name(p).to_string(), narrowest, max_opening: max });
         }
-        Ok(widths.iter().find(|w| w.1 <= narrowest + WIDTH_TIE).map(|w| w.0).unwrap_or(0.0))
+        widths.retain(|w| w.1 <= max);
+        // Narrowest first; widths equal to WIDTH_TIE keep the angle order.
+        widths.sort_by(|a, b| (a.1 / WIDTH_TIE).round().total_cmp(&(b.1 / WIDTH_TIE).round()).then(a.0.total_cmp(&b.0)));
+        out.extend(widths.into_iter().map(|w| w.0));
+        Ok(out)
     }
 }

@@ -4,18 +4,21 @@
 //!
 //! An operator is a method of [`Operators`] (the world's limits and a [`PlanConfig`]) over an
 //! [`Emulator`] state that it never changes: it computes its poses from the solid model
-//! (`space.rs` the extents, footprints and free spots, `grasp.rs` the grasp from above,
-//! `ops.rs` the transfers and the insertion), runs the commands on a clone of the emulator,
+//! (`space.rs` the extents, footprints and free spots, `grasp.rs` the grasps from above and
+//! from the side and the turns, `ops.rs` the transfers and the insertion), runs the commands on a clone of the emulator,
 //! checks that every outcome is `Done` (the insertion's guarded translate may stop at
 //! contact with the bottom hole's floor) and that the intended fluent holds in the state
 //! facts afterwards, and returns the commands; an operator that cannot says why ([`PlanFailure`]).
 //!
 //! Conventions: a grasp from above has the hotspot approaching straight down
-//! (`rot(z, yaw) * rot(x, 180)`), so its closing axis is horizontal at angle `yaw`. A turn of
-//! the held piece is folded into the transfer's `MoveTo` (the hotspot turns with the piece)
-//! and is made about the closing axis when the piece is narrow enough along it. The emulator
-//! has no gripper body, and neither do these operators: a half turn leaves the hotspot
-//! approaching from below, and fingers are never checked against the table or other pieces.
+//! (`rot(z, yaw) * rot(x, 180)`), so its closing axis is horizontal at angle `yaw`; closing
+//! axes and free spots are tried in order until the emulator, whose gripper is a solid,
+//! accepts the grasp or the release (the fingers must fit beside the other pieces and the
+//! grasp must hold). A turn of the held piece by at most a quarter turn about a horizontal
+//! axis is folded into the transfer's `MoveTo`, about the closing axis of a grasp from above
+//! (the approach ends at worst horizontal); a larger turn (a feature facing down) is a side
+//! grasp approaching along the turn axis, a lift that clears the table for all the turn
+//! sweeps, and a `Rotate` about the approach. No operator ever approaches from below.
 
 mod achieve;
 mod grasp;

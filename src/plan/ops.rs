@@ -1,16 +1,13 @@
 //! The transfer operators (place at a pose, move aside, orient a feature up, stack with holes
 //! aligned) and the insertion of a shaft through holes, each verified by its fluent.
 
-use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use super::space::{extent_piece_dir, footprint_piece, turn_between};
+use super::space::{extent_piece_dir, footprint_piece};
 use super::{require, run_commands, Operators, PlanFailure};
 use crate::emulator::{Blocker, Emulator, Outcome};
 use crate::solid::{coaxial_axis_axis, Hole, HoleKind, Obstacle};
 use crate::world::{Command, PieceId, Pose};
-
-/// A rotation of less than this (radians) is no turn.
-const NO_TURN: f64 = 1e-9;
 
 /// The world frame of a hole's opening that faces up most (a bore has two), Z out of the solid.
 fn up_opening(hole: &Hole, pose: &Pose) -> Pose {
@@ -26,22 +23,6 @@ fn up_opening(hole: &Hole, pose: &Pose) -> Pose {
 /// the axis, Z reversed (still out of the solid).
 fn other_opening(f: &Pose, hole: &Hole) -> Pose {
     f * Translation3::new(0.0, 0.0, -hole.depth) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-}
-
-/// The horizontal-ish axis to close along for turning `from` onto `to`: their cross product,
-/// when they are neither parallel nor opposite.
-fn turn_axis(from: &Vector3<f64>, to: &Vector3<f64>) -> Option<Vector3<f64>> {
-    let c = from.cross(to);
-    (c.norm() > NO_TURN).then(|| c.normalize())
-}
-
-/// The closing axis of the grasp that `pick` commands end with (the last MoveTo's hotspot X).
-fn closing_of(cmds: &[Command], emu: &Emulator) -> Unit<Vector3<f64>> {
-    let h = cmds.iter().rev().find_map(|c| match c {
-        Command::MoveTo(p) => Some(*p),
-        _ => None,
-    });
-    Unit::new_normalize(h.unwrap_or(*emu.hotspot()).rotation * Vector3::x())
 }
 
 impl Operators<'_> {
@@ -85,8 +66,8 @@ impl Operators<'_> {
         let mut cmds = self.pick(emu, p)?;
         let sim = self.after(emu, &cmds)?;
         let here: Vec<_> = emu.pose(p).and_then(|pose| footprint_piece(emu.model(), p, pose)).into_iter().collect();
-        let spot = self.free_spot(&sim, p, None, &here)?;
-        cmds.extend(self.place_at(&sim, p, &spot)?);
+        let rot = sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
+        cmds.extend(self.place_somewhere(&sim, p, rot, &here)?);
         let end = self.after(emu, &cmds)?;
         require(&end, &[("on", &[&name, "table"])])?;
         for q in below {
@@ -99,10 +80,12 @@ impl Operators<'_> {
 
     /// Pick `p`, turn it so that `feature` (a hole's opening, a flat surface's normal or a
     /// shaft's tip; either end of a bore or two-ended shaft) faces world +Z, and put it on
-    /// the table at the nearest free spot (its own place if free). The turn is the shortest
-    /// one, folded into the transfer's `MoveTo`, about the grasp's closing axis when the
-    /// feature faces down. Nothing to do when it already faces up on its own. Verified: `facing(p,
-    /// feature, up)`.
+    /// the table at the nearest free spot (its own place if free) where the gripper fits. The
+    /// turn is the shortest one ([`Operators::pick_turned`]): a quarter turn or less is folded
+    /// into the transfer's `MoveTo` about the closing axis of a grasp from above; more (a
+    /// feature facing down) is a side grasp, a lift and a `Rotate` about the horizontal
+    /// approach, so the gripper never comes from below. Nothing to do when it already faces up
+    /// on its own. Verified: `facing(p, feature, up)`.
     pub fn orient_feature_up(&self, emu: &Emulator, p: PieceId, feature: &str) -> Result<Vec<Command>, PlanFailure> {
         let name = self.name(emu, p)?;
         let pose = *emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
@@ -125,11 +108,9 @@ impl Operators<'_> {
             return Ok(Vec::new());
         }
         let up = Vector3::z();
-        let mut cmds = self.pick_closing(emu, p, turn_axis(&dir, &up).as_ref())?;
-        let sim = self.after(emu, &cmds)?;
-        let turn = turn_between(&dir, &up, &closing_of(&cmds, emu));
-        let spot = self.free_spot(&sim, p, Some(turn * pose.rotation), &[])?;
-        cmds.extend(self.place_at(&sim, p, &spot)?);
+        let (mut cmds, sim, pending) = self.pick_turned(emu, p, &dir, &up, None)?;
+        let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        cmds.extend(self.place_somewhere(&sim, p, pending * cur.rotation, &[])?);
         let end = self.after(emu, &cmds)?;
         require(&end, &[("facing", &[&name, feature, "up"])])?;
         Ok(cmds)
@@ -149,9 +130,9 @@ impl Operators<'_> {
         let fq = up_opening(&qh, &qpose);
         let zp = (ppose * ph.axis).rotation * Vector3::z();
         let vertical = if zp.z >= 0.0 { Vector3::z() } else { -Vector3::z() };
-        let mut cmds = self.pick_closing(emu, p, turn_axis(&zp, &vertical).as_ref())?;
-        let sim = self.after(emu, &cmds)?;
-        let rot = turn_between(&zp, &vertical, &closing_of(&cmds, emu)) * ppose.rotation;
+        let (mut cmds, sim, pending) = self.pick_turned(emu, p, &zp, &vertical, None)?;
+        let rot = pending * sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
+        let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
         let o = rot * ph.axis.translation.vector;
         let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
         let above = Pose::from_parts(Translation3::from(t), rot);
@@ -202,17 +183,60 @@ impl Operators<'_> {
                 }
             }
         }
-        let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
+        let Some(first) = frames.first() else {
             return Err(PlanFailure::NotAligned { holes: labels() });
         };
         if frames.iter().any(|f| !coaxial_axis_axis(&first.2, &f.2, &self.world.tolerances)) {
             return Err(PlanFailure::NotAligned { holes: labels() });
         }
         let ppose = *emu.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?;
-        let tip_dir = (ppose * s.axis).rotation * Vector3::z();
-        let mut cmds = self.pick_closing(emu, peg, turn_axis(&tip_dir, &-u).as_ref())?;
-        let sim = self.after(emu, &cmds)?;
-        let rot = turn_between(&tip_dir, &-u, &closing_of(&cmds, emu)) * ppose.rotation;
+        let tip_frame = ppose * s.axis;
+        let tip_dir = tip_frame.rotation * Vector3::z();
+        // Grasp points: the default one, then points on the shaft's axis just past its root by
+        // the fingers' reach past the hotspot (from above) or half their width (from the
+        // side), so that no finger reaches below the shaft's root when it is home.
+        let g = &self.world.gripper;
+        let tip0 = Point3::from(tip_frame.translation.vector);
+        let far = extent_piece_dir(emu.model(), peg, &ppose, &-tip_dir).map(|e| e - tip0.coords.dot(&-tip_dir));
+        let mut ats = vec![None];
+        for e in [g.finger.length - g.tcp, g.finger.width / 2.0] {
+            let d = s.length + e + self.config.drop / 2.0;
+            if far.is_some_and(|f| d < f) {
+                ats.push(Some(tip0 - tip_dir * d));
+            }
+        }
+        let mut first_err = None;
+        for at in ats {
+            match self.insert_grasped(emu, peg, shaft, &s, &frames, &tip_dir, &u, at, &pname) {
+                Ok(c) => return Ok(c),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(PlanFailure::NoGraspPoint { piece: pname }))
+    }
+
+    /// [`Operators::insert_through`] with the peg grasped at `at` (default grasp point).
+    #[allow(clippy::too_many_arguments)]
+    fn insert_grasped(
+        &self,
+        emu: &Emulator,
+        peg: PieceId,
+        shaft: &str,
+        s: &crate::solid::Shaft,
+        frames: &[(PieceId, Hole, Pose)],
+        tip_dir: &Vector3<f64>,
+        u: &Vector3<f64>,
+        at: Option<Point3<f64>>,
+        pname: &str,
+    ) -> Result<Vec<Command>, PlanFailure> {
+        let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
+            return Err(PlanFailure::NoGraspPoint { piece: pname.to_string() });
+        };
+        let u = *u;
+        let (mut cmds, sim, pending) = self.pick_turned(emu, peg, tip_dir, &-u, at)?;
+        let rot = pending * sim.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?.rotation;
         let model = emu.model();
         let a0 = first.2.translation.vector;
         let top = frames
@@ -240,7 +264,7 @@ impl Operators<'_> {
                     Blocker::Table => None,
                 };
                 return Err(PlanFailure::InsertionStopped {
-                    peg: pname,
+                    peg: pname.to_string(),
                     shaft: shaft.to_string(),
                     blocker: blocker.to_string(),
                     travelled: *travelled,
@@ -253,7 +277,7 @@ impl Operators<'_> {
         let stop = cmds.len() - 2;
         let mut end = emu.clone();
         run_commands(&mut end, &cmds, Some(stop))?;
-        let names: Vec<[&str; 4]> = holes.iter().map(|&(q, h)| [pname.as_str(), shaft, end.name(q), h]).collect();
+        let names: Vec<[&str; 4]> = frames.iter().map(|(q, h, _)| [pname, shaft, end.name(*q), h.name.as_str()]).collect();
         let fluents: Vec<(&str, &[&str])> = names.iter().map(|n| ("inserted", &n[..])).collect();
         require(&end, &fluents)?;
         Ok(cmds)

@@ -7,7 +7,10 @@ use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
 use super::{Operators, PlanFailure};
 use crate::emulator::Emulator;
 use crate::solid::Model;
-use crate::world::{PieceId, Pose};
+use crate::world::{Command, PieceId, Pose};
+
+/// How many free spots a placement tries before it gives up.
+const SPOTS_TRIED: usize = 24;
 
 /// A vector shorter than this (of unit-vector arithmetic) has no usable direction.
 const DEGENERATE: f64 = 1e-6;
@@ -90,6 +93,35 @@ impl Operators<'_> {
         rotation: Option<UnitQuaternion<f64>>,
         avoid: &[Footprint],
     ) -> Result<Pose, PlanFailure> {
+        self.free_spots(emu, p, rotation, avoid, 1)?.into_iter().next().ok_or_else(|| PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() })
+    }
+
+    /// Put the held piece `p`, at `rotation`, down at the first of the free spots
+    /// ([`Operators::free_spot`], nearest first) where the emulator lets the gripper do it
+    /// (its body must fit beside the other pieces): [`Operators::place_at`] tried at up to
+    /// `SPOTS_TRIED` spots.
+    pub fn place_somewhere(&self, emu: &Emulator, p: PieceId, rotation: UnitQuaternion<f64>, avoid: &[Footprint]) -> Result<Vec<Command>, PlanFailure> {
+        let mut first_err = None;
+        for spot in self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED)? {
+            match self.place_at(emu, p, &spot) {
+                Ok(c) => return Ok(c),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() }))
+    }
+
+    /// The first `n` free spots of [`Operators::free_spot`], nearest first.
+    pub fn free_spots(
+        &self,
+        emu: &Emulator,
+        p: PieceId,
+        rotation: Option<UnitQuaternion<f64>>,
+        avoid: &[Footprint],
+        n: usize,
+    ) -> Result<Vec<Pose>, PlanFailure> {
         let name = self.name(emu, p)?;
         let model = emu.model();
         let current = *emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
@@ -124,14 +156,21 @@ impl Operators<'_> {
             }
         }
         grid.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut out = Vec::new();
         for (_, _, x, y) in grid {
             let fp = fp0.shifted(x - ox, y - oy);
             let inside = fp.x_min >= t.x_min && fp.x_max <= t.x_max && fp.y_min >= t.y_min && fp.y_max <= t.y_max;
             if inside && !blocked.iter().any(|b| b.overlaps(&fp)) {
-                return Ok(Pose::from_parts(Translation3::new(x - ox, y - oy, -lowest), at_origin.rotation));
+                out.push(Pose::from_parts(Translation3::new(x - ox, y - oy, -lowest), at_origin.rotation));
+                if out.len() >= n {
+                    break;
+                }
             }
         }
-        Err(no_spot())
+        if out.is_empty() {
+            return Err(no_spot());
+        }
+        Ok(out)
     }
 
     /// The pose piece `p` would rest at if held at `pose` and lowered straight down onto the

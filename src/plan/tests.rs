@@ -68,7 +68,7 @@ fn solve_fig6() -> (Emulator, Vec<Command>) {
     let plan = ops.move_aside(&emu, c);
     all.extend(check(&mut emu, plan, 4, &["on(C, table)"]));
     let plan = ops.orient_feature_up(&emu, a, "socket");
-    all.extend(check(&mut emu, plan, 4, &["facing(A, socket, up)", "upright(A)", "on(A, table)"]));
+    all.extend(check(&mut emu, plan, 6, &["facing(A, socket, up)", "upright(A)", "on(A, table)"]));
     let plan = ops.stack_aligned(&emu, c, "bore", a, "socket");
     all.extend(check(&mut emu, plan, 4, &["on(C, A)", "coaxial(C, bore, A, socket)"]));
     let plan = ops.insert_through(&emu, d, "shaft", &[(c, "bore"), (a, "socket")]);
@@ -103,27 +103,37 @@ fn fig6_is_solved_by_five_verified_operators() {
         plan_text(&cmds),
         "1. move_to(pose([25, 0, 110], rot([1, 0, 0], 180)))\n\
          2. close\n\
-         3. move_to(pose([75, 0, 51], rot([1, 0, 0], 180)))\n\
+         3. move_to(pose([25, 70, 51], rot([1, 0, 0], 180)))\n\
          4. open\n\
          5. move_to(pose([0, 0, 50], rot([1, 0, 0], 180)))\n\
          6. close\n\
-         7. move_to(pose([0, 90, 11], rot([1, 0, 0], 180)))\n\
+         7. move_to(pose([90, 0, 11], rot([1, 0, 0], 180)))\n\
          8. open\n\
-         9. move_to(pose([0, 0, 20], rot([1, 0, 0], 180)))\n\
+         9. move_to(pose([0, 0, 20], rot([-0.57735, 0.57735, -0.57735], 120)))\n\
          10. close\n\
-         11. move_to(pose([0, 0, 21]))\n\
-         12. open\n\
-         13. move_to(pose([0, 90, 10], rot([1, 0, 0], 180)))\n\
-         14. close\n\
-         15. move_to(pose([0, 0, 51], rot([1, 0, 0], 180)))\n\
-         16. open\n\
-         17. move_to(pose([75, 0, 50], rot([1, 0, 0], 180)))\n\
-         18. close\n\
-         19. move_to(pose([0, 0, 120], rot([1, 0, 0], 180)))\n\
-         20. translate([0, 0, -1], 50)\n\
-         21. open\n"
+         11. translate([0, 0, 1], 42.846584)\n\
+         12. rotate([1, 0, 0], 180)\n\
+         13. move_to(pose([0, 0, 21], rot([0.57735, 0.57735, 0.57735], 120)))\n\
+         14. open\n\
+         15. move_to(pose([90, 0, 10], rot([1, 0, 0], 180)))\n\
+         16. close\n\
+         17. move_to(pose([0, 0, 51], rot([1, 0, 0], 180)))\n\
+         18. open\n\
+         19. move_to(pose([25, 70, 50], rot([1, 0, 0], 180)))\n\
+         20. close\n\
+         21. move_to(pose([0, 0, 120], rot([1, 0, 0], 180)))\n\
+         22. translate([0, 0, -1], 50)\n\
+         23. open\n"
     );
-    // A was turned over in one MoveTo: upright now, where it was.
+    // D cannot be put down beside C at (75, 0): the opening fingers would hit C, so the next
+    // free spot is taken. A is turned over by a side grasp (approach along -Y, closing along
+    // X), a lift that clears the table for everything the half turn sweeps and a rotate
+    // about the approach: upright now, where it was; the approach never points up.
+    for c in &cmds {
+        if let Command::MoveTo(p) = c {
+            assert!(!crate::emulator::approach_up(p), "{}", plan_text(&cmds));
+        }
+    }
     let a = emu.pose(id(&emu, "A")).unwrap();
     assert!((a.translation.vector - nalgebra::Vector3::new(0.0, 0.0, 20.0)).norm() < 0.05, "{a}");
     let facts = facts_text(&emu);
@@ -198,11 +208,14 @@ fn an_upset_plate_and_a_lying_pin_are_turned_by_the_operators() {
     let (plate, pulley, pin) = (id(&emu, "Plate"), id(&emu, "Pulley"), id(&emu, "Pin"));
     let plan = ops.stack_aligned(&emu, pulley, "hub", plate, "pocket");
     assert_eq!(plan, Err(PlanFailure::Unmet { fluent: String::from("facing(Plate, pocket, up)") }));
+    // A half turn: a side grasp, a lift and a rotate about the horizontal approach.
     let plan = ops.orient_feature_up(&emu, plate, "pocket");
-    check(&mut emu, plan, 4, &["facing(Plate, pocket, up)", "on(Plate, table)"]);
+    let cmds = check(&mut emu, plan, 6, &["facing(Plate, pocket, up)", "on(Plate, table)"]);
+    assert!(cmds.iter().any(|c| matches!(c, Command::Rotate { axis, .. } if axis.z.abs() < 1e-9)), "{}", plan_text(&cmds));
     let plan = ops.stack_aligned(&emu, pulley, "hub", plate, "pocket");
     check(&mut emu, plan, 4, &["on(Pulley, Plate)", "coaxial(Pulley, hub, Plate, pocket)"]);
-    // The pin is turned from lying to hanging stem down within the transfer's MoveTo.
+    // The pin is turned from lying to hanging stem down within the transfer's MoveTo (a
+    // quarter turn about the closing axis of a grasp from above).
     let plan = ops.insert_through(&emu, pin, "stem", &[(pulley, "hub"), (plate, "pocket")]);
     check(&mut emu, plan, 5, &["inserted(Pin, stem, Plate, pocket, 15)", "inserted(Pin, stem, Pulley, hub, 12)"]);
 }

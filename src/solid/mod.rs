@@ -29,6 +29,7 @@
 
 mod csg;
 mod features;
+mod gripper;
 mod prim;
 mod query;
 #[cfg(test)]
@@ -36,6 +37,7 @@ pub(crate) mod tests;
 
 use crate::world::{PieceId, Pose, Tolerances, World};
 
+pub use gripper::{gripper_parts, hull_points_prim, aabb_prim, overlap_aabb_aabb, Aabb, GripperPart, Jaws};
 pub use query::{coaxial_axis_axis, facing_frame, fit_shaft_hole};
 pub(crate) use prim::clip_line;
 
@@ -212,6 +214,8 @@ pub struct PieceModel {
     surfaces: Vec<Surface>,
     holes: Vec<Hole>,
     shafts: Vec<Shaft>,
+    /// Centre of mass in the piece frame (uniform density, holes subtracted).
+    centre: nalgebra::Point3<f64>,
 }
 
 impl PieceModel {
@@ -267,7 +271,9 @@ impl Model {
             }
             let normal = csg::normalize(&def.solid).map_err(err)?;
             let (surfaces, holes, shafts) = features::derive(&normal);
+            let centre = gripper::centre_of_mass(&normal.prims, &normal.negs, &normal.cells);
             pieces.push(PieceModel {
+                centre,
                 name: def.name.clone(),
                 prims: normal.prims,
                 negs: normal.negs,

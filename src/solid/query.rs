@@ -104,7 +104,7 @@ impl Model {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn interpenetrate_cell_cell(
+    pub(super) fn interpenetrate_cell_cell(
         &self,
         a: &PieceModel,
         wa: &Pose,

@@ -55,8 +55,19 @@ pub(crate) fn world_of(pieces: Vec<(&str, Solid, Pose)>) -> World {
     World {
         placements: pieces.iter().map(|p| p.2).collect(),
         pieces: pieces.into_iter().map(|(n, s, _)| PieceDef { name: n.to_string(), solid: s }).collect(),
-        gripper: GripperSpec { max_opening: 100.0 },
-        start: GripperStart { hotspot: down(0.0, 0.0, 400.0), open: true },
+        gripper: GripperSpec {
+            max_opening: 100.0,
+            finger: crate::world::FingerSpec { length: 50.0, width: 20.0, thickness: 10.0 },
+            tcp: 45.0,
+            palm_width: 30.0,
+            palm_thickness: 20.0,
+            wrist_radius: 15.0,
+            wrist_length: 60.0,
+            friction: 0.5,
+            min_contact: 5.0,
+            reach: None,
+        },
+        start: GripperStart { hotspot: down(0.0, 0.0, 400.0), open: true, holding: None },
         tolerances: tolerances(),
         table: Table { x_min: -300.0, x_max: 300.0, y_min: -300.0, y_max: 300.0 },
     }
