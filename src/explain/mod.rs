@@ -116,19 +116,34 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     engine.add_facts(&first)?;
     engine.evaluate();
 
-    let instance_set = |engine: &Engine| -> BTreeSet<String> {
-        selected
-            .iter()
-            .flat_map(|&i| {
-                let name = &lib.schemata()[i].id.0;
-                engine.facts(name).into_iter().map(move |row| format!("{name}({})", row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")))
-            })
-            .collect()
+    // The instances recognised so far, and how many rows of each schema's relation they are:
+    // after an evaluation that recomputed nothing, only the rows past those are new.
+    let names: Vec<&str> = selected.iter().map(|&i| lib.schemata()[i].id.0.as_str()).collect();
+    let instance_text = |name: &str, row: &[crate::rules::Value]| {
+        format!("{name}({})", row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
     };
-    let mut seen = instance_set(&engine);
+    let mut seen: BTreeSet<String> = BTreeSet::new();
+    let mut lens = vec![0usize; names.len()];
     let mut observations = Vec::new();
     let n = ep.commands.len() as u32;
     let mut pending: Vec<Atom> = Vec::new();
+    let mut recomputed = true;
+    let mut new_instances = |engine: &Engine, recomputed: bool| -> Vec<String> {
+        let mut fresh = Vec::new();
+        for (k, name) in names.iter().enumerate() {
+            let start = if recomputed { 0 } else { lens[k] };
+            for row in engine.facts_from(name, start) {
+                let text = instance_text(name, &row);
+                if seen.insert(text.clone()) {
+                    fresh.push(text);
+                }
+            }
+            lens[k] = engine.relation(name).map_or(0, |r| engine.len(r));
+        }
+        fresh.sort();
+        fresh
+    };
+    new_instances(&engine, recomputed);
     for (i, step) in trace.steps.iter().enumerate() {
         let t = i as u32 + 1;
         pending.extend(base::command_facts(t, &step.command));
@@ -137,13 +152,11 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
             pending.push(base::last_fact(n));
         }
         if config.incremental || t == n {
-            engine.add_facts(&pending)?;
+            let stats = engine.add_facts(&pending)?;
             pending.clear();
-            engine.evaluate();
-            let now = instance_set(&engine);
-            let activated: Vec<String> = now.difference(&seen).cloned().collect();
+            recomputed = stats.recomputed_from.is_some() || !config.incremental;
+            let activated = new_instances(&engine, recomputed);
             observations.push(observe(lib, t, command_kind(&step.command), &activated));
-            seen = now;
         }
     }
     if n == 0 {

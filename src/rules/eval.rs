@@ -15,7 +15,7 @@
 //! conclusions.
 
 use super::builtin::Builtins;
-use super::program::{node_args, Pat, Plan, Rule, Step};
+use super::program::{node_args, NegCheck, Pat, Plan, Rule, Step};
 use super::relation::{Db, Inserted, Origin, Relation, NO_ROW};
 use super::strata::Stratum;
 use super::value::{arith, hash_ids, Interner, Node, ValueId};
@@ -378,6 +378,62 @@ pub(crate) fn attach_indexes(db: &mut Db, plan: &mut Plan) {
             }
         }
     }
+}
+
+/// Stops a join at its first complete binding.
+struct Found(bool);
+
+impl Sink for Found {
+    fn emit(&mut self, _cx: &mut Ctx<'_>, _binding: &[ValueId], _rows: &[u32]) -> bool {
+        self.0 = true;
+        false
+    }
+}
+
+/// Whether some derivation over the rows before `marks` relied on the absence of a tuple
+/// that the negated relation of `check` gained since (rows at or after its mark).
+pub(crate) fn invalidates(db: &mut Db, builtins: &Builtins, check: &NegCheck, marks: &[u32]) -> bool {
+    let mark = |r: RelId| marks.get(r.index()).copied().unwrap_or(0);
+    let ranges: Vec<Range> = check
+        .slot_rels
+        .iter()
+        .enumerate()
+        .map(|(j, &r)| {
+            if j == check.delta_slot {
+                Range { lo: mark(r), hi: db.rel(r).len() as u32, direct: false }
+            } else {
+                Range { lo: 0, hi: mark(r).min(db.rel(r).len() as u32), direct: false }
+            }
+        })
+        .collect();
+    if ranges.iter().any(|r| r.lo >= r.hi) {
+        return false;
+    }
+    activate_indexes(db, &check.plan, &ranges);
+    let mut sink = Found(false);
+    let Db { interner, rels, .. } = db;
+    let mut cx = Ctx { rels, interner, builtins };
+    let n_vars = check.plan.steps.iter().fold(0, |n, s| n.max(step_max_var(s)));
+    run(&mut cx, &check.plan, &ranges, vec![ValueId::NONE; n_vars], &mut sink);
+    sink.0
+}
+
+fn step_max_var(s: &Step) -> usize {
+    let mut vs = Vec::new();
+    match s {
+        Step::Atom { args, .. } | Step::Neg { args, .. } | Step::Builtin { args, .. } => {
+            args.iter().for_each(|p| p.vars(&mut vs))
+        }
+        Step::Test { left, right, .. } => {
+            left.vars(&mut vs);
+            right.vars(&mut vs);
+        }
+        Step::Bind { target, expr } => {
+            target.vars(&mut vs);
+            expr.vars(&mut vs);
+        }
+    }
+    vs.into_iter().map(|v| v as usize + 1).max().unwrap_or(0)
 }
 
 /// Counters of one evaluation.

@@ -348,6 +348,10 @@ impl Engine {
             for p in &mut r.delta_plans {
                 eval::attach_indexes(&mut self.db, p);
             }
+            eval::attach_indexes(&mut self.db, &mut r.why_plan);
+            for c in r.neg_checks.iter_mut().flatten() {
+                eval::attach_indexes(&mut self.db, &mut c.plan);
+            }
         }
         self.compiled = true;
     }
@@ -382,19 +386,24 @@ impl Engine {
         stats
     }
 
-    /// Semi-naive continuation from the rows added since the last evaluation; a stratum that
-    /// negates a changed relation is recomputed from scratch together with all later strata.
+    /// Semi-naive continuation from the rows added since the last evaluation. A stratum that
+    /// negates a relation which gained tuples continues semi-naively too when no derivation
+    /// over the old rows relied on the absence of one of them (each rule's [`NegCheck`] join
+    /// finds such a derivation): its old conclusions all still hold, so only new ones can
+    /// follow, and the work is proportional to the new facts. Otherwise it is recomputed from
+    /// scratch together with all later strata.
     fn evaluate_incremental(&mut self) -> EvalStats {
         let mut stats = EvalStats::default();
         let budget = eval::Budget::new(&self.config);
         let n = self.db.rels.len();
         let marks: Vec<u32> = (0..n).map(|i| self.marks.get(i).copied().unwrap_or(0)).collect();
         let mut recompute = false;
-        for (si, s) in self.strata.iter().enumerate() {
-            if !recompute && s.negated.iter().any(|r| self.db.rel(*r).len() as u32 > marks[r.index()]) {
+        let strata = std::mem::take(&mut self.strata);
+        for (si, s) in strata.iter().enumerate() {
+            if !recompute && self.invalidated(s, &marks) {
                 recompute = true;
                 stats.recomputed_from = Some(si);
-                for later in &self.strata[si..] {
+                for later in &strata[si..] {
                     for r in &later.rels {
                         self.db.rel_mut(*r).keep_base_only();
                     }
@@ -409,8 +418,39 @@ impl Engine {
         if stats.stopped.is_some() {
             self.stopped = stats.stopped;
         }
+        self.strata = strata;
         self.finish();
         stats
+    }
+
+    /// Whether the tuples the negated relations of `s` gained since `marks` may retract one of
+    /// its conclusions.
+    fn invalidated(&mut self, s: &Stratum, marks: &[u32]) -> bool {
+        let grew = |db: &Db, r: RelId| db.rel(r).len() as u32 > marks[r.index()];
+        if !s.negated.iter().any(|r| grew(&self.db, *r)) {
+            return false;
+        }
+        for rid in &s.rules {
+            let Some(rule) = self.rules.get(rid.index()) else { continue };
+            let negs = rule.body.iter().filter_map(|l| match l {
+                program::Lit::Atom { rel, negated: true, .. } => Some(*rel),
+                _ => None,
+            });
+            for (rel, check) in negs.zip(&rule.neg_checks) {
+                if !grew(&self.db, rel) {
+                    continue;
+                }
+                match check {
+                    None => return true,
+                    Some(c) => {
+                        if eval::invalidates(&mut self.db, &self.builtins, c, marks) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
     }
 
     fn finish(&mut self) {
@@ -562,9 +602,18 @@ impl Engine {
 
     /// Every tuple of a relation, in insertion order.
     pub fn facts(&self, pred: &str) -> Vec<Vec<Value>> {
+        self.facts_from(pred, 0)
+    }
+
+    /// The tuples of a relation from position `start` on, in insertion order: after an
+    /// incremental evaluation that recomputed nothing (`EvalStats::recomputed_from` is
+    /// `None`), the tuples past the relation's earlier length are exactly the new ones.
+    pub fn facts_from(&self, pred: &str, start: usize) -> Vec<Vec<Value>> {
         let Some(&rel) = self.db.by_name.get(pred) else { return Vec::new() };
         let r = self.db.rel(rel);
-        (0..r.len() as u32).map(|row| r.row(row).iter().map(|v| self.db.interner.get(*v)).collect()).collect()
+        (start.min(r.len()) as u32..r.len() as u32)
+            .map(|row| r.row(row).iter().map(|v| self.db.interner.get(*v)).collect())
+            .collect()
     }
 
     /// The relation named `pred`, if used.

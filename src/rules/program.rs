@@ -3,7 +3,9 @@
 //! A plan is the body in evaluation order. The planner places a literal once it can run:
 //! tests (comparisons, negations, fully bound built-ins) as soon as their variables are bound,
 //! then the preferred atom (the delta atom of a semi-naive variant), then the positive atom
-//! with the most bound columns, then generating built-ins. A literal that can never run makes
+//! joined on the most bound variables (ties: the most bound columns, then the fewest free
+//! ones), then generating built-ins. An equation `k = ?x + c` with `k` and `c` bound binds
+//! `?x` (and is checked as written). A literal that can never run makes
 //! the rule unsafe (or violates a built-in's mode), reported with the variable's span.
 
 use crate::lang::ast::{self, ArithOp, CmpOp, Literal, Span, Term};
@@ -121,7 +123,27 @@ pub(crate) struct Rule {
     pub(crate) plan: Plan,
     /// `delta_plans[s]` starts from premise slot `s` when it can.
     pub(crate) delta_plans: Vec<Plan>,
+    /// One per negated relational literal: the join that finds the derivations which relied
+    /// on the absence of a tuple that has since been added (`None`: no such plan, so any
+    /// addition to the negated relation forces recomputation).
+    pub(crate) neg_checks: Vec<Option<NegCheck>>,
+    /// The body in its written order (each literal as soon as it can run): why-not reports
+    /// the first literal of this order that fails, so the report follows the text.
+    pub(crate) why_plan: Plan,
     pub(crate) clause: ast::Clause,
+}
+
+/// The body of a rule with one negated atom made positive (and read over the negated
+/// relation's new rows) and its other negated atoms dropped: a match is a derivation over the
+/// old rows that the new tuple may invalidate. Dropping the other negations only
+/// over-approximates, which is safe (it forces a recomputation that was not needed).
+#[derive(Clone, Debug)]
+pub(crate) struct NegCheck {
+    pub(crate) plan: Plan,
+    /// The relation of each premise slot of `plan`.
+    pub(crate) slot_rels: Vec<RelId>,
+    /// The slot of the formerly negated atom.
+    pub(crate) delta_slot: usize,
 }
 
 struct Lowerer<'a> {
@@ -231,11 +253,18 @@ fn lower_rule_inner(
     }
     let n_vars = var_names.len();
     let plan = plan_body(&lits, body, &var_names, None, builtins, &slot_lits)?;
+    let why_plan = plan_written(&lits, body, &var_names, builtins, &slot_lits)?;
     check_head(head, &head_pats, &plan, n_vars, &var_names)?;
     let delta_plans = slot_lits
         .iter()
         .map(|&i| plan_body(&lits, body, &var_names, Some(i), builtins, &slot_lits))
         .collect::<Result<Vec<_>, _>>()?;
+    let neg_checks = lits
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| matches!(l, Lit::Atom { negated: true, .. }))
+        .map(|(i, _)| neg_check(&lits, body, &var_names, i, builtins))
+        .collect();
     Ok(Rule {
         id: RuleId(u32::MAX),
         head_rel,
@@ -246,8 +275,41 @@ fn lower_rule_inner(
         slot_lits,
         plan,
         delta_plans,
+        neg_checks,
+        why_plan,
         clause,
     })
+}
+
+/// The [`NegCheck`] of negated literal `i`.
+fn neg_check(lits: &[Lit], src: &[Literal], names: &[String], i: usize, builtins: &Builtins) -> Option<NegCheck> {
+    let Lit::Atom { rel, args, negated: true } = &lits[i] else { return None };
+    let mut lits2 = Vec::new();
+    let mut src2 = Vec::new();
+    let mut at = 0;
+    for (j, l) in lits.iter().enumerate() {
+        if j == i {
+            at = lits2.len();
+            lits2.push(Lit::Atom { rel: *rel, args: args.clone(), negated: false });
+        } else if matches!(l, Lit::Atom { negated: true, .. }) {
+            continue;
+        } else {
+            lits2.push(l.clone());
+        }
+        src2.push(src[j].clone());
+    }
+    let slot_lits: Vec<usize> =
+        (0..lits2.len()).filter(|&j| matches!(lits2[j], Lit::Atom { negated: false, .. })).collect();
+    let slot_rels = slot_lits
+        .iter()
+        .map(|&j| match &lits2[j] {
+            Lit::Atom { rel, .. } => *rel,
+            _ => *rel,
+        })
+        .collect();
+    let delta_slot = slot_lits.iter().position(|&j| j == at)?;
+    let plan = plan_body(&lits2, &src2, names, Some(at), builtins, &slot_lits).ok()?;
+    Some(NegCheck { plan, slot_rels, delta_slot })
 }
 
 fn check_head(
@@ -301,12 +363,44 @@ fn arith_bound(p: &Pat, bound: &[bool]) -> bool {
     vs.iter().all(|&v| bound[v as usize])
 }
 
+/// How good a positive atom is as the next step of a plan (greater is better).
+type Score = (usize, usize, std::cmp::Reverse<usize>);
+
+fn has_var(p: &Pat) -> bool {
+    let mut vs = Vec::new();
+    p.vars(&mut vs);
+    !vs.is_empty()
+}
+
 /// Orders the body into a plan; `prefer` is a body index to place as early as possible.
 fn plan_body(
     lits: &[Lit],
     src: &[Literal],
     names: &[String],
     prefer: Option<usize>,
+    builtins: &Builtins,
+    slot_lits: &[usize],
+) -> Result<Plan, RulesError> {
+    plan_ordered(lits, src, names, prefer, false, builtins, slot_lits)
+}
+
+/// The body in written order: at each step the first literal that can run.
+fn plan_written(
+    lits: &[Lit],
+    src: &[Literal],
+    names: &[String],
+    builtins: &Builtins,
+    slot_lits: &[usize],
+) -> Result<Plan, RulesError> {
+    plan_ordered(lits, src, names, None, true, builtins, slot_lits)
+}
+
+fn plan_ordered(
+    lits: &[Lit],
+    src: &[Literal],
+    names: &[String],
+    prefer: Option<usize>,
+    written: bool,
     builtins: &Builtins,
     slot_lits: &[usize],
 ) -> Result<Plan, RulesError> {
@@ -326,25 +420,42 @@ fn plan_body(
                 Lit::Cmp { op: CmpOp::Eq, left, right } => {
                     (all_bound(left, bound) && arith_bound(right, bound))
                         || (all_bound(right, bound) && arith_bound(left, bound))
+                        || (all_bound(left, bound) && invert(left, right, bound).is_some())
+                        || (all_bound(right, bound) && invert(right, left, bound).is_some())
                 }
                 Lit::Cmp { left, right, .. } => all_bound(left, bound) && all_bound(right, bound),
                 Lit::Atom { .. } => false,
             }
         };
-        let atom_ready = |i: usize, bound: &[bool]| -> Option<usize> {
+        // the atom joined on the most bound variables (a probe, not a scan), then with the
+        // most bound columns, then with the fewest free ones (the narrower probe)
+        let atom_ready = |i: usize, bound: &[bool]| -> Option<Score> {
             match &lits[i] {
                 Lit::Atom { negated: false, args, .. } if args.iter().all(|p| arith_bound(p, bound)) => {
-                    Some(args.iter().filter(|p| all_bound(p, bound)).count())
+                    let b = args.iter().filter(|p| all_bound(p, bound)).count();
+                    let joined = args.iter().filter(|p| all_bound(p, bound) && has_var(p)).count();
+                    Some((joined, b, std::cmp::Reverse(args.len() - b)))
                 }
                 _ => None,
             }
         };
-        let pick = remaining
-            .iter()
-            .position(|&i| ready_test(i, &bound))
+        let generates = |i: usize, bound: &[bool]| match &lits[i] {
+            Lit::Builtin { id, args, negated: false } => {
+                builtin_ready(*id, args, bound, builtins) && args.iter().all(|p| arith_bound(p, bound))
+            }
+            _ => false,
+        };
+        let in_order = || {
+            remaining
+                .iter()
+                .position(|&i| ready_test(i, &bound) || atom_ready(i, &bound).is_some() || generates(i, &bound))
+        };
+        let pick = if written { in_order() } else { None };
+        let pick = pick
+            .or_else(|| remaining.iter().position(|&i| ready_test(i, &bound)))
             .or_else(|| remaining.iter().position(|&i| Some(i) == prefer && atom_ready(i, &bound).is_some()))
             .or_else(|| {
-                let mut best: Option<(usize, usize)> = None;
+                let mut best: Option<(usize, Score)> = None;
                 for (k, &i) in remaining.iter().enumerate() {
                     if let Some(score) = atom_ready(i, &bound) {
                         if best.is_none_or(|(_, s)| score > s) {
@@ -378,6 +489,21 @@ fn plan_body(
             }
             Lit::Cmp { op, left, right } => {
                 let (lb, rb) = (all_bound(left, &bound), all_bound(right, &bound));
+                let inverted = match (op, lb, rb) {
+                    (CmpOp::Eq, true, false) if !arith_bound(right, &bound) => invert(left, right, &bound),
+                    (CmpOp::Eq, false, true) if !arith_bound(left, &bound) => invert(right, left, &bound),
+                    _ => None,
+                };
+                if let Some((x, expr)) = inverted {
+                    // `k = ?x + c`: bind ?x = k - c, then check the equation as written
+                    let bind = Step::Bind { target: Pat::Var(x), expr };
+                    bind_step(&bind, &mut bound);
+                    steps.push(bind);
+                    order.push(i);
+                    steps.push(Step::Test { op: *op, left: left.clone(), right: right.clone() });
+                    order.push(i);
+                    continue;
+                }
                 match (op, lb, rb) {
                     (CmpOp::Eq, true, false) => Step::Bind { target: right.clone(), expr: left.clone() },
                     (CmpOp::Eq, false, true) => Step::Bind { target: left.clone(), expr: right.clone() },
@@ -390,6 +516,36 @@ fn plan_body(
         order.push(i);
     }
     Ok(Plan { steps, lits: order })
+}
+
+/// `known = ?x + c` (or `?x - c`, `c + ?x`, `c - ?x`) with `known` and `c` bound and `?x`
+/// not: `?x` and the expression that computes it from `known`.
+fn invert(known: &Pat, arith: &Pat, bound: &[bool]) -> Option<(u32, Pat)> {
+    let Pat::Arith(op, a, b) = arith else { return None };
+    let free = |p: &Pat| matches!(p, Pat::Var(v) if !bound[*v as usize]);
+    let k = Box::new(known.clone());
+    match (op, free(a), free(b)) {
+        (ArithOp::Add, true, false) if all_bound(b, bound) => {
+            Some((var_of(a)?, Pat::Arith(ArithOp::Sub, k, b.clone())))
+        }
+        (ArithOp::Sub, true, false) if all_bound(b, bound) => {
+            Some((var_of(a)?, Pat::Arith(ArithOp::Add, k, b.clone())))
+        }
+        (ArithOp::Add, false, true) if all_bound(a, bound) => {
+            Some((var_of(b)?, Pat::Arith(ArithOp::Sub, k, a.clone())))
+        }
+        (ArithOp::Sub, false, true) if all_bound(a, bound) => {
+            Some((var_of(b)?, Pat::Arith(ArithOp::Sub, a.clone(), k)))
+        }
+        _ => None,
+    }
+}
+
+fn var_of(p: &Pat) -> Option<u32> {
+    match p {
+        Pat::Var(v) => Some(*v),
+        _ => None,
+    }
 }
 
 fn builtin_ready(id: BuiltinId, args: &[Pat], bound: &[bool], builtins: &Builtins) -> bool {

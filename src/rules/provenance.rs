@@ -355,7 +355,8 @@ impl Engine {
     }
 
     /// Why `atom` does not hold: for each rule whose head unifies with it, the first body
-    /// literal that fails under the best partial binding.
+    /// literal that fails under the best partial binding, the body taken in its written order
+    /// (so the closest failing condition is the one a reader of the rule meets first).
     pub fn why_not(&mut self, atom: &Atom) -> Result<WhyNot, RulesError> {
         if !self.evaluated || !self.compiled {
             self.evaluate();
@@ -401,12 +402,12 @@ impl Engine {
                 continue;
             }
             let ranges: Vec<Range> = rule.slot_rels.iter().map(|r| Range::full(self.db.rel(*r))).collect();
-            super::eval::activate_indexes(&mut self.db, &rule.plan, &ranges);
+            super::eval::activate_indexes(&mut self.db, &rule.why_plan, &ranges);
             let mut sink = Deepest { budget, deepest: 0, best: binding.clone(), found: false, exhausted: false };
             {
                 let Db { interner, rels, .. } = &mut self.db;
                 let mut cx = Ctx { rels, interner, builtins: &self.builtins };
-                super::eval::run(&mut cx, &rule.plan, &ranges, binding, &mut sink);
+                super::eval::run(&mut cx, &rule.why_plan, &ranges, binding, &mut sink);
             }
             let interner = &self.db.interner;
             let bound: Vec<(String, String)> = rule
@@ -426,7 +427,7 @@ impl Engine {
             let (failed_literal, literal_text, literal) = if sink.found {
                 (None, None, None)
             } else {
-                let li = rule.plan.lits.get(sink.deepest).copied();
+                let li = rule.why_plan.lits.get(sink.deepest).copied();
                 let lit = li.and_then(|i| rule.clause.body.get(i));
                 let text = lit.map(|l| {
                     let sub = |name: &str| bound.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone());

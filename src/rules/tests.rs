@@ -235,7 +235,10 @@ fn arithmetic_and_comparisons() {
          ?- len(?x, ?l), ?y = ?l - 1, ?y > 1.
          ?- len(?x, ?l), ?z = ?l / 0.
          ?- next(a, ?n).
-         ?- len(?x, ?l), ?l > ?x.",
+         ?- len(?x, ?l), ?l > ?x.
+         before(?x, ?p) :- len(?x, ?l), ?l = ?p + 1.
+         ?- before(?x, ?p).
+         ?- len(?x, ?l), 5 - ?m = ?l.",
         "?- double(?x, ?d).
            ?x = a, ?d = 4
            ?x = b, ?d = 7
@@ -256,7 +259,15 @@ fn arithmetic_and_comparisons() {
          ?- next(a, ?n).
            ?n = 3
          ?- len(?x, ?l), ?l > ?x.
-           no",
+           no
+         ?- before(?x, ?p).
+           ?x = a, ?p = 1
+           ?x = b, ?p = 2.5
+           ?x = c, ?p = -2.5
+         ?- len(?x, ?l), 5 - ?m = ?l.
+           ?x = a, ?l = 2, ?m = 3
+           ?x = b, ?l = 3.5, ?m = 1.5
+           ?x = c, ?l = -1.5, ?m = 6.5",
     );
 }
 
@@ -507,6 +518,45 @@ fn incremental_recomputes_from_a_stratum_with_changed_negation() {
     assert_eq!(e.model(), e.naive_model());
 }
 
+/// Causality over time-indexed facts, as the analyzer's rules have it: each step's new facts
+/// negate only tuples of that step, which no earlier conclusion relied on being absent.
+const TIMED: &str = "
+    fl(?t, ?f) :- holds(?t, ?f).
+    fl(?t, clear(?p)) :- step(?t), piece(?p), not covered(?t, ?p).
+    covered(?t, ?p) :- holds(?t, on(?x, ?p)).
+    became(?t, ?f) :- fl(?t, ?f), next(?tp, ?t), not fl(?tp, ?f).
+    since(0, ?f, 0) :- fl(0, ?f).
+    since(?t, ?f, ?t) :- became(?t, ?f).
+    since(?t, ?f, ?t0) :- since(?tp, ?f, ?t0), next(?tp, ?t), fl(?t, ?f).
+    piece(a). piece(b). step(0). holds(0, on(a, b)).";
+
+#[test]
+fn incremental_negation_of_new_time_steps_is_not_recomputed() {
+    let mut e = engine();
+    e.load(&parse(TIMED)).unwrap();
+    e.evaluate();
+    for t in 1..40u32 {
+        let on = if t % 3 == 0 { "on(b, a)" } else { "on(a, b)" };
+        let src = format!("step({t}). next({}, {t}). holds({t}, {on}). holds({t}, at(a, {t})).", t - 1);
+        let atoms: Vec<ast::Atom> = parse(&src)
+            .items
+            .into_iter()
+            .filter_map(|i| match i {
+                Item::Clause(c) => Some(c.head),
+                _ => None,
+            })
+            .collect();
+        let stats = e.add_facts(&atoms).unwrap();
+        assert_eq!(stats.recomputed_from, None, "step {t}");
+        // the work is the new step's, not the history's
+        assert!(stats.derived < 20, "step {t} derived {}", stats.derived);
+    }
+    assert_eq!(e.model(), e.naive_model());
+    assert!(e.lookup(&atom("became(3, on(b, a)).")).is_some());
+    assert!(e.lookup(&atom("became(4, clear(b)).")).is_none());
+    assert!(e.lookup(&atom("became(4, on(a, b)).")).is_some());
+}
+
 #[test]
 fn values_print_in_facts_syntax() {
     let v = Value::Compound(
@@ -545,6 +595,10 @@ fn strange_inputs_do_not_panic() {
 
 // ---- property tests: incremental == from scratch == naive --------------------------------
 
+/// Facts arrive in this many batches: the first before the first evaluation, each later one
+/// as an incremental addition.
+const BATCHES: usize = 6;
+
 /// Relations of random programs: name, arity, stratum level (-1: base only).
 const RELS: [(&str, usize, i32); 7] =
     [("e", 2, -1), ("f", 2, -1), ("g", 3, -1), ("p", 2, 0), ("q", 2, 0), ("r", 3, 1), ("s", 2, 2)];
@@ -564,7 +618,7 @@ struct RawRule {
     head: usize,
     head_args: Vec<u8>,
     body: Vec<(usize, Vec<u8>)>,
-    neg: Option<(usize, Vec<u8>)>,
+    negs: Vec<(usize, Vec<u8>)>,
     cmp: Option<(u8, u8, u8)>,
 }
 
@@ -574,10 +628,10 @@ fn raw_rule() -> impl Strategy<Value = RawRule> {
         0..4usize,
         prop::collection::vec(0..4u8, 3),
         prop::collection::vec(atom.clone(), 1..=3),
-        prop::option::of(atom),
+        prop::collection::vec(atom, 0..=2),
         prop::option::weighted(0.5, (0..6u8, 0..4u8, 0..4u8)),
     )
-        .prop_map(|(head, head_args, body, neg, cmp)| RawRule { head, head_args, body, neg, cmp })
+        .prop_map(|(head, head_args, body, negs, cmp)| RawRule { head, head_args, body, negs, cmp })
 }
 
 /// The text of a stratified, safe rule made from the raw choices.
@@ -623,7 +677,7 @@ fn rule_text(r: &RawRule) -> String {
             }
         });
     }
-    if let Some((p, args)) = &r.neg {
+    for (p, args) in &r.negs {
         let (name, arity, _) = RELS[lower[p % lower.len()]];
         let args: Vec<String> =
             args[..arity].iter().map(|&a| if a < 4 { pick(a, &bound) } else { arg_text(a) }).collect();
@@ -634,7 +688,7 @@ fn rule_text(r: &RawRule) -> String {
 }
 
 fn raw_fact() -> impl Strategy<Value = (usize, Vec<u8>, usize)> {
-    (prop::sample::select(vec![0usize, 1, 2, 3]), prop::collection::vec(0..4u8, 3), 0..3usize)
+    (prop::sample::select(vec![0usize, 1, 2, 3]), prop::collection::vec(0..4u8, 3), 0..BATCHES)
 }
 
 fn fact_text((rel, args, _): &(usize, Vec<u8>, usize)) -> String {
@@ -688,7 +742,7 @@ proptest! {
         inc.load(&parse(&format!("{} {}", rules_text.join("\n"), batch(0)))).unwrap();
         inc.evaluate();
         prop_assert_eq!(inc.model(), inc.naive_model());
-        for b in 1..3 {
+        for b in 1..BATCHES {
             let atoms: Vec<ast::Atom> = parse(&batch(b)).items.into_iter().filter_map(|i| match i {
                 Item::Clause(c) => Some(c.head),
                 _ => None,
@@ -698,7 +752,7 @@ proptest! {
         }
         check_proofs(&inc);
         let mut scratch = engine();
-        let all: Vec<String> = (0..3).map(batch).collect();
+        let all: Vec<String> = (0..BATCHES).map(batch).collect();
         scratch.load(&parse(&format!("{} {}", rules_text.join("\n"), all.join(" ")))).unwrap();
         scratch.evaluate_from_scratch();
         prop_assert_eq!(nonempty(scratch.model()), nonempty(inc.model()));
