@@ -140,7 +140,6 @@ struct Builder<'a> {
     lib: &'a Library,
     net: Network,
     by_text: HashMap<String, InstanceId>,
-    since: HashMap<(u32, String), u32>,
     candidates: Vec<Candidate>,
     /// Instances whose uses still need resolving.
     pending: Vec<InstanceId>,
@@ -148,14 +147,6 @@ struct Builder<'a> {
 
 /// Build the network for the goal fact's proof. `selected` are the schemata in the program.
 pub fn build(engine: &Engine, lib: &Library, goal: &Proof, selected: &[usize]) -> Network {
-    let mut since = HashMap::new();
-    for row in engine.facts("since") {
-        if let [t, f, t0] = row.as_slice() {
-            if let (Some(t), Some(t0)) = (as_u32(&t.to_term()), as_u32(&t0.to_term())) {
-                since.insert((t, f.to_string()), t0);
-            }
-        }
-    }
     let mut candidates = Vec::new();
     for &i in selected {
         let s = &lib.schemata()[i];
@@ -170,7 +161,7 @@ pub fn build(engine: &Engine, lib: &Library, goal: &Proof, selected: &[usize]) -
             }
         }
     }
-    let mut b = Builder { engine, lib, net: Network::default(), by_text: HashMap::new(), since, candidates, pending: Vec::new() };
+    let mut b = Builder { engine, lib, net: Network::default(), by_text: HashMap::new(), candidates, pending: Vec::new() };
     let mut roots = Vec::new();
     b.walk(goal, None, &mut roots);
     b.net.roots = roots;
@@ -246,7 +237,7 @@ impl<'a> Builder<'a> {
             if let (Some(cur), [t, f]) = (current, args.as_slice()) {
                 if let Some(t) = as_u32(t) {
                     let fluent = f.to_string();
-                    let since = if pred == relations::BECAME { t } else { self.since.get(&(t, fluent.clone())).copied().unwrap_or(t) };
+                    let since = if pred == relations::BECAME { t } else { self.since(t, f) };
                     let inst = &mut self.net.instances[cur.0 as usize];
                     if !inst.uses.iter().any(|u| u.fluent == fluent && u.at == t) {
                         inst.uses.push(FluentUse { fluent, term: f.clone(), at: t, since, source: Source::Internal });
@@ -265,6 +256,20 @@ impl<'a> Builder<'a> {
         for q in &p.premises {
             self.walk(q, current, found);
         }
+    }
+
+    /// The step since which `fluent`, holding at `t`, has held: the `since(t, F, t0)` fact,
+    /// found by asking for `since(t, F, t')` from `t' = t` back (each a lookup of one ground
+    /// fact, so the cost is the fluent's age, not the episode's length).
+    fn since(&self, t: u32, fluent: &Term) -> u32 {
+        let ask = |t0: u32| {
+            let atom = crate::lang::ast::Atom::new(
+                relations::SINCE,
+                vec![Term::num(t as f64), fluent.clone(), Term::num(t0 as f64)],
+            );
+            self.engine.lookup(&atom).is_some()
+        };
+        (0..=t).rev().find(|&t0| ask(t0)).unwrap_or(t)
     }
 
     /// Decide the source of each fluent an instance used, adding achievers to the network.

@@ -9,10 +9,13 @@
 //!
 //! Incremental evaluation reuses the same rounds: the marks are the relation lengths at the end
 //! of the previous evaluation, so the first round of every stratum joins only against what is
-//! new. That is sound for monotone strata. A stratum that negates a relation which changed is
-//! recomputed: its relations and those of every later stratum drop their derived rows and are
-//! evaluated from scratch (from that stratum upward), because new facts there can retract
-//! conclusions.
+//! new. That is sound for monotone strata, and for a stratum whose negated relations gained
+//! only tuples no old derivation relied on being absent ([`invalidates`] looks for such a
+//! derivation with one join per negated literal, the literal made positive over the new rows:
+//! for time-indexed programs, where step t's facts only negate step t's conclusions, it finds
+//! none, so each step costs its own facts). Otherwise the stratum is recomputed: its relations
+//! and those of every later stratum drop their derived rows and are evaluated from scratch
+//! (from that stratum upward), because new facts there can retract conclusions.
 
 use super::builtin::Builtins;
 use super::program::{node_args, NegCheck, Pat, Plan, Rule, Step};
