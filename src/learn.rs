@@ -100,7 +100,7 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
     let goal_vars: Vec<Term> = args.iter().map(|_| g.var("goal")).collect();
     let goal = Term::app(concept.clone(), goal_vars.clone());
     g.node(proof, &goal, true);
-    g.finish(&concept, &goal, proof)
+    g.finish(&concept, &goal)
 }
 
 impl<'a> Ebg<'a> {
@@ -266,36 +266,78 @@ impl<'a> Ebg<'a> {
         self.achievers[k].for_joint |= by_joint;
     }
 
-    fn finish(mut self, concept: &str, goal: &Term, proof: &Proof) -> Result<Learned, LearnError> {
-        let _ = proof;
+    /// The learned schema: roles, operational conditions, canonical names, then the block.
+    fn finish(mut self, concept: &str, goal: &Term) -> Result<Learned, LearnError> {
         self.achievers.sort_by_key(|a| a.start);
         let goal = self.resolve(goal);
         let mains: Vec<usize> = (0..self.achievers.len()).filter(|&i| self.achievers[i].for_joint).collect();
-        let time: BTreeSet<String> = self.time.iter().flat_map(|v| {
-            let mut out = Vec::new();
-            vars_of(&self.resolve(&var(v)), &mut out);
-            out
-        }).collect();
-        let strip_time = |t: &Term, s: &Ebg| -> Term {
-            match s.resolve(t) {
-                Term::Compound(f, a, sp) if s.lib.schema(&f).is_some_and(|x| x.kind == SchemaKind::Task) && a.len() >= 2 => {
-                    if a.len() == 2 {
-                        Term::Sym(f, sp)
-                    } else {
-                        Term::Compound(f, a[2..].to_vec(), sp)
-                    }
+        let time = self.time_vars();
+        let roles = self.roles(&goal, &mains, &time);
+        let kept = self.operational(&roles, &time);
+        let names = self.canonical_names(concept, &goal, &roles, &kept);
+        let named = Named { names: &names, ebg: &self };
+        let role_names: Vec<String> = roles.iter().map(|v| names.get(v).cloned().unwrap_or_else(|| v.clone())).collect();
+        let name = format!("Make{concept}");
+        let goal_t = named.term(&goal);
+        let main_heads: Vec<Term> = mains.iter().map(|&m| named.term(&self.untimed_head(&self.achievers[m].head))).collect();
+        let constraints: Vec<Literal> = kept.iter().map(|l| named.literal(l)).collect();
+        let (items, hows, subgoals) = self.schema_items(&named, &mains, &main_heads, &goal_t, &role_names, &constraints);
+        let block = Block { kind: "schema".into(), name: name.clone(), items, span: Span::default() };
+        let text = crate::lang::print(&Module { items: vec![Item::Block(block.clone())] });
+        let doc = crate::knowledge::Doc::parse(&format!("learned:{name}"), &text).map_err(|e| LearnError::Invalid(e.to_string()))?;
+        let b = doc.schema_blocks().next().cloned().ok_or_else(|| LearnError::Invalid("no schema block".into()))?;
+        let schema = Schema::read(&doc, &b).map_err(|e| LearnError::Invalid(e.to_string()))?;
+        let steps = self.step_lines(&hows, &subgoals, &main_heads);
+        Ok(Learned {
+            schema,
+            text,
+            goal: goal_t.to_string(),
+            roles: role_names.iter().map(|r| format!("?{r}")).collect(),
+            constraints: constraints.iter().map(|l| l.to_string()).collect(),
+            steps,
+        })
+    }
+
+    /// The variables that stand for steps (command numbers), resolved.
+    fn time_vars(&self) -> BTreeSet<String> {
+        self.time
+            .iter()
+            .flat_map(|v| {
+                let mut out = Vec::new();
+                vars_of(&self.resolve(&var(v)), &mut out);
+                out
+            })
+            .collect()
+    }
+
+    /// A task instance's head without its two step arguments (`Stack(p, q)` for `Stack(s, e, p, q)`).
+    fn untimed_head(&self, t: &Term) -> Term {
+        match self.resolve(t) {
+            Term::Compound(f, a, sp) if self.lib.schema(&f).is_some_and(|x| x.kind == SchemaKind::Task) && a.len() >= 2 => {
+                if a.len() == 2 {
+                    Term::Sym(f, sp)
+                } else {
+                    Term::Compound(f, a[2..].to_vec(), sp)
                 }
-                other => other,
             }
-        };
-        // roles: the goal's variables, then the main steps'
+            other => other,
+        }
+    }
+
+    /// The roles: the goal's variables, then the main steps', none of them a step.
+    fn roles(&self, goal: &Term, mains: &[usize], time: &BTreeSet<String>) -> Vec<String> {
         let mut roles: Vec<String> = Vec::new();
-        vars_of(&goal, &mut roles);
-        for &m in &mains {
-            vars_of(&strip_time(&self.achievers[m].head, &self), &mut roles);
+        vars_of(goal, &mut roles);
+        for &m in mains {
+            vars_of(&self.untimed_head(&self.achievers[m].head), &mut roles);
         }
         roles.retain(|v| !time.contains(v));
-        // constraints over the roles (and numbers the static facts give them)
+        roles
+    }
+
+    /// The operational conditions: static facts and comparisons over the roles (and the numbers
+    /// the static facts give them), nothing about time.
+    fn operational(&self, roles: &[String], time: &BTreeSet<String>) -> Vec<Literal> {
         let mut allowed: BTreeSet<String> = roles.iter().cloned().collect();
         let lits: Vec<Literal> = self.constraints.iter().map(|l| rename_literal(l, &mut |v| self.resolve(&var(v)))).collect();
         loop {
@@ -332,9 +374,14 @@ impl<'a> Ebg<'a> {
                 kept.push(l);
             }
         }
-        // canonical variable names
+        kept
+    }
+
+    /// Canonical variable names: the goal definition's own, then `p1`, `f1`, `n1`, `x1`, ... by
+    /// kind in order of first appearance.
+    fn canonical_names(&self, concept: &str, goal: &Term, roles: &[String], kept: &[Literal]) -> HashMap<String, String> {
         let mut names: HashMap<String, String> = HashMap::new();
-        if let Term::Compound(_, gargs, _) = &goal {
+        if let Term::Compound(_, gargs, _) = goal {
             let def_vars = self.definition_vars(concept);
             for (i, a) in gargs.iter().enumerate() {
                 if let Term::Var(v, _) = a {
@@ -343,16 +390,16 @@ impl<'a> Ebg<'a> {
                 }
             }
         }
-        let kinds = var_kinds(&kept);
+        let kinds = var_kinds(kept);
         let mut counters: HashMap<char, u32> = HashMap::new();
-        let mut order: Vec<String> = roles.clone();
+        let mut order: Vec<String> = roles.to_vec();
         for a in &self.achievers {
-            vars_of(&strip_time(&a.head, &self), &mut order);
+            vars_of(&self.untimed_head(&a.head), &mut order);
             for p in &a.provides {
                 vars_of(&self.resolve(p), &mut order);
             }
         }
-        for l in &kept {
+        for l in kept {
             order.extend(literal_vars(l));
         }
         for v in &order {
@@ -369,14 +416,19 @@ impl<'a> Ebg<'a> {
             }
             names.insert(v.clone(), name);
         }
-        let rn = |t: &Term, s: &Ebg| -> Term {
-            rename(&s.resolve(t), &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)))
-        };
-        let rn_lit = |l: &Literal| rename_literal(l, &mut |v| var(names.get(v).map(String::as_str).unwrap_or(v)));
-        let role_names: Vec<String> = roles.iter().map(|v| names.get(v).cloned().unwrap_or_else(|| v.clone())).collect();
-        let name = format!("Make{concept}");
-        let goal_t = rn(&goal, &self);
+        names
+    }
 
+    /// The schema block's items; the achievers the subgoals name (`hows`) and the subgoals.
+    fn schema_items(
+        &self,
+        named: &Named,
+        mains: &[usize],
+        main_heads: &[Term],
+        goal_t: &Term,
+        role_names: &[String],
+        constraints: &[Literal],
+    ) -> (Vec<Item>, Vec<Term>, Vec<(Term, Term)>) {
         let fact = |pred: &str, args: Vec<Term>| Item::Clause(Clause::fact(Atom::new(pred, args)));
         let mut items = vec![
             fact("doc", vec![Term::Str(format!("learned from episode {}: builds {goal_t}", self.x.episode), Span::default())]),
@@ -384,32 +436,10 @@ impl<'a> Ebg<'a> {
             fact("achieves", vec![goal_t.clone()]),
             fact("roles", role_names.iter().map(|r| var(r)).collect()),
         ];
-        let main_heads: Vec<Term> = mains.iter().map(|&m| rn(&strip_time(&self.achievers[m].head, &self), &self)).collect();
         let main_names: BTreeSet<String> = main_heads.iter().filter_map(|h| term_atom(h).map(|a| a.pred)).collect();
         items.push(fact("suggested_by", main_names.iter().map(|n| Term::sym(n.clone())).collect()));
-        items.push(fact("steps", main_heads.clone()));
-        let mut pres: Vec<Term> = Vec::new();
-        let mut subgoals: Vec<(Term, Term)> = Vec::new();
-        let mut effects: Vec<Term> = Vec::new();
-        for (i, a) in self.achievers.iter().enumerate() {
-            let how = rn(&strip_time(&a.head, &self), &self);
-            for p in &a.provides {
-                let f = rn(p, &self);
-                if mains.contains(&i) {
-                    if !effects.contains(&f) {
-                        effects.push(f);
-                    }
-                } else {
-                    if !subgoals.iter().any(|(g, h)| *g == f && *h == how) {
-                        subgoals.push((f.clone(), how.clone()));
-                    }
-                    // a fluent a main step consumes is its precondition
-                    if !pres.contains(&f) && self.main_consumes(&mains, p) {
-                        pres.push(f);
-                    }
-                }
-            }
-        }
+        items.push(fact("steps", main_heads.to_vec()));
+        let (pres, mut subgoals, effects) = self.links(named, mains);
         for p in &pres {
             items.push(fact("pre", vec![p.clone()]));
         }
@@ -417,22 +447,7 @@ impl<'a> Ebg<'a> {
         for e in dedupe_effects(&effects, &role_set) {
             items.push(fact("effect", vec![e]));
         }
-        // fluents the steps needed that held from the start in training: elsewhere they may
-        // have to be made true, by whatever makes such a fluent true (`any`)
-        let resources: Vec<Term> = self.lib.resources().to_vec();
-        let main_ids: Vec<InstanceId> = mains.iter().map(|&m| self.achievers[m].id).collect();
-        for (k, p) in &self.given {
-            if !main_ids.contains(k) {
-                continue;
-            }
-            let f = rn(p, &self);
-            let mut fv = Vec::new();
-            vars_of(&f, &mut fv);
-            let bound = fv.iter().all(|v| role_names.contains(v));
-            if bound && !resources.contains(&f) && !subgoals.iter().any(|(g, _)| *g == f) && !effects.contains(&f) {
-                subgoals.push((f, Term::sym("any")));
-            }
-        }
+        self.given_subgoals(named, mains, role_names, &effects, &mut subgoals);
         // one number per achiever: the fluents it makes true together
         let mut hows: Vec<Term> = Vec::new();
         for (f, how) in &subgoals {
@@ -447,22 +462,71 @@ impl<'a> Ebg<'a> {
             };
             items.push(fact("subgoal", vec![Term::num(k as f64), f.clone(), how.clone()]));
         }
-        let constraints: Vec<Literal> = kept.iter().map(rn_lit).collect();
         if !constraints.is_empty() {
             items.push(Item::Clause(Clause {
                 kind: ClauseKind::Rule,
                 head: Atom::new("applicable", role_names.iter().map(|r| var(r)).collect()),
-                body: constraints.clone(),
+                body: constraints.to_vec(),
                 span: Span::default(),
             }));
         }
-        let block = Block { kind: "schema".into(), name: name.clone(), items, span: Span::default() };
-        let text = crate::lang::print(&Module { items: vec![Item::Block(block.clone())] });
-        let doc = crate::knowledge::Doc::parse(&format!("learned:{name}"), &text).map_err(|e| LearnError::Invalid(e.to_string()))?;
-        let b = doc.schema_blocks().next().cloned().ok_or_else(|| LearnError::Invalid("no schema block".into()))?;
-        let schema = Schema::read(&doc, &b).map_err(|e| LearnError::Invalid(e.to_string()))?;
+        (items, hows, subgoals)
+    }
+
+    /// What the achievers make true: the main steps' effects, the other achievers' fluents as
+    /// subgoals (with the achiever as how), and the subgoals a main step consumes as its
+    /// preconditions.
+    fn links(&self, named: &Named, mains: &[usize]) -> (Vec<Term>, Vec<(Term, Term)>, Vec<Term>) {
+        let mut pres: Vec<Term> = Vec::new();
+        let mut subgoals: Vec<(Term, Term)> = Vec::new();
+        let mut effects: Vec<Term> = Vec::new();
+        for (i, a) in self.achievers.iter().enumerate() {
+            let how = named.term(&self.untimed_head(&a.head));
+            for p in &a.provides {
+                let f = named.term(p);
+                if mains.contains(&i) {
+                    if !effects.contains(&f) {
+                        effects.push(f);
+                    }
+                } else {
+                    if !subgoals.iter().any(|(g, h)| *g == f && *h == how) {
+                        subgoals.push((f.clone(), how.clone()));
+                    }
+                    // a fluent a main step consumes is its precondition
+                    if !pres.contains(&f) && self.main_consumes(mains, p) {
+                        pres.push(f);
+                    }
+                }
+            }
+        }
+        (pres, subgoals, effects)
+    }
+
+    /// Fluents the main steps needed that held from the start in training become subgoals
+    /// made true by whatever makes such a fluent true (`any`): elsewhere they may not hold.
+    fn given_subgoals(&self, named: &Named, mains: &[usize], role_names: &[String], effects: &[Term], subgoals: &mut Vec<(Term, Term)>) {
+        // fluents the steps needed that held from the start in training: elsewhere they may
+        // have to be made true, by whatever makes such a fluent true (`any`)
+        let resources: Vec<Term> = self.lib.resources().to_vec();
+        let main_ids: Vec<InstanceId> = mains.iter().map(|&m| self.achievers[m].id).collect();
+        for (k, p) in &self.given {
+            if !main_ids.contains(k) {
+                continue;
+            }
+            let f = named.term(p);
+            let mut fv = Vec::new();
+            vars_of(&f, &mut fv);
+            let bound = fv.iter().all(|v| role_names.contains(v));
+            if bound && !resources.contains(&f) && !subgoals.iter().any(|(g, _)| *g == f) && !effects.contains(&f) {
+                subgoals.push((f, Term::sym("any")));
+            }
+        }
+    }
+
+    /// The steps in words: each subgoal's achiever (or `make it true`), then the main steps.
+    fn step_lines(&self, hows: &[Term], subgoals: &[(Term, Term)], main_heads: &[Term]) -> Vec<String> {
         let mut steps: Vec<String> = Vec::new();
-        for how in &hows {
+        for how in hows {
             if let Term::Compound(a, f, _) = how {
                 if a == "any" && f.len() == 1 {
                     steps.push(format!("{}. if {} does not hold: make it true", steps.len() + 1, f[0]));
@@ -473,17 +537,10 @@ impl<'a> Ebg<'a> {
             let verb = if fl.len() > 1 { "do not hold" } else { "does not hold" };
             steps.push(format!("{}. if {} {verb}: {}", steps.len() + 1, fl.join(" and "), self.describe_step(how)));
         }
-        for h in &main_heads {
+        for h in main_heads {
             steps.push(format!("{}. {}", steps.len() + 1, self.describe_step(h)));
         }
-        Ok(Learned {
-            schema,
-            text,
-            goal: goal_t.to_string(),
-            roles: role_names.iter().map(|r| format!("?{r}")).collect(),
-            constraints: constraints.iter().map(|l| l.to_string()).collect(),
-            steps,
-        })
+        steps
     }
 
     fn main_consumes(&self, mains: &[usize], fluent: &Term) -> bool {
@@ -563,6 +620,21 @@ impl<'a> Ebg<'a> {
             .find(|c| c.head.pred == concept && c.kind != ClauseKind::Fact)
             .map(|c| c.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect())
             .unwrap_or_default()
+    }
+}
+
+/// Variables renamed to their canonical names (terms after resolving the substitution).
+struct Named<'n, 'a> {
+    names: &'n HashMap<String, String>,
+    ebg: &'n Ebg<'a>,
+}
+
+impl Named<'_, '_> {
+    fn term(&self, t: &Term) -> Term {
+        rename(&self.ebg.resolve(t), &mut |v| var(self.names.get(v).map(String::as_str).unwrap_or(v)))
+    }
+    fn literal(&self, l: &Literal) -> Literal {
+        rename_literal(l, &mut |v| var(self.names.get(v).map(String::as_str).unwrap_or(v)))
     }
 }
 

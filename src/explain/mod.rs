@@ -102,16 +102,55 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     // Suggestion: command kinds, then schemata through their `suggested_by` index.
     let kinds: BTreeSet<String> = ep.commands.iter().map(|c| command_kind(c).to_string()).collect();
     let selected: Vec<usize> = lib.suggestion_closure(&kinds).into_iter().collect();
+    let (mut engine, observations) = recognise(ep, lib, &selected, &model, &trace, config)?;
 
+    let n = ep.commands.len() as u32;
+    let mut x = Explanation {
+        episode: ep.name.clone(),
+        goal: goal.to_string(),
+        achieved: false,
+        unmet: None,
+        network: Network::default(),
+        commands: ep.command_text.clone(),
+        needed: Vec::new(),
+        not_needed: (1..=n).collect(),
+        pieces: Vec::new(),
+        observations,
+        trace: None,
+        suggested_schemata: selected.iter().map(|&i| lib.schemata()[i].id.0.clone()).collect(),
+        joints: Vec::new(),
+        goal_proof: None,
+    };
+    let Some(proof) = engine.lookup(&goal).and_then(|id| engine.proof(id)) else {
+        x.unmet = Some(closest_unmet(&mut engine, &goal, 0));
+        x.trace = Some(trace);
+        return Ok(x);
+    };
+    let network = network::build(&engine, lib, &proof, &selected);
+    x.joints = joints::joints(&network, lib, &ep.world, &model, &trace);
+    let needed_map = network::needed_commands(&network);
+    x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n).collect();
+    x.not_needed = (1..=n).filter(|t| !needed_map.contains_key(t)).collect();
+    x.pieces = result_pieces(&network, ep, &goal);
+    x.network = network;
+    x.achieved = true;
+    x.trace = Some(trace);
+    x.goal_proof = Some(proof);
+    Ok(x)
+}
+
+/// The rule engine over the suggested schemata, given the episode's facts command by command
+/// (or all at once), and what each evaluation activated.
+fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, trace: &Trace, config: ExplainConfig) -> Result<(Engine, Vec<Observation>), ExplainError> {
     let mut engine = Engine::new(Config::default());
     let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
-    for &i in &selected {
+    for &i in selected {
         clauses.extend(lib.schemata()[i].recognition_rules());
     }
     let refs: Vec<&crate::lang::ast::Clause> = clauses.iter().collect();
     engine.add_clauses(&refs)?;
 
-    let mut first = base::static_facts(&ep.world, &model);
+    let mut first = base::static_facts(&ep.world, model);
     first.extend(base::holds_facts(0, &trace.initial));
     engine.add_facts(&first)?;
     engine.evaluate();
@@ -163,34 +202,11 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         engine.add_facts(&[base::last_fact(0)])?;
         engine.evaluate();
     }
+    Ok((engine, observations))
+}
 
-    let goal_text = goal.to_string();
-    let commands = ep.command_text.clone();
-    let suggested_schemata = selected.iter().map(|&i| lib.schemata()[i].id.0.clone()).collect();
-    let Some(proof) = engine.lookup(&goal).and_then(|id| engine.proof(id)) else {
-        let unmet = closest_unmet(&mut engine, &goal, 0);
-        return Ok(Explanation {
-            episode: ep.name.clone(),
-            goal: goal_text,
-            achieved: false,
-            unmet: Some(unmet),
-            network: Network::default(),
-            not_needed: (1..=n).collect(),
-            needed: Vec::new(),
-            commands,
-            pieces: Vec::new(),
-            observations,
-            trace: Some(trace),
-            suggested_schemata,
-            joints: Vec::new(),
-            goal_proof: None,
-        });
-    };
-    let network = network::build(&engine, lib, &proof, &selected);
-    let joints = joints::joints(&network, lib, &ep.world, &model, &trace);
-    let needed_map = network::needed_commands(&network);
-    let needed: Vec<u32> = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n).collect();
-    let not_needed = (1..=n).filter(|t| !needed_map.contains_key(t)).collect();
+/// The pieces of the result: those bound in the goal's joints, and the goal's own.
+fn result_pieces(network: &Network, ep: &Episode, goal: &Atom) -> Vec<String> {
     let mut pieces: BTreeSet<String> = BTreeSet::new();
     for i in network.instances.iter().filter(|i| i.joint) {
         for (_, v) in &i.bindings {
@@ -206,22 +222,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
             }
         }
     }
-    Ok(Explanation {
-        episode: ep.name.clone(),
-        goal: goal_text,
-        achieved: true,
-        unmet: None,
-        network,
-        commands,
-        needed,
-        not_needed,
-        pieces: pieces.into_iter().collect(),
-        observations,
-        trace: Some(trace),
-        suggested_schemata,
-        joints,
-        goal_proof: Some(proof),
-    })
+    pieces.into_iter().collect()
 }
 
 /// What command t activated, and which of the suggestions it raised did not complete.

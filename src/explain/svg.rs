@@ -15,7 +15,7 @@
 //! Edges meeting one side of a box are spread along it in the order of their other ends.
 //! Text widths are estimated per character; every number is rounded to 0.1 px.
 
-use super::network::{InstanceId, Source};
+use super::network::{InstanceId, Network, Source};
 use crate::lang::ast::Literal;
 use crate::vocab::relations;
 use super::Explanation;
@@ -126,7 +126,19 @@ impl Diagram {
     fn build(&mut self, x: &Explanation) {
         let net = &x.network;
         let needed: BTreeSet<u32> = x.needed.iter().copied().collect();
-        // commands, row 0
+        let command_node = self.add_commands(x, &needed);
+        let (inst_node, instance_rows) = self.add_instances(net);
+        self.rows = 1 + instance_rows + 1;
+        let goal = self.add_goal(x);
+        self.add_covers(net, &command_node, &inst_node, &needed);
+        self.add_links(net, &command_node, &inst_node);
+        for r in &net.roots {
+            self.edges.push(Edge { from: inst_node[r], to: goal, kind: EdgeKind::Defines });
+        }
+    }
+
+    /// The commands, row 0; their nodes by command number.
+    fn add_commands(&mut self, x: &Explanation, needed: &BTreeSet<u32>) -> BTreeMap<u32, usize> {
         let mut command_node = BTreeMap::new();
         for (k, text) in x.commands.iter().enumerate() {
             let index = k as u32 + 1;
@@ -135,11 +147,13 @@ impl Diagram {
             command_node.insert(index, self.nodes.len());
             self.push(Kind::Command { index, needed: is_needed }, lines, format!("command {index}: {text}"), 0, (index, String::new()), is_needed);
         }
-        // instance rows
-        let is_task = |id: InstanceId| {
-            let i = net.get(id);
-            !i.joint && i.interval.is_some()
-        };
+        command_node
+    }
+
+    /// The instances: tasks by height over their task parts from row 1, joints above them by
+    /// height over their other parts; their nodes, and the number of rows they take.
+    fn add_instances(&mut self, net: &Network) -> (BTreeMap<InstanceId, usize>, usize) {
+        let is_task = |id: InstanceId| is_task(net, id);
         let mut task_h: BTreeMap<InstanceId, usize> = BTreeMap::new();
         let mut joint_h: BTreeMap<InstanceId, usize> = BTreeMap::new();
         for i in &net.instances {
@@ -169,7 +183,11 @@ impl Diagram {
                 n.span = i.interval;
             }
         }
-        self.rows = 1 + task_rows + joint_rows + 1;
+        (inst_node, task_rows + joint_rows)
+    }
+
+    /// The goal, in the top row.
+    fn add_goal(&mut self, x: &Explanation) -> usize {
         let goal_row = self.rows - 1;
         let mut goal_lines = wrap(&x.goal, WRAP_INSTANCE);
         goal_lines.push(if x.achieved { "goal: reached".to_string() } else { "goal: NOT reached".to_string() });
@@ -179,15 +197,23 @@ impl Diagram {
         let goal = self.nodes.len();
         self.push(Kind::Goal, goal_lines, format!("goal {}", x.goal), goal_row, (0, String::new()), true);
 
-        // command -> the innermost instances covering it
-        for (&t, &c) in &command_node {
-            let covering: Vec<&super::Instance> = net.instances.iter().filter(|i| is_task(i.id) && i.interval.is_some_and(|(a, e)| a <= t && t <= e)).collect();
+        goal
+    }
+
+    /// Each command to the innermost task instances covering it.
+    fn add_covers(&mut self, net: &Network, command_node: &BTreeMap<u32, usize>, inst_node: &BTreeMap<InstanceId, usize>, needed: &BTreeSet<u32>) {
+        for (&t, &c) in command_node {
+            let covering: Vec<&super::Instance> = net.instances.iter().filter(|i| is_task(net, i.id) && i.interval.is_some_and(|(a, e)| a <= t && t <= e)).collect();
             let Some(span) = covering.iter().filter_map(|i| i.interval.map(|(a, e)| e - a)).min() else { continue };
             for i in covering.iter().filter(|i| i.interval.is_some_and(|(a, e)| e - a == span)) {
                 self.edges.push(Edge { from: c, to: inst_node[&i.id], kind: EdgeKind::Covers { needed: needed.contains(&t) } });
             }
         }
-        // parts, achievers, givens
+    }
+
+    /// Parts, achievers (and commands no schema accounts for), and one ellipse per given
+    /// fluent and user, at the user's left.
+    fn add_links(&mut self, net: &Network, command_node: &BTreeMap<u32, usize>, inst_node: &BTreeMap<InstanceId, usize>) {
         let mut givens: BTreeMap<usize, BTreeSet<(String, &'static str)>> = BTreeMap::new();
         let mut seen = BTreeSet::new();
         for i in &net.instances {
@@ -215,7 +241,6 @@ impl Diagram {
                 }
             }
         }
-        // one ellipse per given fluent and user, at the user's left
         for (user, fluents) in givens {
             let row = self.nodes[user].row;
             let mut shown = BTreeSet::new();
@@ -228,9 +253,6 @@ impl Diagram {
                 self.attached.entry(user).or_default().push(g);
                 self.edges.push(Edge { from: g, to: user, kind: EdgeKind::Uses });
             }
-        }
-        for r in &net.roots {
-            self.edges.push(Edge { from: inst_node[r], to: goal, kind: EdgeKind::Defines });
         }
     }
 
@@ -356,6 +378,21 @@ impl Diagram {
 
     fn write(&self, x: &Explanation) -> String {
         let mut s = String::new();
+        self.write_header(&mut s, x);
+        // edges, in the order built
+        let labels = self.write_edges(&mut s);
+        // nodes
+        for n in &self.nodes {
+            self.write_node(&mut s, n, x);
+        }
+        // edge labels last, nudged up off each other and off the boxes
+        self.write_labels(&mut s, labels);
+        s.push_str("</g>\n</svg>\n");
+        s
+    }
+
+    /// The root element, the arrow markers, the background, the title and the legend.
+    fn write_header(&self, s: &mut String, x: &Explanation) {
         let (w, h) = (f(self.width), f(self.height));
         let _ = writeln!(
             s,
@@ -388,7 +425,10 @@ impl Diagram {
             esc("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given (true from the start, or a static fit or dimension).")
         );
 
-        // edges, in the order built
+    }
+
+    /// Every edge; the achiever edges' labels (where, the fluents, the colour), to write last.
+    fn write_edges(&self, s: &mut String) -> Vec<(f64, f64, Vec<String>, &'static str)> {
         let ends = self.anchors();
         let mut labels: Vec<(f64, f64, Vec<String>, &'static str)> = Vec::new();
         s.push_str("<g class=\"edges\" fill=\"none\">\n");
@@ -424,12 +464,11 @@ impl Diagram {
         }
         s.push_str("</g>\n");
 
-        // nodes
-        for n in &self.nodes {
-            self.write_node(&mut s, n, x);
-        }
+        labels
+    }
 
-        // edge labels last, nudged up off each other and off the boxes
+    /// The achiever edges' fluents, each label moved up until it overlaps no box or label.
+    fn write_labels(&self, s: &mut String, labels: Vec<(f64, f64, Vec<String>, &'static str)>) {
         s.push_str("<g class=\"labels\" text-anchor=\"middle\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">\n");
         let mut taken: Vec<(f64, f64, f64, f64)> = self.nodes.iter().map(|n| (n.left(), n.top(), n.right(), n.bottom())).collect();
         for (lx, ly, lines, colour) in labels {
@@ -450,8 +489,6 @@ impl Diagram {
                 let _ = writeln!(s, r#"<text x="{}" y="{}" fill="{colour}">{}</text>"#, f(lx), f(ty), esc(line));
             }
         }
-        s.push_str("</g>\n</svg>\n");
-        s
     }
 
     /// Both ends of every edge. Edges meeting a box's top (or bottom) side are spread evenly
@@ -557,6 +594,12 @@ impl Diagram {
         }
         s.push_str("</g>\n");
     }
+}
+
+/// A task instance: one that covers commands (not a joint or definition).
+fn is_task(net: &Network, id: InstanceId) -> bool {
+    let i = net.get(id);
+    !i.joint && i.interval.is_some()
 }
 
 /// Whether an instance's condition is drawn as a given fact: a ground fact of three or more
