@@ -49,7 +49,21 @@ fn fact_span(ep: &Episode, doc: &Doc, pred: &str, piece: &str) -> crate::lang::a
 /// stratifiable), as `query` and `explain` will build it; an error points at the incoming
 /// clause it concerns (a negation on the cycle, when the program cannot be stratified).
 pub fn check_rules(knowledge: &Doc, incoming: &[Doc]) -> Result<(), LangError> {
-    let lib = crate::vocab::Library::from_docs(&[knowledge])?;
+    // Facts cannot make a program unsafe or unstratifiable; one fact of each predicate and
+    // arity still shows an arity clash. So the engine is built from the rules and those.
+    let mut seen = std::collections::HashSet::new();
+    let items = knowledge
+        .module
+        .items
+        .iter()
+        .filter(|i| match i {
+            Item::Clause(c) if c.body.is_empty() => seen.insert((c.head.pred.as_str(), c.head.args.len())),
+            _ => true,
+        })
+        .cloned()
+        .collect();
+    let program = Doc { file: knowledge.file.clone(), text: knowledge.text.clone(), module: crate::lang::ast::Module { items } };
+    let lib = crate::vocab::Library::from_docs(&[&program])?;
     let Err(e) = crate::explain::episode_engine(None, &lib) else { return Ok(()) };
     let full = e.to_string();
     let text = full.strip_prefix("the schema library's rules are not valid: ").unwrap_or(&full).to_string();

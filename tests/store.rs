@@ -214,3 +214,20 @@ fn a_writer_waits_for_a_reader_instead_of_failing_at_once() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     assert!(store_dump(&store).contains("fig5: "));
 }
+
+#[test]
+fn two_thousand_episodes_in_one_file_load_in_seconds_not_minutes() {
+    // a load once re-parsed the whole file for every episode: 2,000 took 73 s and 19 GB
+    let dir = scratch();
+    let file = dir.path().join("many.robbie");
+    let mut text = String::new();
+    for i in 0..2000 {
+        text.push_str(&format!("episode e{i} {{\n    piece(P, block(10, 10, 10)).\n    place(P, pose([0, 0, 5])).\n    command(1, open).\n}}\n"));
+    }
+    std::fs::write(&file, text).unwrap();
+    let started = std::time::Instant::now();
+    let run = robbie_at(&dir.path().join("store"), &["load", &file.display().to_string()]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("e1999"), "{}", &run.stdout[..200.min(run.stdout.len())]);
+    assert!(started.elapsed() < std::time::Duration::from_secs(20), "took {:?}", started.elapsed());
+}

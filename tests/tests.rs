@@ -6,6 +6,7 @@ mod demo;
 mod emulator;
 mod explain;
 mod explain_svg;
+mod fuzz;
 mod lang;
 mod learn;
 mod plan;

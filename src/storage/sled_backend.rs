@@ -266,7 +266,8 @@ fn open_retrying(dir: &Path, wait: Duration, repairing: bool) -> Result<SledStor
 }
 
 fn open_sled(dir: &Path, shown: &str) -> Result<sled::Db, StoreError> {
-    let config = sled::Config::new().path(dir);
+    // sled's default page cache is 1 GB; robbie's records are read once per command
+    let config = sled::Config::new().path(dir).cache_capacity(64 << 20);
     // sled is beta: some damaged files make it panic rather than return an error.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
