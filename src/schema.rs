@@ -14,6 +14,7 @@
 
 use crate::knowledge::Doc;
 use crate::lang::ast::{ArithOp, Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Span, Term};
+use crate::lang::term::term_atom;
 use crate::lang::LangError;
 use std::collections::BTreeSet;
 
@@ -104,7 +105,6 @@ impl Schema {
             subgoals: Vec::new(),
             block: b.clone(),
         };
-        let mut saw_roles = false;
         for item in &b.items {
             let c = match item {
                 Item::Clause(c) => c,
@@ -122,87 +122,9 @@ impl Schema {
                 s.rules.push(c.clone());
                 continue;
             }
-            let args = &c.head.args;
-            match c.head.pred.as_str() {
-                "doc" => match args.as_slice() {
-                    [Term::Str(text, _)] => s.doc = text.clone(),
-                    _ => return Err(err(c.head.span, "expected doc(\"text\")".into())),
-                },
-                "kind" => match args.as_slice() {
-                    [Term::Sym(k, _)] if k == "task" => s.kind = SchemaKind::Task,
-                    [Term::Sym(k, _)] if k == "joint" => s.kind = SchemaKind::Joint,
-                    _ => return Err(err(c.head.span, "expected kind(task) or kind(joint)".into())),
-                },
-                "roles" => {
-                    saw_roles = true;
-                    for a in args {
-                        match a {
-                            Term::Var(v, _) => s.roles.push(v.clone()),
-                            other => return Err(err(other.span(), format!("expected a role variable such as ?p, found {}", other.describe()))),
-                        }
-                    }
-                }
-                "suggested_by" => {
-                    for a in args {
-                        match a {
-                            Term::Sym(k, _) => s.suggested_by.push(k.clone()),
-                            other => return Err(err(other.span(), format!("expected a command kind or schema name, found {}", other.describe()))),
-                        }
-                    }
-                }
-                "steps" => {
-                    for a in args {
-                        s.steps.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a step such as PickUp(?p), found {}", a.describe())))?);
-                    }
-                }
-                "pre" => s.pre.extend(args.iter().cloned()),
-                "pre_not" => s.pre_not.extend(args.iter().cloned()),
-                "effect" => s.effects.extend(args.iter().cloned()),
-                "when" => {
-                    for a in args {
-                        s.when.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a condition such as hole(?p, ?h), found {}", a.describe())))?);
-                    }
-                }
-                "learned_from" => match args.as_slice() {
-                    [Term::Sym(e, _)] => s.learned_from = Some(e.clone()),
-                    _ => return Err(err(c.head.span, "expected learned_from(EPISODE)".into())),
-                },
-                "achieves" => match args.as_slice() {
-                    [g @ Term::Compound(..)] | [g @ Term::Sym(..)] => s.achieves = Some(g.clone()),
-                    _ => return Err(err(c.head.span, "expected achieves(Concept(?a, ...))".into())),
-                },
-                "subgoal" => match args.as_slice() {
-                    [Term::Num(k, _), f, how] if *k >= 1.0 && k.fract() == 0.0 => s.subgoals.push((*k as u32, f.clone(), how.clone())),
-                    _ => return Err(err(c.head.span, "expected subgoal(N, FLUENT, SCHEMA(..))".into())),
-                },
-                "transform" => match args.as_slice() {
-                    [from @ Term::Compound(f, fa, _), to @ Term::Compound(t, ta, _), Term::Compound(g, given, _)]
-                        if f == "from" && t == "to" && g == "given" && fa.len() == 2 && ta.len() == 2 =>
-                    {
-                        s.transform = Some((from.clone(), to.clone(), given.clone()))
-                    }
-                    _ => return Err(err(c.head.span, "expected transform(from(?piece, ?feature), to(?piece, ?feature), given(FLUENT, ...))".into())),
-                },
-                "offset" => {
-                    for a in args {
-                        match a {
-                            Term::Sym(v, _) if ["tx", "ty", "tz", "rx", "ry", "rz"].contains(&v.as_str()) => s.offsets.push(v.clone()),
-                            other => return Err(err(other.span(), format!("expected a joint variable tx, ty, tz, rx, ry or rz, found `{other}`"))),
-                        }
-                    }
-                }
-                "bounds" => match args.as_slice() {
-                    [Term::Sym(v, _), pat @ Term::Compound(f, fa, _)] if f == "travel" && fa.len() == 8 => s.bounds.push((v.clone(), pat.clone())),
-                    _ => return Err(err(c.head.span, "expected bounds(VARIABLE, travel(?q, ?h, ?p, ?s, ?lo, ?lo_kind, ?hi, ?hi_kind))".into())),
-                },
-                other => {
-                    return Err(err(
-                        c.head.span,
-                        format!("unknown schema declaration `{other}`; expected one of {}, or a rule defining {}(..)", DECLS.join(", "), b.name),
-                    ))
-                }
-            }
+            s.declare(doc, c)?;
         }
+        let saw_roles = b.items.iter().any(|i| matches!(i, Item::Clause(c) if c.kind == ClauseKind::Fact && c.head.pred == "roles"));
         if !saw_roles {
             return Err(err(b.span, format!("schema {} declares no roles(..)", b.name)));
         }
@@ -216,6 +138,93 @@ impl Schema {
             return Err(err(b.span, format!("joint schema {} is recognised by a rule, not by steps", b.name)));
         }
         Ok(s)
+    }
+
+    /// Take in one declaration (a fact of the block: `roles(..)`, `steps(..)`, ...).
+    fn declare(&mut self, doc: &Doc, c: &Clause) -> Result<(), LangError> {
+        let err = |span: Span, msg: String| doc.error(span, msg);
+        let s = self;
+        let name = &s.id.0;
+        let args = &c.head.args;
+        match c.head.pred.as_str() {
+            "doc" => match args.as_slice() {
+                [Term::Str(text, _)] => s.doc = text.clone(),
+                _ => return Err(err(c.head.span, "expected doc(\"text\")".into())),
+            },
+            "kind" => match args.as_slice() {
+                [Term::Sym(k, _)] if k == "task" => s.kind = SchemaKind::Task,
+                [Term::Sym(k, _)] if k == "joint" => s.kind = SchemaKind::Joint,
+                _ => return Err(err(c.head.span, "expected kind(task) or kind(joint)".into())),
+            },
+            "roles" => {
+                                for a in args {
+                    match a {
+                        Term::Var(v, _) => s.roles.push(v.clone()),
+                        other => return Err(err(other.span(), format!("expected a role variable such as ?p, found {}", other.describe()))),
+                    }
+                }
+            }
+            "suggested_by" => {
+                for a in args {
+                    match a {
+                        Term::Sym(k, _) => s.suggested_by.push(k.clone()),
+                        other => return Err(err(other.span(), format!("expected a command kind or schema name, found {}", other.describe()))),
+                    }
+                }
+            }
+            "steps" => {
+                for a in args {
+                    s.steps.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a step such as PickUp(?p), found {}", a.describe())))?);
+                }
+            }
+            "pre" => s.pre.extend(args.iter().cloned()),
+            "pre_not" => s.pre_not.extend(args.iter().cloned()),
+            "effect" => s.effects.extend(args.iter().cloned()),
+            "when" => {
+                for a in args {
+                    s.when.push(term_atom(a).ok_or_else(|| err(a.span(), format!("expected a condition such as hole(?p, ?h), found {}", a.describe())))?);
+                }
+            }
+            "learned_from" => match args.as_slice() {
+                [Term::Sym(e, _)] => s.learned_from = Some(e.clone()),
+                _ => return Err(err(c.head.span, "expected learned_from(EPISODE)".into())),
+            },
+            "achieves" => match args.as_slice() {
+                [g @ Term::Compound(..)] | [g @ Term::Sym(..)] => s.achieves = Some(g.clone()),
+                _ => return Err(err(c.head.span, "expected achieves(Concept(?a, ...))".into())),
+            },
+            "subgoal" => match args.as_slice() {
+                [Term::Num(k, _), f, how] if *k >= 1.0 && k.fract() == 0.0 => s.subgoals.push((*k as u32, f.clone(), how.clone())),
+                _ => return Err(err(c.head.span, "expected subgoal(N, FLUENT, SCHEMA(..))".into())),
+            },
+            "transform" => match args.as_slice() {
+                [from @ Term::Compound(f, fa, _), to @ Term::Compound(t, ta, _), Term::Compound(g, given, _)]
+                    if f == "from" && t == "to" && g == "given" && fa.len() == 2 && ta.len() == 2 =>
+                {
+                    s.transform = Some((from.clone(), to.clone(), given.clone()))
+                }
+                _ => return Err(err(c.head.span, "expected transform(from(?piece, ?feature), to(?piece, ?feature), given(FLUENT, ...))".into())),
+            },
+            "offset" => {
+                for a in args {
+                    match a {
+                        Term::Sym(v, _) if ["tx", "ty", "tz", "rx", "ry", "rz"].contains(&v.as_str()) => s.offsets.push(v.clone()),
+                        other => return Err(err(other.span(), format!("expected a joint variable tx, ty, tz, rx, ry or rz, found `{other}`"))),
+                    }
+                }
+            }
+            "bounds" => match args.as_slice() {
+                [Term::Sym(v, _), pat @ Term::Compound(f, fa, _)] if f == "travel" && fa.len() == 8 => s.bounds.push((v.clone(), pat.clone())),
+                _ => return Err(err(c.head.span, "expected bounds(VARIABLE, travel(?q, ?h, ?p, ?s, ?lo, ?lo_kind, ?hi, ?hi_kind))".into())),
+            },
+            other => {
+                return Err(err(
+                    c.head.span,
+                    format!("unknown schema declaration `{other}`; expected one of {}, or a rule defining {}(..)", DECLS.join(", "), name),
+                ))
+            }
+        }
+        Ok(())
     }
 
     /// The goal concept a learned schema achieves (`Concept`).
@@ -316,14 +325,6 @@ impl Schema {
             }
         }
         out
-    }
-}
-
-fn term_atom(t: &Term) -> Option<Atom> {
-    match t {
-        Term::Compound(f, args, sp) => Some(Atom { pred: f.clone(), args: args.clone(), span: *sp }),
-        Term::Sym(f, sp) => Some(Atom { pred: f.clone(), args: Vec::new(), span: *sp }),
-        _ => None,
     }
 }
 

@@ -11,7 +11,7 @@
 use crate::lang::ast::{Literal, Term};
 use crate::lang::term::match_term;
 use crate::rules::{Engine, Proof};
-use crate::schema::{SchemaId, SchemaKind};
+use crate::schema::{Schema, SchemaId, SchemaKind};
 use crate::vocab::{relations, Library};
 use std::collections::{BTreeMap, HashMap};
 
@@ -176,61 +176,7 @@ impl<'a> Builder<'a> {
     fn walk(&mut self, p: &Proof, current: Option<InstanceId>, found: &mut Vec<InstanceId>) {
         let (pred, args) = (&p.head.pred, p.head.arg_terms());
         if let Some(schema) = self.lib.schema(pred) {
-            let joint = schema.kind == SchemaKind::Joint;
-            let (interval, values) = if !joint && args.len() >= 2 {
-                (as_u32(&args[0]).zip(as_u32(&args[1])), args[2..].to_vec())
-            } else {
-                (None, args.clone())
-            };
-            if let Some(cur) = current {
-                let outer = &self.net.instances[cur.0 as usize];
-                // A recursive step of the same schema (Carry(7, 9) from Carry(7, 8)) is the
-                // same instance growing: merge it.
-                if outer.schema == schema.id {
-                    for (c, l) in p.conditions.iter().zip(&p.condition_literals) {
-                        self.net.instances[cur.0 as usize].add_condition(c, l);
-                    }
-                    for q in &p.premises {
-                        self.walk(q, current, found);
-                    }
-                    return;
-                }
-                // An instance outside the current one's commands is an anchor (the grasp a
-                // carry starts from), not a part.
-                if let (Some((a, e)), Some((s, t))) = (outer.interval, interval) {
-                    if s < a || t > e.max(a) {
-                        return;
-                    }
-                }
-            }
-            if let Some(&id) = self.by_text.get(&p.fact) {
-                found.push(id);
-                return;
-            }
-            let bindings = schema.roles.iter().cloned().zip(values.iter().map(|v| v.to_string())).collect();
-            let id = InstanceId(self.net.instances.len() as u32);
-            self.net.instances.push(Instance {
-                id,
-                schema: schema.id.clone(),
-                joint,
-                interval,
-                bindings,
-                text: p.fact.clone(),
-                parts: Vec::new(),
-                uses: Vec::new(),
-                conditions: p.conditions.clone(),
-                condition_literals: p.condition_literals.clone(),
-                proof: Some(p.clone()),
-            });
-            self.by_text.insert(p.fact.clone(), id);
-            self.pending.push(id);
-            found.push(id);
-            let mut parts = Vec::new();
-            for q in &p.premises {
-                self.walk(q, Some(id), &mut parts);
-            }
-            parts.dedup();
-            self.net.instances[id.0 as usize].parts = parts;
+            self.instance(p, schema, &args, current, found);
             return;
         }
         if pred == relations::FL || pred == relations::BECAME {
@@ -270,6 +216,67 @@ impl<'a> Builder<'a> {
             self.engine.lookup(&atom).is_some()
         };
         (0..=t).rev().find(|&t0| ask(t0)).unwrap_or(t)
+    }
+
+    /// A proof node of a schema instance: merged into the current instance (a recursive step
+    /// of the same schema), passed over (an anchor outside its commands), or a new instance
+    /// whose premises are walked for its parts.
+    fn instance(&mut self, p: &Proof, schema: &Schema, args: &[Term], current: Option<InstanceId>, found: &mut Vec<InstanceId>) {
+        let joint = schema.kind == SchemaKind::Joint;
+        let (interval, values) = if !joint && args.len() >= 2 {
+            (as_u32(&args[0]).zip(as_u32(&args[1])), args[2..].to_vec())
+        } else {
+            (None, args.to_vec())
+        };
+        if let Some(cur) = current {
+            let outer = &self.net.instances[cur.0 as usize];
+            // A recursive step of the same schema (Carry(7, 9) from Carry(7, 8)) is the
+            // same instance growing: merge it.
+            if outer.schema == schema.id {
+                for (c, l) in p.conditions.iter().zip(&p.condition_literals) {
+                    self.net.instances[cur.0 as usize].add_condition(c, l);
+                }
+                for q in &p.premises {
+                    self.walk(q, current, found);
+                }
+                return;
+            }
+            // An instance outside the current one's commands is an anchor (the grasp a
+            // carry starts from), not a part.
+            if let (Some((a, e)), Some((s, t))) = (outer.interval, interval) {
+                if s < a || t > e.max(a) {
+                    return;
+                }
+            }
+        }
+        if let Some(&id) = self.by_text.get(&p.fact) {
+            found.push(id);
+            return;
+        }
+        let bindings = schema.roles.iter().cloned().zip(values.iter().map(|v| v.to_string())).collect();
+        let id = InstanceId(self.net.instances.len() as u32);
+        self.net.instances.push(Instance {
+            id,
+            schema: schema.id.clone(),
+            joint,
+            interval,
+            bindings,
+            text: p.fact.clone(),
+            parts: Vec::new(),
+            uses: Vec::new(),
+            conditions: p.conditions.clone(),
+            condition_literals: p.condition_literals.clone(),
+            proof: Some(p.clone()),
+        });
+        self.by_text.insert(p.fact.clone(), id);
+        self.pending.push(id);
+        found.push(id);
+        let mut parts = Vec::new();
+        for q in &p.premises {
+            self.walk(q, Some(id), &mut parts);
+        }
+        parts.dedup();
+        self.net.instances[id.0 as usize].parts = parts;
     }
 
     /// Decide the source of each fluent an instance used, adding achievers to the network.

@@ -31,11 +31,11 @@ pub fn atom_term(a: &Atom) -> Term {
     Term::app(a.pred.clone(), a.args.clone())
 }
 
-/// The term as an atom, if it is a compound or a symbol.
+/// The term as an atom (with the term's span), if it is a compound or a symbol.
 pub fn term_atom(t: &Term) -> Option<Atom> {
     match t {
-        Term::Compound(f, a, _) => Some(Atom::new(f.clone(), a.clone())),
-        Term::Sym(f, _) => Some(Atom::new(f.clone(), Vec::new())),
+        Term::Compound(f, args, sp) => Some(Atom { pred: f.clone(), args: args.clone(), span: *sp }),
+        Term::Sym(f, sp) => Some(Atom { pred: f.clone(), args: Vec::new(), span: *sp }),
         _ => None,
     }
 }

@@ -410,20 +410,15 @@ impl Engine {
                 super::eval::run(&mut cx, &rule.why_plan, &ranges, binding, &mut sink);
             }
             let interner = &self.db.interner;
-            let bound: Vec<(String, String)> = rule
+            let best: Vec<(String, Value)> = rule
                 .var_names
                 .iter()
                 .zip(&sink.best)
                 .filter(|(_, v)| **v != ValueId::NONE)
-                .map(|(n, v)| (n.clone(), interner.get(*v).to_string()))
+                .map(|(n, v)| (n.clone(), interner.get(*v)))
                 .collect();
-            let values: std::collections::HashMap<String, Term> = rule
-                .var_names
-                .iter()
-                .zip(&sink.best)
-                .filter(|(_, v)| **v != ValueId::NONE)
-                .map(|(n, v)| (n.clone(), interner.get(*v).to_term()))
-                .collect();
+            let bound: Vec<(String, String)> = best.iter().map(|(n, v)| (n.clone(), v.to_string())).collect();
+            let values: std::collections::HashMap<String, Term> = best.iter().map(|(n, v)| (n.clone(), v.to_term())).collect();
             let (failed_literal, literal_text, literal) = if sink.found {
                 (None, None, None)
             } else {
