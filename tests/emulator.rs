@@ -175,3 +175,76 @@ fn the_open_fingers_cannot_reach_around_a_piece_wider_than_the_opening() {
     assert!(outcome(&j, 2).starts_with("closed on nothing"), "{}", outcome(&j, 2));
     check(&j, 2, &["empty", "gripper(closed)", "on(Slab, table)"], &["holding(Slab)"]);
 }
+
+#[test]
+fn json_steps_carry_the_gripper_and_the_events() {
+    let (j, code, err) = simulate("facts/paper/fig4.robbie");
+    assert_eq!(code, 0, "{err}");
+    let step = |i: usize| &j["steps"][i - 1];
+    // Closed across A's two faces normal to X (60 mm apart) at A's centre, approaching down.
+    let g = &step(2)["gripper"];
+    assert_eq!(g["holding"], "A");
+    assert!((g["opening"].as_f64().unwrap() - 60.0).abs() < 0.02, "{g}");
+    assert_eq!(g["pose"]["p"], serde_json::json!([-150.0, 0.0, 30.0]));
+    assert_eq!(g["pose"]["axis"], serde_json::json!([1.0, 0.0, 0.0]));
+    assert_eq!(g["pose"]["deg"], 180.0);
+    // Released, D falls onto B: an event; the fingers open wide.
+    assert_eq!(step(10)["gripper"]["opening"], 100.0);
+    assert_eq!(step(10)["gripper"]["holding"], serde_json::Value::Null);
+    let fell = &step(10)["events"][0];
+    assert_eq!((fell["event"].as_str(), fell["piece"].as_str(), fell["onto"].as_str()), (Some("fell"), Some("D"), Some("piece B")));
+    assert!((fell["distance"].as_f64().unwrap() - 20.0).abs() < 1e-6);
+    assert!(step(1)["events"].as_array().unwrap().is_empty());
+    // The headless peg is pushed until a fingertip touches the wheel, 5 mm short: the event
+    // names the finger.
+    let (j, code, err) = simulate("facts/examples/headless.robbie");
+    assert_eq!(code, 0, "{err}");
+    let stop = &j["steps"][17]["events"][0];
+    assert_eq!((stop["event"].as_str(), stop["body"].as_str(), stop["blocker"].as_str()), (Some("stopped"), Some("the first finger"), Some("piece C")));
+    assert!((stop["travelled"].as_f64().unwrap() - 45.0).abs() < 1e-6, "{stop}");
+}
+
+#[test]
+fn a_piece_held_at_the_start_on_purpose_is_not_floating() {
+    let world = |extra: &str| {
+        format!(
+            "episode held {{\n piece(Cube, block(30, 30, 30)).\n place(Cube, pose([0, 0, 100])).\n {extra}\n command(1, translate([0, 0, -1], 200)).\n command(2, open).\n}}\n"
+        )
+    };
+    let (_, code, err) = simulate_text(&world(""));
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("piece Cube rests on nothing at the start: it would fall 85.000 mm onto the table"), "{err}");
+    let (j, code, err) = simulate_text(&world("gripper_start(pose([0, 0, 100], rot(x, 180)), closed).\n start_holding(Cube)."));
+    assert_eq!(code, 0, "{err}");
+    // Lowered until the cube touches the table (85 mm), then released where it stands.
+    assert!(outcome(&j, 1).starts_with("stopped at contact with the table after 85.000"), "{}", outcome(&j, 1));
+    check(&j, 2, &["on(Cube, table)", "empty"], &[]);
+}
+
+/// Regression: figure 6 "assembled" in 9 commands by turning A over in place under C and D
+/// (the point gripper inside A, the stack left in the air). Neither a grasp of A from above
+/// (the gripper's body would end in the stack) nor from the side (C rests loose on A and would slide off
+/// the turn) is allowed now.
+#[test]
+fn the_nine_command_in_place_flip_of_figure_6_is_refused() {
+    let fig6 = std::fs::read_to_string(root().join("facts/paper/fig6.robbie")).unwrap();
+    let with = |grasp: &str| {
+        let cmds = format!(
+            "    command(1, move_to({grasp})).\n    command(2, close).\n    command(3, rotate([1, 0, 0], 180)).\n    command(4, open).\n\
+             command(5, move_to(pose([25, 0, 110], rot(x, 180)))).\n    command(6, close).\n\
+             command(7, move_to(pose([0, 0, 120], rot(x, 180)))).\n    command(8, translate([0, 0, -1], 50)).\n    command(9, open).\n}}\n"
+        );
+        let end = fig6.rfind('}').unwrap();
+        format!("{}{}", &fig6[..end], cmds.replace("}}", "}"))
+    };
+    let (j, code, err) = simulate_text(&with("pose([0, 0, 20], rot(x, 180))"));
+    assert_eq!(code, 5, "{err}");
+    // From above, the open fingers clear C (radius 40) but the palm, 45 mm up, meets D.
+    assert_eq!(outcome(&j, 1), "refused: the palm would end in piece D");
+    let side = "pose([0, 0, 20], rot(x, 90), rot(z, 90))";
+    let (j, code, err) = simulate_text(&with(side));
+    assert_eq!(code, 5, "{err}");
+    assert_eq!(outcome(&j, 2), "done");
+    assert!(outcome(&j, 3).starts_with("refused: C rests loose"), "{}", outcome(&j, 3));
+    check(&j, 9, &["on(A, table)", "on(C, A)"], &["facing(A, socket, up)", "inserted(D, shaft, A, socket, 20)"]);
+}

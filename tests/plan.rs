@@ -27,13 +27,15 @@ pub fn plan_world(kb: &Kb, ep: &robbie::Episode, lib: &Library) -> Plan {
 }
 
 /// Every plan replays in a fresh emulator: all commands execute (the insertion may stop at
-/// contact) and the goal holds at the end.
+/// contact), the brute-force physical check passes ([`crate::physics::physical`]) and the
+/// goal holds at the end.
 fn replays(ep: &robbie::Episode, lib: &Library, plan: &Plan) {
     let cmds: Vec<robbie::Command> = plan.commands.iter().map(|c| c.command.clone()).collect();
     let trace = robbie::simulate(&ep.world, &cmds).unwrap();
     for (i, s) in trace.steps.iter().enumerate() {
         assert!(!matches!(s.report.outcome, robbie::Outcome::Refused { .. } | robbie::Outcome::ClosedOnNothing { .. }), "command {} {}", i + 1, s.report);
     }
+    crate::physics::physical(&ep.world, &cmds).unwrap_or_else(|e| panic!("{e}"));
     let model = robbie::Model::build(&ep.world).unwrap();
     let last = trace.steps.last().map(|s| s.facts.clone()).unwrap_or(trace.initial.clone());
     assert!(robbie::goal_holds(&robbie::goal_rules(lib), &ep.world, &model, &last, ep.goal.as_ref().unwrap()).unwrap());

@@ -9,6 +9,7 @@ mod explain_svg;
 mod fuzz;
 mod lang;
 mod learn;
+mod physics;
 mod plan;
 mod query;
 mod render;

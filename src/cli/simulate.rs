@@ -89,6 +89,8 @@ fn print_json(ep: &Episode, trace: &Trace) {
                 "command": ep.command_text[i],
                 "outcome": s.report.to_string(),
                 "holding": holding(&s.facts),
+                "gripper": s.gripper.to_json(),
+                "events": s.report.events_json(s.gripper.holding.as_deref()),
                 "facts": s.facts.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
             })
         })

@@ -178,12 +178,78 @@ impl fmt::Display for StepReport {
     }
 }
 
-/// One command of a simulated episode: the command, its report and the state facts after it.
+/// One command of a simulated episode: the command, its report, the gripper and the state
+/// facts after it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceStep {
     pub command: Command,
     pub report: StepReport,
+    pub gripper: GripperState,
     pub facts: Vec<Atom>,
+}
+
+/// The gripper after a command: the hotspot pose, the distance between the pads and the
+/// held piece's name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GripperState {
+    pub hotspot: Pose,
+    pub opening: f64,
+    pub holding: Option<String>,
+}
+
+impl GripperState {
+    /// `{"pose": {"p": [x, y, z], "axis": [ax, ay, az], "deg": d}, "opening": mm, "holding":
+    /// name or null}`; the axis-angle as in pose terms (deg in [0, 180], axis [0, 0, 1] at 0),
+    /// numbers rounded to 1e-6.
+    pub fn to_json(&self) -> serde_json::Value {
+        let r6 = |x: f64| {
+            let y = (x * 1e6).round() / 1e6;
+            if y == 0.0 || !y.is_finite() { 0.0 } else { y }
+        };
+        let t = self.hotspot.translation.vector;
+        let (axis, deg) = match self.hotspot.rotation.axis_angle() {
+            Some((a, ang)) if r6(ang.to_degrees()) != 0.0 => {
+                let mut a = a.into_inner();
+                if r6(ang.to_degrees()) >= 180.0 && a.iter().copied().find(|c| c.abs() > 1e-9).is_some_and(|c| c < 0.0) {
+                    a = -a;
+                }
+                ([r6(a.x), r6(a.y), r6(a.z)], r6(ang.to_degrees()))
+            }
+            _ => ([0.0, 0.0, 1.0], 0.0),
+        };
+        serde_json::json!({
+            "pose": { "p": [r6(t.x), r6(t.y), r6(t.z)], "axis": axis, "deg": deg },
+            "opening": r6(self.opening),
+            "holding": self.holding,
+        })
+    }
+}
+
+impl StepReport {
+    /// The step's events as JSON objects: `{"event": "stopped", "body", "blocker",
+    /// "travelled", "requested"}` for a guarded move stopped at contact (body: the held
+    /// piece or a gripper part), `{"event": "carried", "piece"}` for each piece carried along
+    /// with the held one, `{"event": "fell", "piece", "distance", "onto"}` for each fall.
+    pub fn events_json(&self, holding: Option<&str>) -> Vec<serde_json::Value> {
+        let r6 = |x: f64| (x * 1e6).round() / 1e6;
+        let mut out = Vec::new();
+        if let Outcome::StoppedAtContact { travelled, requested, blocker, body } = &self.outcome {
+            out.push(serde_json::json!({
+                "event": "stopped",
+                "body": body.clone().or_else(|| holding.map(str::to_string)),
+                "blocker": blocker.to_string(),
+                "travelled": r6(*travelled),
+                "requested": r6(*requested),
+            }));
+        }
+        for c in &self.carried {
+            out.push(serde_json::json!({ "event": "carried", "piece": c }));
+        }
+        for f in &self.fallen {
+            out.push(serde_json::json!({ "event": "fell", "piece": f.name, "distance": r6(f.distance), "onto": f.onto.to_string() }));
+        }
+        out
+    }
 }
 
 /// A simulated episode: the initial state facts (t = 0) and one step per command (t = 1..n).
@@ -201,7 +267,12 @@ pub fn simulate(world: &World, commands: &[Command]) -> Result<Trace, SolidError
     for (i, cmd) in commands.iter().enumerate() {
         let report = emu.step(cmd);
         let t = u32::try_from(i + 1).unwrap_or(u32::MAX);
-        steps.push(TraceStep { command: cmd.clone(), report, facts: emu.state_facts(t) });
+        let gripper = GripperState {
+            hotspot: emu.hotspot,
+            opening: emu.jaws.opening(),
+            holding: emu.holding().map(|p| emu.name(p).to_string()),
+        };
+        steps.push(TraceStep { command: cmd.clone(), report, gripper, facts: emu.state_facts(t) });
     }
     Ok(Trace { initial, steps })
 }

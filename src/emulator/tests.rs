@@ -388,3 +388,74 @@ fn odd_inputs_are_outcomes_not_panics() {
     let trace = simulate(&world_of(vec![]), &[Command::Close, Command::Open]).expect("simulates");
     check_facts(&trace.steps[1].facts, &["empty(2)", "gripper(2, open)"], &[]);
 }
+
+// ---- loads, stability ------------------------------------------------------------------
+
+/// The hotspot pose of a side grasp approaching along +X at `(x, y, z)`: closing along -Y,
+/// the fingers' width vertical.
+fn side_along_x(x: f64, y: f64, z: f64) -> Pose {
+    Pose::from_parts(
+        nalgebra::Translation3::new(x, y, z),
+        UnitQuaternion::from_basis_unchecked(&[-Vector3::y(), -Vector3::z(), Vector3::x()]),
+    )
+}
+
+#[test]
+fn lifting_the_base_of_a_finished_assembly_carries_the_wheel_and_the_peg() {
+    let mut emu = Emulator::new(&paper_world()).expect("builds");
+    for (i, r) in run(&mut emu, &paper_commands()).iter().enumerate() {
+        assert!(matches!(r.outcome, Outcome::Done | Outcome::StoppedAtContact { .. }), "command {}: {r}", i + 1);
+    }
+    let before: Vec<Pose> = emu.poses().to_vec();
+    let r = run(&mut emu, &[mv(side_along_x(-100.0, -100.0, 20.0)), Command::Close, tr(z(), 50.0)]);
+    assert_done(&r[1]);
+    assert_done(&r[2]);
+    assert_eq!(emu.holding(), emu.find("A"));
+    let mut carried = r[2].carried.clone();
+    carried.sort();
+    assert_eq!(carried, ["C", "D"], "{}", r[2]);
+    assert!(r[2].fallen.is_empty(), "{}", r[2]);
+    for name in ["A", "C", "D"] {
+        let p = emu.find(name).expect("piece");
+        let moved = emu.pose(p).expect("pose").translation.vector - before[p.index()].translation.vector;
+        assert!((moved - Vector3::new(0.0, 0.0, 50.0)).norm() < 1e-9, "{name} moved {moved:?}");
+    }
+    check_facts(&emu.state_facts(1), &["on(1, C, A)", "inserted(1, D, shaft, A, socket, 20)", "holding(1, A)"], &["on(1, A, table)"]);
+    // Turning the load over would tip the loose wheel off: refused, nothing moves.
+    let held = emu.clone();
+    let r = emu.step(&Command::Rotate { axis: x(), degrees: 90.0 });
+    assert!(matches!(&r.outcome, Outcome::Refused { reason } if reason.starts_with("C rests loose")), "{r}");
+    assert_eq!(emu.poses(), held.poses());
+}
+
+#[test]
+fn an_open_that_would_leave_a_wheel_hanging_past_an_edge_is_refused() {
+    let mut emu = stacked_with(vec![]);
+    let r = run(&mut emu, &[mv(down(0.0, 0.0, 50.0)), Command::Close, mv(down(65.0, 0.0, 51.0))]);
+    assert_done(&r[1]);
+    assert_done(&r[2]);
+    let before = emu.clone();
+    // C (radius 40) centred 35 mm past A's edge (A's top spans -30..30): it would tip off.
+    let r = emu.step(&Command::Open);
+    let Outcome::Refused { reason } = &r.outcome else { panic!("{r}") };
+    assert_eq!(reason, "C would not stay on A: its centre is 35.000 mm outside its contact with A");
+    assert_eq!(emu.poses(), before.poses());
+    assert_eq!(emu.holding(), emu.find("C"));
+    // Centred 25 mm from A's middle it stays: released, it drops 1 mm onto A.
+    let r = run(&mut emu, &[mv(down(25.0, 0.0, 51.0)), Command::Open]);
+    assert_done(&r[1]);
+    check_facts(&emu.state_facts(2), &["on(2, C, A)", "empty(2)"], &[]);
+}
+
+#[test]
+fn the_approach_never_points_up() {
+    let mut emu = stacked_with(vec![]);
+    let up = rot_pose(150.0, 0.0, 100.0, Vector3::x(), 0.0);
+    let r = emu.step(&mv(up));
+    assert!(matches!(&r.outcome, Outcome::Refused { reason } if reason.contains("from below")), "{r}");
+    // From straight down, a turn of 120 degrees about X would carry the approach past horizontal.
+    let r = run(&mut emu, &[mv(down(150.0, 0.0, 100.0)), Command::Rotate { axis: x(), degrees: 120.0 }]);
+    assert_done(&r[0]);
+    assert!(matches!(&r[1].outcome, Outcome::Refused { reason } if reason.contains("point up")), "{}", r[1]);
+    assert_eq!(emu.hotspot(), &down(150.0, 0.0, 100.0));
+}
