@@ -146,62 +146,26 @@ pub(crate) fn inside_cell_point(c: &Cell, x: &Point3<f64>, eps: f64) -> bool {
     depth_prim_point(&c.base, x) > eps && c.holes.iter().all(|h| depth_prim_point(h, x) < -eps)
 }
 
-/// Width of a piece along the line through the hotspot's X (closing) axis: the extent of
-/// the material of its cells on that line.
-pub(crate) fn width_piece_line(cells: &[Cell], id: PieceId, hotspot: &Pose) -> f64 {
-    let a = Point3::from(hotspot.translation.vector);
-    let d = hotspot.rotation * Vector3::x();
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for c in cells.iter().filter(|c| c.piece == Some(id)) {
-        for (s0, s1) in material_cell_line(c, &a, &d, 0.0, 0.0) {
-            lo = lo.min(s0);
-            hi = hi.max(s1);
-        }
-    }
-    if lo <= hi {
-        hi - lo
-    } else {
-        0.0
-    }
-}
-
-/// The gripper as cells in the world: two fingers `gap` apart along the hotspot's X, a palm
-/// behind them (toward the hotspot's -Z) and a cylindrical wrist. Proportions are drawing
-/// choices, scaled by the maximum opening `m`.
-pub(crate) fn gripper_cells(hotspot: &Pose, gap: f64, m: f64) -> Vec<Cell> {
-    let t = 0.08 * m; // finger thickness
-    let len = 0.6 * m; // finger length, from the palm to the tips
-    let depth = 0.25 * m; // fingers and palm along Y
-    let palm = 0.12 * m;
-    let part = |size: Vector3<f64>, at: Vector3<f64>| Cell {
-        piece: None,
-        base: Prim { shape: Primitive::Block { size }, pose: hotspot * Pose::from_parts(Translation3::from(at), Default::default()) },
-        holes: Vec::new(),
-    };
-    let tip = 0.5 * t; // the tips reach a little past the hotspot
-    let x = gap / 2.0 + t / 2.0;
-    let wrist_len = 0.4 * m;
-    // fingers and wrist reach halfway into the (wider and deeper) palm, so that their ends
-    // there lie strictly inside it and are hidden
-    let finger = len + palm / 2.0;
-    let finger_z = tip - finger / 2.0;
-    let wrist = wrist_len + palm / 2.0;
-    vec![
-        part(Vector3::new(t, 0.8 * depth, finger), Vector3::new(-x, 0.0, finger_z)),
-        part(Vector3::new(t, 0.8 * depth, finger), Vector3::new(x, 0.0, finger_z)),
-        part(Vector3::new(gap + 2.5 * t, depth, palm), Vector3::new(0.0, 0.0, tip - len - palm / 2.0)),
-        Cell {
-            piece: None,
-            base: Prim {
-                shape: Primitive::Cylinder { radius: 0.1 * m, height: wrist },
-                pose: hotspot
-                    * Pose::from_parts(
-                        Translation3::new(0.0, 0.0, tip - len - palm / 2.0 - wrist / 2.0),
-                        Default::default(),
-                    ),
-            },
-            holes: Vec::new(),
-        },
-    ]
+/// The gripper as cells in the world: the emulator's own solid ([`crate::solid::gripper_parts`],
+/// from the gripper facts) with the fingers' inner faces at `jaws`. For the drawing only, the
+/// fingers and the wrist reach halfway into the palm, so that their ends there lie strictly
+/// inside it and are hidden (the silhouette is the same).
+pub(crate) fn gripper_cells(hotspot: &Pose, spec: &crate::world::GripperSpec, jaws: crate::solid::Jaws) -> Vec<Cell> {
+    let half_palm = spec.palm_thickness / 2.0;
+    crate::solid::gripper_parts(spec, jaws)
+        .into_iter()
+        .map(|part| {
+            let (shape, shift) = match (&part.shape, part.name) {
+                (Primitive::Block { size }, _) if part.finger => {
+                    (Primitive::Block { size: Vector3::new(size.x, size.y, size.z + half_palm) }, -half_palm / 2.0)
+                }
+                (Primitive::Cylinder { radius, height }, "wrist") => {
+                    (Primitive::Cylinder { radius: *radius, height: height + half_palm }, half_palm / 2.0)
+                }
+                (other, _) => (other.clone(), 0.0),
+            };
+            let pose = hotspot * part.pose * Pose::from_parts(Translation3::new(0.0, 0.0, shift), Default::default());
+            Cell { piece: None, base: Prim { shape, pose }, holes: Vec::new() }
+        })
+        .collect()
 }

@@ -62,12 +62,14 @@ pub struct ArmState {
     pub hotspot: Pose,
     pub open: bool,
     pub holding: Option<PieceId>,
+    /// The fingers' inner faces along the closing axis (where they touch a held piece).
+    pub jaws: crate::solid::Jaws,
 }
 
 impl ArmState {
     /// The emulator's current state.
     pub fn of(emu: &Emulator) -> ArmState {
-        ArmState { poses: emu.poses().to_vec(), hotspot: *emu.hotspot(), open: emu.is_open(), holding: emu.holding() }
+        ArmState { poses: emu.poses().to_vec(), hotspot: *emu.hotspot(), open: emu.is_open(), holding: emu.holding(), jaws: emu.jaws() }
     }
 }
 
@@ -204,7 +206,7 @@ pub fn draw(world: &World, state: &ArmState, view: View) -> Drawing {
         }
     }
     let table = table_strokes(world, &cells, &cam, &tol, &mut bounds);
-    let gripper = gripper_strokes(world, state, &cells, &cam, &tol, &mut bounds);
+    let gripper = gripper_strokes(world, state, &cam, &tol, &mut bounds);
     // labels keep a label's height apart (the SVG's label size is about 1/36 of the picture)
     let spacing = bounds.width().max(bounds.height()) / 36.0;
     let candidates: Vec<Vec<Point2>> =
@@ -240,23 +242,16 @@ fn table_strokes(
     out
 }
 
-/// The gripper at the hotspot: two fingers, a palm and a wrist, occluded only by themselves.
-/// Its proportions are drawing choices scaled by the gripper's maximum opening.
+/// The gripper at the hotspot: two fingers, a palm and a wrist, the emulator's solid from the
+/// gripper facts, occluded only by themselves.
 fn gripper_strokes(
     world: &World,
     state: &ArmState,
-    cells: &[body::Cell],
     cam: &camera::Camera,
     tol: &visibility::Tolerance,
     bounds: &mut Bounds,
 ) -> Vec<Stroke> {
-    let m = world.gripper.max_opening.max(1.0);
-    let gap = if state.open {
-        m
-    } else {
-        state.holding.map(|id| body::width_piece_line(cells, id, &state.hotspot)).unwrap_or(0.0)
-    };
-    let parts = body::gripper_cells(&state.hotspot, gap, m);
+    let parts = body::gripper_cells(&state.hotspot, &world.gripper, state.jaws);
     let mut out = Vec::new();
     for edge in edges::edges(&parts, cam) {
         edge.curve.extend_bounds(cam, bounds);

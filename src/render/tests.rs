@@ -166,7 +166,7 @@ fn a_standing_cylinder_shows_its_silhouettes_top_rim_and_front_half_of_its_botto
 #[test]
 fn svg_output_is_byte_stable_and_rounded() {
     let w = world_of(vec![("c", minus(cyl(10.0, 30.0), vec![cyl(3.0, 40.0)]), pos(1.0 / 3.0, 0.0, 15.0))]);
-    let state = ArmState { poses: w.placements.clone(), hotspot: w.start.hotspot, open: true, holding: None };
+    let state = ArmState { poses: w.placements.clone(), hotspot: w.start.hotspot, open: true, holding: None, jaws: crate::solid::Jaws::open(&w.gripper) };
     let a = svg(&draw(&w, &state, View::Iso), &SvgConfig::default());
     let b = svg(&draw(&w, &state, View::Iso), &SvgConfig::default());
     assert_eq!(a, b);
@@ -180,17 +180,24 @@ fn svg_output_is_byte_stable_and_rounded() {
 }
 
 #[test]
-fn the_gripper_closes_on_the_held_pieces_width() {
+fn the_gripper_is_drawn_with_its_fingers_on_the_held_pieces_faces() {
     let hs = rot_pose(0.0, 0.0, 10.0, Vector3::x(), 180.0);
     let w = world_of(vec![("c", block(30.0, 20.0, 20.0), pos(0.0, 0.0, 10.0))]);
-    let cells = body::cells(&w, &w.placements);
-    assert!((body::width_piece_line(&cells, crate::world::PieceId(0), &hs) - 30.0).abs() < 1e-9);
-    let parts = body::gripper_cells(&hs, 30.0, 100.0);
+    let mut emu = crate::emulator::Emulator::new(&w).expect("builds");
+    emu.step(&crate::world::Command::MoveTo(hs));
+    emu.step(&crate::world::Command::Close);
+    assert_eq!(emu.holding(), Some(crate::world::PieceId(0)));
+    let state = ArmState::of(&emu);
+    let parts = body::gripper_cells(&state.hotspot, &w.gripper, state.jaws);
     assert_eq!(parts.len(), 4);
-    // the fingers' inner faces touch the piece's sides
+    // the fingers' inner faces touch the piece's sides (x = +-15), within the contact tolerance
     let inner = |c: &Cell| {
         let Primitive::Block { size } = &c.base.shape else { panic!() };
         c.base.pose.translation.vector.x.abs() - size.x / 2.0
     };
-    assert!((inner(&parts[0]) - 15.0).abs() < 1e-9 && (inner(&parts[1]) - 15.0).abs() < 1e-9);
+    let tol = w.tolerances.contact;
+    for f in &parts[..2] {
+        let gap = inner(f) - 15.0;
+        assert!((0.0..=tol).contains(&gap), "a finger {gap} mm off the face");
+    }
 }
