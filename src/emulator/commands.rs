@@ -356,8 +356,9 @@ impl Emulator {
             .collect();
         order.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         let mut fallen = Vec::new();
+        let mut boxes = self.boxes();
         for (p, _) in order {
-            if self.supported(p) {
+            if self.supported_with(p, &boxes) {
                 continue;
             }
             let Some(pose) = self.poses.get(p.index()).copied() else { continue };
@@ -371,6 +372,9 @@ impl Emulator {
                 continue;
             }
             self.set_pose(p, Translation3::new(0.0, 0.0, -sweep.travelled) * pose);
+            if let (Some(slot), Some(b)) = (boxes.get_mut(p.index()), self.poses.get(p.index()).and_then(|q| self.model.aabb_piece(p, q))) {
+                *slot = b;
+            }
             let onto = self.blocker(sweep.blocker.unwrap_or(Obstacle::Table));
             fallen.push(Fall { piece: p, name: self.name(p).to_string(), distance: sweep.travelled, onto });
         }
@@ -379,12 +383,16 @@ impl Emulator {
 
     /// Whether unheld piece `p` rests on the table or another piece (broad phase first).
     pub(super) fn supported(&self, p: PieceId) -> bool {
+        self.supported_with(p, &self.boxes())
+    }
+
+    /// [`Emulator::supported`] with every piece's world box given.
+    fn supported_with(&self, p: PieceId, boxes: &[crate::solid::Aabb]) -> bool {
         let tol = self.model.tolerances().contact.max(0.0);
         let Some(pose) = self.poses.get(p.index()) else { return true };
         if self.model.lowest_point_piece(p, pose).is_some_and(|z| z <= tol) {
             return true;
         }
-        let boxes = self.boxes();
-        (0..self.poses.len()).map(|i| PieceId(i as u32)).any(|q| q != p && self.rests_on(p, q, &boxes))
+        (0..self.poses.len()).map(|i| PieceId(i as u32)).any(|q| q != p && self.rests_on(p, q, boxes))
     }
 }

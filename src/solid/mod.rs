@@ -15,8 +15,11 @@
 //! *interpenetrate* when they overlap by more. For each pair of cells the overlap of the two
 //! positive primitives is first measured as a penetration depth: exactly for block-block
 //! (separating axes), for parallel cylinders and for a cylinder parallel to a block's edge,
-//! otherwise by parry's contact query (f32 GJK/EPA). When a hole of either cell meets the
-//! other cell's primitive, the answer is decided instead by sampling: is there a point at
+//! otherwise by parry's contact query (f32 GJK/EPA). When a hole of one cell meets the other
+//! cell's cylinder, which lies radially inside it on a parallel axis (a shaft in a bore or a
+//! socket), the answer is exact: the shaft's parts beyond the hole's two ends are measured
+//! against the cell's primitive (`interpenetrate_shaft_hole`). Otherwise, when a hole of
+//! either cell meets the other cell's primitive, the answer is decided by sampling: is there a point at
 //! least half the tolerance inside both positives and at least half the tolerance outside
 //! every hole? Samples: a 13^3 grid over the intersection of the two bounding boxes (shrunk
 //! by half the tolerance) and a 25^2 grid on each of its faces, the hole's grown wall and

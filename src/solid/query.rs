@@ -6,7 +6,7 @@ use nalgebra::{Point3, Translation3, Unit, Vector3};
 use super::csg::Cell;
 use super::prim::{self, Prim};
 use super::{BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Shaft, Sweep, Travel};
-use crate::world::{PieceId, Pose, Tolerances};
+use crate::world::{PieceId, Pose, Primitive, Tolerances};
 
 /// Interior sampling grid: (N + 1)^3 points.
 const GRID_INTERIOR: usize = 12;
@@ -139,6 +139,16 @@ impl Model {
         }
         if dist.is_some() && ha.is_empty() && hb.is_empty() {
             return true;
+        }
+        // A shaft in one hole, coaxially: exact (what of the shaft lies outside the hole's
+        // length, against the other primitive).
+        let exact = match (ha.as_slice(), hb.as_slice()) {
+            ([], [(h, wh)]) => interpenetrate_shaft_hole(pa, &wpa, pb, &wpb, h, wh, tol),
+            ([(h, wh)], []) => interpenetrate_shaft_hole(pb, &wpb, pa, &wpa, h, wh, tol),
+            _ => None,
+        };
+        if let Some(answer) = exact {
+            return answer;
         }
         sample_overlap(pa, &wpa, pb, &wpb, &ha, &hb, tol / 2.0)
     }
@@ -350,6 +360,46 @@ impl Model {
         let (lo, lo_kind) = bound(&toward_tip, soft_lo);
         Some(Travel { lo: -lo, lo_kind, hi, hi_kind })
     }
+}
+
+/// Whether a cylinder `shaft` (at `ws`) overlaps primitive `base` (at `wb`) minus the
+/// cylindrical hole `hole` (at `wh`) by more than `tol`, exactly, when the shaft lies
+/// radially inside the hole on a parallel axis: the parts of the shaft beyond the hole's two
+/// ends are measured against the base (each overlaps by at most its own length, since it can
+/// be pulled back into the hole). `None` when that does not apply.
+fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, hole: &Prim, wh: &Pose, tol: f64) -> Option<bool> {
+    let (Primitive::Cylinder { radius: rs, height: hs }, Primitive::Cylinder { radius: rh, height: hh }) = (&shaft.shape, &hole.shape) else {
+        return None;
+    };
+    let zh = wh.rotation * Vector3::z();
+    let zs = ws.rotation * Vector3::z();
+    if zs.dot(&zh).abs() < 1.0 - 1e-12 {
+        return None;
+    }
+    let d = ws.translation.vector - wh.translation.vector;
+    let c = d.dot(&zh);
+    let offset = (d - zh * c).norm();
+    if offset + rs > rh + tol / 2.0 {
+        return None;
+    }
+    let (s0, s1) = (c - hs / 2.0, c + hs / 2.0);
+    let parts = [(s0, s1.min(-hh / 2.0)), (s0.max(hh / 2.0), s1)];
+    for (lo, hi) in parts {
+        if hi - lo <= 1e-12 {
+            continue;
+        }
+        let centre = ws.translation.vector + zh * ((lo + hi) / 2.0 - c);
+        let piece = Primitive::Cylinder { radius: *rs, height: hi - lo };
+        let at = Pose::from_parts(Translation3::from(centre), ws.rotation);
+        // The part ends at the hole: pulled back into it by its length it is free, so its
+        // overlap is at most that length.
+        match prim::signed_distance(&piece, &at, &base.shape, wb) {
+            Some(dist) if (-dist).min(hi - lo) > tol => return Some(true),
+            Some(_) => {}
+            None => return None,
+        }
+    }
+    Some(false)
 }
 
 /// The hole's axial interval in the shaft's coordinate (0 at the tip, growing toward the root).
