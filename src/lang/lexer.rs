@@ -84,7 +84,7 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
     while i < bytes.len() {
         let c = bytes[i];
         let start = i;
-        match c {
+        let (tok, end) = match c {
             b' ' | b'\t' | b'\r' | b'\n' => {
                 i += 1;
                 continue;
@@ -95,183 +95,14 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
                 }
                 continue;
             }
-            b'(' | b')' | b'[' | b']' | b'{' | b'}' | b',' | b'.' | b'+' | b'*' | b'/' => {
-                let t = match c {
-                    b'(' => Tok::LParen,
-                    b')' => Tok::RParen,
-                    b'[' => Tok::LBrack,
-                    b']' => Tok::RBrack,
-                    b'{' => Tok::LBrace,
-                    b'}' => Tok::RBrace,
-                    b',' => Tok::Comma,
-                    b'.' => Tok::Dot,
-                    b'+' => Tok::Plus,
-                    b'*' => Tok::Star,
-                    _ => Tok::Slash,
-                };
-                i += 1;
-                out.push((t, Span::new(start, i)));
-                continue;
-            }
-            b'-' => {
-                i += 1;
-                out.push((Tok::Minus, Span::new(start, i)));
-                continue;
-            }
-            b':' => {
-                let t = match bytes.get(i + 1) {
-                    Some(b'-') => Tok::If,
-                    Some(b'=') => Tok::Defines,
-                    _ => {
-                        return Err(LangError::syntax(
-                            Span::new(start, start + 1),
-                            Expected::Text("`:-` or `:=`".into()),
-                            "`:`".into(),
-                        ))
-                    }
-                };
-                i += 2;
-                out.push((t, Span::new(start, i)));
-                continue;
-            }
-            b'<' | b'>' | b'=' | b'!' => {
-                let next_eq = bytes.get(i + 1) == Some(&b'=');
-                let t = match (c, next_eq) {
-                    (b'<', true) => Tok::Le,
-                    (b'<', false) => Tok::Lt,
-                    (b'>', true) => Tok::Ge,
-                    (b'>', false) => Tok::Gt,
-                    (b'=', true) => Tok::Eq, // `==` is accepted as `=`
-                    (b'=', false) => Tok::Eq,
-                    (b'!', true) => Tok::Ne,
-                    _ => {
-                        return Err(LangError::syntax(
-                            Span::new(start, start + 1),
-                            Expected::Text("`!=`".into()),
-                            "`!`".into(),
-                        ))
-                    }
-                };
-                i += if next_eq { 2 } else { 1 };
-                out.push((t, Span::new(start, i)));
-                continue;
-            }
-            b'?' => {
-                if bytes.get(i + 1) == Some(&b'-') {
-                    i += 2;
-                    out.push((Tok::Ask, Span::new(start, i)));
-                    continue;
-                }
-                i += 1;
-                let s = i;
-                while i < bytes.len() && is_ident_char(bytes[i]) {
-                    i += 1;
-                }
-                if s == i || !is_ident_start(bytes[s]) {
-                    return Err(LangError::syntax(
-                        Span::new(start, i.max(start + 1)),
-                        Expected::Text("a variable name after `?` (as in `?piece`)".into()),
-                        "`?`".into(),
-                    ));
-                }
-                out.push((Tok::Var(src[s..i].to_string()), Span::new(start, i)));
-                continue;
-            }
-            b'"' => {
-                i += 1;
-                let mut text = String::new();
-                loop {
-                    match bytes.get(i) {
-                        None | Some(b'\n') | Some(b'\r') => {
-                            return Err(LangError::syntax(
-                                Span::new(start, i),
-                                Expected::Text("a closing `\"` on the same line".into()),
-                                "an unterminated string".into(),
-                            ))
-                        }
-                        Some(b'"') => {
-                            i += 1;
-                            break;
-                        }
-                        Some(b'\\') => {
-                            match bytes.get(i + 1) {
-                                Some(b'"') => text.push('"'),
-                                Some(b'\\') => text.push('\\'),
-                                Some(b'n') => text.push('\n'),
-                                _ => {
-                                    return Err(LangError::syntax(
-                                        Span::new(i, i + 2),
-                                        Expected::Text("an escape `\\\"`, `\\\\` or `\\n`".into()),
-                                        "an unknown escape".into(),
-                                    ))
-                                }
-                            }
-                            i += 2;
-                        }
-                        Some(_) => {
-                            let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
-                            text.push(ch);
-                            i += ch.len_utf8();
-                        }
-                    }
-                }
-                out.push((Tok::Str(text), Span::new(start, i)));
-                continue;
-            }
-            b'0'..=b'9' => {
-                while i < bytes.len() && bytes[i].is_ascii_digit() {
-                    i += 1;
-                }
-                // a fraction only when a digit follows the dot (so `p(1).` ends with a dot)
-                if i + 1 < bytes.len() && bytes[i] == b'.' && bytes[i + 1].is_ascii_digit() {
-                    i += 1;
-                    while i < bytes.len() && bytes[i].is_ascii_digit() {
-                        i += 1;
-                    }
-                }
-                if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
-                    let mut j = i + 1;
-                    if j < bytes.len() && (bytes[j] == b'+' || bytes[j] == b'-') {
-                        j += 1;
-                    }
-                    if j < bytes.len() && bytes[j].is_ascii_digit() {
-                        while j < bytes.len() && bytes[j].is_ascii_digit() {
-                            j += 1;
-                        }
-                        i = j;
-                    }
-                }
-                if i < bytes.len() && is_ident_start(bytes[i]) {
-                    let mut j = i;
-                    while j < bytes.len() && is_ident_char(bytes[j]) {
-                        j += 1;
-                    }
-                    return Err(LangError::syntax(
-                        Span::new(start, j),
-                        Expected::Text("a number or a name (names start with a letter or `_`)".into()),
-                        format!("`{}`", &src[start..j]),
-                    ));
-                }
-                let text = &src[start..i];
-                let x: f64 = text.parse().map_err(|_| {
-                    LangError::syntax(Span::new(start, i), Expected::Text("a number".into()), format!("`{text}`"))
-                })?;
-                if !x.is_finite() {
-                    return Err(LangError::syntax(
-                        Span::new(start, i),
-                        Expected::Text("a finite number".into()),
-                        format!("`{text}`, which overflows"),
-                    ));
-                }
-                out.push((Tok::Num(x), Span::new(start, i)));
-                continue;
-            }
+            b'(' | b')' | b'[' | b']' | b'{' | b'}' | b',' | b'.' | b'+' | b'*' | b'/' | b'-' => (punctuation(c), start + 1),
+            b':' | b'<' | b'>' | b'=' | b'!' => operator(bytes, start)?,
+            b'?' => question(src, start)?,
+            b'"' => string(src, start)?,
+            b'0'..=b'9' => number(src, start)?,
             _ if is_ident_start(c) => {
-                while i < bytes.len() && is_ident_char(bytes[i]) {
-                    i += 1;
-                }
-                out.push((Tok::Ident(src[start..i].to_string()), Span::new(start, i)));
-                continue;
+                let end = ident_end(bytes, start);
+                (Tok::Ident(src[start..end].to_string()), end)
             }
             _ => {
                 let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
@@ -281,10 +112,160 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
                     format!("character {ch:?}"),
                 ));
             }
-        }
+        };
+        out.push((tok, Span::new(start, end)));
+        i = end;
     }
     out.push((Tok::Eof, Span::new(src.len(), src.len())));
     Ok(out)
+}
+
+/// The one-character token `c`.
+fn punctuation(c: u8) -> Tok {
+    match c {
+        b'(' => Tok::LParen,
+        b')' => Tok::RParen,
+        b'[' => Tok::LBrack,
+        b']' => Tok::RBrack,
+        b'{' => Tok::LBrace,
+        b'}' => Tok::RBrace,
+        b',' => Tok::Comma,
+        b'.' => Tok::Dot,
+        b'+' => Tok::Plus,
+        b'-' => Tok::Minus,
+        b'*' => Tok::Star,
+        _ => Tok::Slash,
+    }
+}
+
+/// Where the name starting at `start` ends.
+fn ident_end(bytes: &[u8], start: usize) -> usize {
+    let mut i = start;
+    while i < bytes.len() && is_ident_char(bytes[i]) {
+        i += 1;
+    }
+    i
+}
+
+/// `:-`, `:=`, and the comparisons `<`, `<=`, `>`, `>=`, `=` (`==` too), `!=`; with their end.
+fn operator(bytes: &[u8], start: usize) -> Result<(Tok, usize), LangError> {
+    let c = bytes[start];
+    if c == b':' {
+        let t = match bytes.get(start + 1) {
+            Some(b'-') => Tok::If,
+            Some(b'=') => Tok::Defines,
+            _ => return Err(LangError::syntax(Span::new(start, start + 1), Expected::Text("`:-` or `:=`".into()), "`:`".into())),
+        };
+        return Ok((t, start + 2));
+    }
+    let next_eq = bytes.get(start + 1) == Some(&b'=');
+    let t = match (c, next_eq) {
+        (b'<', true) => Tok::Le,
+        (b'<', false) => Tok::Lt,
+        (b'>', true) => Tok::Ge,
+        (b'>', false) => Tok::Gt,
+        (b'=', true) => Tok::Eq, // `==` is accepted as `=`
+        (b'=', false) => Tok::Eq,
+        (b'!', true) => Tok::Ne,
+        _ => return Err(LangError::syntax(Span::new(start, start + 1), Expected::Text("`!=`".into()), "`!`".into())),
+    };
+    Ok((t, start + if next_eq { 2 } else { 1 }))
+}
+
+/// `?-` (a query) or a variable `?name`; with its end.
+fn question(src: &str, start: usize) -> Result<(Tok, usize), LangError> {
+    let bytes = src.as_bytes();
+    if bytes.get(start + 1) == Some(&b'-') {
+        return Ok((Tok::Ask, start + 2));
+    }
+    let s = start + 1;
+    let i = ident_end(bytes, s);
+    if s == i || !is_ident_start(bytes[s]) {
+        return Err(LangError::syntax(
+            Span::new(start, i.max(start + 1)),
+            Expected::Text("a variable name after `?` (as in `?piece`)".into()),
+            "`?`".into(),
+        ));
+    }
+    Ok((Tok::Var(src[s..i].to_string()), i))
+}
+
+/// A string `"..."` on one line, with the escapes `\"`, `\\` and `\n`; with its end.
+fn string(src: &str, start: usize) -> Result<(Tok, usize), LangError> {
+    let bytes = src.as_bytes();
+    let mut i = start + 1;
+    let mut text = String::new();
+    loop {
+        match bytes.get(i) {
+            None | Some(b'\n') | Some(b'\r') => {
+                return Err(LangError::syntax(
+                    Span::new(start, i),
+                    Expected::Text("a closing `\"` on the same line".into()),
+                    "an unterminated string".into(),
+                ))
+            }
+            Some(b'"') => return Ok((Tok::Str(text), i + 1)),
+            Some(b'\\') => {
+                match bytes.get(i + 1) {
+                    Some(b'"') => text.push('"'),
+                    Some(b'\\') => text.push('\\'),
+                    Some(b'n') => text.push('\n'),
+                    _ => {
+                        return Err(LangError::syntax(
+                            Span::new(i, i + 2),
+                            Expected::Text("an escape `\\\"`, `\\\\` or `\\n`".into()),
+                            "an unknown escape".into(),
+                        ))
+                    }
+                }
+                i += 2;
+            }
+            Some(_) => {
+                let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
+                text.push(ch);
+                i += ch.len_utf8();
+            }
+        }
+    }
+}
+
+/// A number: digits, a fraction only when a digit follows the dot (so `p(1).` ends with a
+/// dot), an exponent; finite, and not run into a name. With its end.
+fn number(src: &str, start: usize) -> Result<(Tok, usize), LangError> {
+    let bytes = src.as_bytes();
+    let digits = |mut i: usize| {
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            i += 1;
+        }
+        i
+    };
+    let mut i = digits(start);
+    if i + 1 < bytes.len() && bytes[i] == b'.' && bytes[i + 1].is_ascii_digit() {
+        i = digits(i + 1);
+    }
+    if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+        let mut j = i + 1;
+        if j < bytes.len() && (bytes[j] == b'+' || bytes[j] == b'-') {
+            j += 1;
+        }
+        if j < bytes.len() && bytes[j].is_ascii_digit() {
+            i = digits(j);
+        }
+    }
+    if i < bytes.len() && is_ident_start(bytes[i]) {
+        let j = ident_end(bytes, i);
+        return Err(LangError::syntax(
+            Span::new(start, j),
+            Expected::Text("a number or a name (names start with a letter or `_`)".into()),
+            format!("`{}`", &src[start..j]),
+        ));
+    }
+    let text = &src[start..i];
+    let x: f64 = text.parse().map_err(|_| LangError::syntax(Span::new(start, i), Expected::Text("a number".into()), format!("`{text}`")))?;
+    if !x.is_finite() {
+        return Err(LangError::syntax(Span::new(start, i), Expected::Text("a finite number".into()), format!("`{text}`, which overflows")));
+    }
+    Ok((Tok::Num(x), i))
 }
 
 fn is_ident_start(c: u8) -> bool {
