@@ -41,6 +41,7 @@ pub struct RepairReport {
 
 /// Open the store in `dir` (its manifest verified) and re-read every record.
 pub fn check_store(dir: &Path, wait: Duration) -> Result<CheckReport, StoreError> {
+    crate::storage::no_store_is_an_error(dir)?;
     let st = SledStorage::open_wait(dir, wait)?;
     let removed_snapshots = st.removed_snapshots().to_vec();
     let records = st.scan_prefix(b"")?;
@@ -51,19 +52,12 @@ pub fn check_store(dir: &Path, wait: Duration) -> Result<CheckReport, StoreError
 /// Keep every record of the store in `dir` that reads back, rebuild the database and its
 /// manifest, and say what was dropped.
 pub fn repair_store(dir: &Path, wait: Duration) -> Result<RepairReport, StoreError> {
+    crate::storage::no_store_is_an_error(dir)?;
     // Hold sled's lock while the files move: a store in use is not repaired under its user.
     let lock = crate::storage::lock_db_file(dir, wait)?;
     // The old files go aside untouched; sled reads a copy of them (opening rewrites files).
-    let moved_to = move_aside(dir)?;
-    let work = dir.join(".repair-work");
-    let io = |e: std::io::Error| StoreError::Io { dir: dir.display().to_string(), detail: format!("cannot copy the old database: {e}") };
-    let _ = std::fs::remove_dir_all(&work);
-    copy_dir(Path::new(&moved_to), &work).map_err(io)?;
-    let (records, unreadable) = match SledStorage::open_unchecked(&work, Duration::ZERO) {
-        Ok(st) => st.salvage(),
-        Err(_) => (Vec::new(), 1),
-    };
-    let _ = std::fs::remove_dir_all(&work);
+    let moved_to = crate::storage::move_aside(dir)?;
+    let (records, unreadable) = SledStorage::salvage_copy(Path::new(&moved_to), &dir.join(".repair-work"))?;
     drop(lock);
     // Drop what does not read back, until what is left reads back together.
     let mut kept = records;
@@ -85,38 +79,6 @@ pub fn repair_store(dir: &Path, wait: Duration) -> Result<RepairReport, StoreErr
     fresh.apply(b)?;
     fresh.flush()?;
     Ok(RepairReport { kept: kept.len(), dropped, unreadable, moved_to: Some(moved_to) })
-}
-
-fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(to)?;
-    for e in std::fs::read_dir(from)?.flatten() {
-        let target = to.join(e.file_name());
-        if e.file_type()?.is_dir() {
-            copy_dir(&e.path(), &target)?;
-        } else {
-            std::fs::copy(e.path(), target)?;
-        }
-    }
-    Ok(())
-}
-
-/// Move the database files of `dir` into a new `dir/damaged-N/`.
-fn move_aside(dir: &Path) -> Result<String, StoreError> {
-    let io = |e: std::io::Error| StoreError::Io { dir: dir.display().to_string(), detail: format!("cannot move the old database aside: {e}") };
-    let mut n = 1;
-    while dir.join(format!("damaged-{n}")).exists() {
-        n += 1;
-    }
-    let aside = dir.join(format!("damaged-{n}"));
-    std::fs::create_dir_all(&aside).map_err(io)?;
-    for e in std::fs::read_dir(dir).map_err(io)?.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with("damaged-") || name.starts_with('.') {
-            continue;
-        }
-        std::fs::rename(e.path(), aside.join(&name)).map_err(io)?;
-    }
-    Ok(aside.display().to_string())
 }
 
 /// Every problem of these records, one record at a time and then together.

@@ -28,6 +28,9 @@ struct Tally {
     runs: usize,
     killed: usize,
     acknowledged: usize,
+    /// Killed after its write was committed, before it said so (the window that once left
+    /// data and manifest disagreeing).
+    committed_unacknowledged: usize,
     refused: usize,
     partial: usize,
     lost: usize,
@@ -96,6 +99,7 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                 break;
             }
             t.runs += 1;
+            let mut late_kill: Option<String> = None;
             let op = rng.below(3);
             let (ok, killed) = match op {
                 0 => {
@@ -107,6 +111,8 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                     if r.0 {
                         must_have.insert(a.clone());
                         must_have.insert(b.clone());
+                    } else if r.1 {
+                        late_kill = Some(a.clone());
                     }
                     pairs.push((a, b));
                     r
@@ -141,6 +147,9 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                 t.refused += 1;
                 continue;
             };
+            if late_kill.is_some_and(|a| eps.contains(&a)) {
+                t.committed_unacknowledged += 1;
+            }
             if pairs.iter().any(|(a, b)| eps.contains(a) != eps.contains(b)) {
                 eprintln!("run {}: a partial load: {eps:?}", t.runs);
                 t.partial += 1;

@@ -8,7 +8,7 @@ mod sled_backend;
 
 pub use memory::MemStorage;
 pub use sled_backend::{Manifest, SledStorage};
-pub(crate) use sled_backend::lock_db_file;
+pub(crate) use sled_backend::{lock_db_file, move_aside, no_store_is_an_error};
 
 /// A failure of the store itself (not of the facts in it).
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

@@ -121,6 +121,21 @@ impl SledStorage {
         Ok(m)
     }
 
+    /// Every record that reads back from a copy of the database files in `from` (made in
+    /// `work`, removed after), and how many entries could not be read; the files in `from`
+    /// are not changed (opening sled rewrites its files).
+    pub fn salvage_copy(from: &Path, work: &Path) -> Result<(Vec<(Vec<u8>, Vec<u8>)>, usize), StoreError> {
+        let io = |e: std::io::Error| StoreError::Io { dir: from.display().to_string(), detail: format!("cannot copy the old database: {e}") };
+        let _ = std::fs::remove_dir_all(work);
+        copy_dir(from, work).map_err(io)?;
+        let found = match SledStorage::open_unchecked(work, Duration::ZERO) {
+            Ok(st) => st.salvage(),
+            Err(_) => (Vec::new(), 1),
+        };
+        let _ = std::fs::remove_dir_all(work);
+        Ok(found)
+    }
+
     /// The unfinished snapshot files removed when opening.
     pub fn removed_snapshots(&self) -> &[String] {
         &self.removed
@@ -412,3 +427,46 @@ pub fn lock_db_file(dir: &Path, wait: Duration) -> Result<Option<std::fs::File>,
     }
 }
 
+
+/// Checking or repairing a directory that does not exist would create a store there.
+pub fn no_store_is_an_error(dir: &Path) -> Result<(), StoreError> {
+    if dir.exists() {
+        Ok(())
+    } else {
+        Err(StoreError::Io { dir: dir.display().to_string(), detail: "there is no store there".into() })
+    }
+}
+
+/// Move the database files of `dir` into a new `dir/damaged-N/`.
+pub fn move_aside(dir: &Path) -> Result<String, StoreError> {
+    let io = |e: std::io::Error| StoreError::Io { dir: dir.display().to_string(), detail: format!("cannot move the old database aside: {e}") };
+    let mut n = 1;
+    while dir.join(format!("damaged-{n}")).exists() {
+        n += 1;
+    }
+    let aside = dir.join(format!("damaged-{n}"));
+    std::fs::create_dir_all(&aside).map_err(io)?;
+    for e in std::fs::read_dir(dir).map_err(io)?.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with("damaged-") || name.starts_with('.') {
+            continue;
+        }
+        std::fs::rename(e.path(), aside.join(&name)).map_err(io)?;
+    }
+    Ok(aside.display().to_string())
+}
+
+
+/// Copy a directory tree (the store's files, for repair to read without changing them).
+pub fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for e in std::fs::read_dir(from)?.flatten() {
+        let target = to.join(e.file_name());
+        if e.file_type()?.is_dir() {
+            copy_dir(&e.path(), &target)?;
+        } else {
+            std::fs::copy(e.path(), target)?;
+        }
+    }
+    Ok(())
+}
