@@ -3,6 +3,10 @@
 //! Data flows one way: facts text ([`lang`]) -> typed knowledge ([`Doc`], [`Episode`]) ->
 //! store ([`Kb`]) -> emulator -> rules -> explanation -> generalizer -> library -> planner.
 //! `ARCHITECTURE.md` has the map.
+//!
+//! Start at [`Robbie`]: `Robbie::open(store)` (or `in_memory()`), then `load`, `library`,
+//! `explain`, `learn` and `plan`, as the CLI does. `examples/teach.rs` teaches the paper's
+//! demonstration and plans its figure 6 in under 40 lines (and runs under `cargo test`).
 
 pub mod lang;
 
