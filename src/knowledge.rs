@@ -468,7 +468,7 @@ fn read_solid(s: &Src<'_>, t: &Term, shapes: &BTreeMap<String, (Src<'_>, &Term)>
     match t {
         Term::Sym(name, sp) => match shapes.get(name) {
             Some((ss, st)) => read_solid(ss, st, shapes, depth + 1),
-            None => Err(s.err(*sp, format!("unknown shape `{name}`; expected {form}"))),
+            None => Err(s.err(*sp, format!("unknown shape `{name}`{}; expected {form}", crate::did_you_mean(name, shapes.keys().map(String::as_str))))),
         },
         Term::Compound(f, args, sp) => match f.as_str() {
             "block" => {

@@ -28,6 +28,7 @@ mod schema;
 mod solid;
 mod storage;
 mod store_check;
+mod suggest;
 mod vocab;
 mod world;
 
@@ -45,6 +46,7 @@ pub use world::{
     Command, CommandIndex, FingerSpec, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::{check_rules, check_solids};
+pub use suggest::did_you_mean;
 pub use api::{library, load_checked, Robbie, RobbieError};
 pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};

@@ -168,6 +168,6 @@ fn the_cli_prints_json_and_stores_the_explanation() {
     assert!(g.node_count() > 19);
     drop(kb);
     let bad = robbie_at(&store, &["why", "fig4", "40"]);
-    assert_eq!(bad.code, 1);
+    assert_eq!(bad.code, 2, "a command that does not exist is a usage error");
     assert!(bad.stderr.contains("there is no command 40"), "{}", bad.stderr);
 }

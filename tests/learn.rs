@@ -63,7 +63,7 @@ fn a_second_assembly_is_learned_under_its_own_goal() {
     let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(j["schema"], "MakePulleyOnPin");
     assert_eq!(j["goal"], "PulleyOnPin(?base, ?wheel)");
-    assert!(j["roles"].as_array().unwrap().iter().any(|r| r == "?base"));
+    assert!(j["roles"].as_array().unwrap().iter().any(|r| r == "base"));
     assert!(!j["constraints"].as_array().unwrap().is_empty());
     assert!(j["steps"].as_array().unwrap().len() >= 2);
     let kb = Kb::open(&store).unwrap();
@@ -72,9 +72,10 @@ fn a_second_assembly_is_learned_under_its_own_goal() {
     drop(kb);
     let list = robbie_at(&store, &["schemas", "--json"]);
     let l: serde_json::Value = serde_json::from_str(&list.stdout).unwrap();
-    let row = l.as_array().unwrap().iter().find(|r| r["name"] == "MakePulleyOnPin").unwrap().clone();
-    assert_eq!(row["origin"], "learned from axle");
-    assert!(l.as_array().unwrap().iter().any(|r| r["name"] == "PickUp" && r["origin"].as_str().unwrap().starts_with("built-in")));
+    let rows = l["schemas"].as_array().unwrap();
+    let row = rows.iter().find(|r| r["name"] == "MakePulleyOnPin").unwrap().clone();
+    assert_eq!(row["learned_from"], "axle");
+    assert!(rows.iter().any(|r| r["name"] == "PickUp" && r["learned_from"].is_null() && r["goal"].is_null()), "a built-in task schema has no goal and no episode: null, not \"-\"");
 }
 
 #[test]

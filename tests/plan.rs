@@ -137,7 +137,8 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     let n = j["commands"].as_array().unwrap().len();
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");
     assert_eq!(n, plan_world(&kb, &ep, &lib).commands.len(), "the CLI plans as the library does");
-    assert_eq!(j["reasons"].as_array().unwrap().len(), n);
+    assert!(j["commands"].as_array().unwrap().iter().enumerate().all(|(i, c)| c["index"] == i + 1 && c["reason"].as_str().is_some_and(|r| !r.is_empty())));
+    assert_eq!(j["stop"]["status"], "verified");
     // the saved plan is an episode: explain it and ask why its insertion was needed
     let x = robbie_at(&store, &["explain", &s, "--json"]);
     assert_eq!(x.code, 0, "{}", x.stderr);
@@ -147,7 +148,7 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     let why = robbie_at(&store, &["why", &s, &format!("{}", n - 1)]);
     assert!(why.stdout.contains("InsertMove"), "{}", why.stdout);
     let refused = robbie_at(&store, &["plan", "facts/worlds/fat-only.robbie"]);
-    assert_eq!(refused.code, 5);
+    assert_eq!(refused.code, 6, "a refused plan has its own exit code");
     assert!(refused.stderr.contains("too_big"), "{}", refused.stderr);
 }
 
@@ -165,7 +166,7 @@ fn running_out_of_budget_is_an_outcome_not_a_crash() {
     let store = dir.path().join("store");
     assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
     let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--nodes", "0"]);
-    assert_eq!(run.code, 5);
+    assert_eq!(run.code, 7, "running out of budget has its own exit code");
     assert!(run.stderr.contains("ran out of budget after 1 node(s)"), "{}", run.stderr);
 }
 

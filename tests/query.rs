@@ -59,7 +59,7 @@ fn json_answers_carry_bindings_and_proofs() {
     let run = robbie_at(&store, &["query", "queries/resting.robbie", "--json", "--why"]);
     assert_eq!(run.code, 0, "{}", run.stderr);
     let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
-    let first = &j[0];
+    let first = &j["queries"][0];
     assert_eq!(first["query"], "?- on(10, ?piece, ?support).");
     assert_eq!(first["answers"][3]["bindings"]["piece"], "D");
     assert_eq!(first["answers"][3]["proofs"][0]["fact"], "on(10, D, B)");

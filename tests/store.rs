@@ -67,7 +67,7 @@ fn a_store_path_that_is_a_file_is_refused() {
     let dir = scratch();
     let file = dir.path().join("plain");
     std::fs::write(&file, "x").unwrap();
-    let run = robbie_at(&file, &["facts"]);
+    let run = robbie_raw(&file, &["load", "facts/paper/fig4.robbie"]);
     assert_eq!(run.code, 4);
     assert!(run.stderr.contains("it is a file, not a directory"), "{}", run.stderr);
 }

@@ -43,8 +43,20 @@ pub fn repo_file(rel: &str) -> String {
     root().join(rel).display().to_string()
 }
 
-/// Run `robbie --store STORE ARGS` from the repository root, so relative fact paths work.
+/// Run `robbie --store STORE ARGS` from the repository root, so relative fact paths work; a
+/// store that does not exist yet is made first (`robbie store init`), since a command that
+/// only reads never makes one.
 pub fn robbie_at(store: &Path, args: &[&str]) -> Run {
+    if !["robbie-manifest", "conf", "db"].iter().any(|f| store.join(f).exists()) && args.first() != Some(&"store") {
+        let s = store.display().to_string();
+        let init = robbie(&root(), &["--store", &s, "store", "init"]);
+        assert_eq!(init.code, 0, "store init failed: {}", init.stderr);
+    }
+    robbie_raw(store, args)
+}
+
+/// Run `robbie --store STORE ARGS` from the repository root as it is (no store made first).
+pub fn robbie_raw(store: &Path, args: &[&str]) -> Run {
     let mut all: Vec<&str> = vec!["--store"];
     let s = store.display().to_string();
     all.push(&s);

@@ -6,11 +6,11 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     super::input::set_wait(cli.wait);
     let store = cli.store.as_path();
     match cli.command {
-        Cmd::Load { files, replace } => super::facts::run_load(store, &files, replace),
-        Cmd::Facts { episode } => super::facts::run_facts(store, episode.as_deref()),
+        Cmd::Load { files, replace, json } => super::facts::run_load(store, &files, replace, json),
+        Cmd::Facts { episode, json } => super::facts::run_facts(store, episode.as_deref(), json),
         Cmd::Simulate { target, episode, json, full } => super::simulate::run(store, &target, episode.as_deref(), json, full),
-        Cmd::Render { target, episode, step, view, storyboard, out } => {
-            super::render::run(store, &target, episode.as_deref(), &super::render::Request { step, view, storyboard, out })
+        Cmd::Render { target, episode, step, view, storyboard, out, json } => {
+            super::render::run(store, &target, episode.as_deref(), &super::render::Request { step, view, storyboard, out, json })
         }
         Cmd::Explain { target, episode, json, dot, svg } => super::explain::run_explain(store, &target, episode.as_deref(), json, dot, svg.as_deref()),
         Cmd::Why { target, command, piece, episode, json } => {
@@ -32,7 +32,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             store,
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
         ),
-        Cmd::Store { action } => super::store::run(store, &action),
-        Cmd::Demo { out } => super::demo::run(store, &out),
+        Cmd::Store { action, json } => super::store::run(store, &action, json),
+        Cmd::Demo { out, json } => super::demo::run(store, &out, json),
     }
 }

@@ -6,18 +6,29 @@ use super::CliError;
 use robbie::lang::ast::{Atom, Term};
 use robbie::{Doc, Episode, Explanation, Outcome, Robbie, Trace};
 use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::path::{Path, PathBuf};
+
+/// With `--json` the story goes to stderr and stdout has only the JSON.
+static TO_STDERR: AtomicBool = AtomicBool::new(false);
+
+macro_rules! say {
+    ($($t:tt)*) => {
+        if TO_STDERR.load(Ordering::Relaxed) { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
 
 /// An episode or plan to draw, with each command's reason.
 type Picture = (String, Episode, Vec<Option<String>>);
 
-pub fn run(store: &Path, out: &Path) -> Result<(), CliError> {
+pub fn run(store: &Path, out: &Path, json: bool) -> Result<(), CliError> {
+    TO_STDERR.store(json, Ordering::Relaxed);
     let robbie = open(store)?;
     let names = load_paper(&robbie, store)?;
     let training = names.first().ok_or_else(|| anyhow::anyhow!("the embedded example holds no episode"))?;
     let ep = robbie.episode(training)?.ok_or_else(|| anyhow::anyhow!("episode {training} is not in the store"))?;
-    println!();
-    println!(
+    say!();
+    say!(
         "Training episode {}: pieces {}; goal {}.",
         ep.name,
         ep.world.pieces.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", "),
@@ -27,22 +38,25 @@ pub fn run(store: &Path, out: &Path) -> Result<(), CliError> {
     tell_run(&ep, &trace)?;
     let refused = trace.steps.iter().filter(|s| matches!(s.report.outcome, Outcome::Refused { .. })).count();
     if refused > 0 {
-        return Err(CliError::Refused(format!("{refused} command(s) of {} could not be executed", ep.name)));
+        return Err(CliError::Unexecuted(format!("{refused} command(s) of {} could not be executed", ep.name)));
     }
-    println!();
+    say!();
     let lib = robbie.library(None)?;
     let x = robbie.explain(&ep, &lib)?;
     robbie.record(&x)?;
-    println!("Explaining why the commands were there (the justification analyzer):");
+    say!("Explaining why the commands were there (the justification analyzer):");
     if !x.achieved {
-        println!("  the goal {} is not reached: {}", x.goal, x.unmet.clone().unwrap_or_default());
+        say!("  the goal {} is not reached: {}", x.goal, x.unmet.clone().unwrap_or_default());
+        if json {
+            super::json::print(serde_json::json!({ "store": store.display().to_string(), "episodes": names, "training": training_json(&x), "learned": null, "plans": [], "pictures": [] }));
+        }
         return Ok(());
     }
     tell_explanation(&x);
-    println!();
-    println!("Learning a schema from it (the generalizer):");
+    say!();
+    say!("Learning a schema from it (the generalizer):");
     let (x, learned, stored) = robbie.learn(&ep, &lib)?;
-    println!(
+    say!(
         "  {} {} for the goal {}, with roles {}:",
         if stored.new { "stored" } else { "already had" },
         stored.name,
@@ -50,24 +64,45 @@ pub fn run(store: &Path, out: &Path) -> Result<(), CliError> {
         learned.roles.join(", ")
     );
     for s in &learned.steps {
-        println!("    {s}");
+        say!("    {s}");
     }
-    println!("  applicable when: {}", learned.constraints.join(", "));
+    say!("  applicable when: {}", learned.constraints.join(", "));
 
     let mut pictures: Vec<Picture> = vec![(ep.name.clone(), ep.clone(), reasons_of(&x))];
-    pictures.extend(plan_worlds(&robbie, names.iter().skip(1))?);
+    let (planned, plans) = plan_worlds(&robbie, names.iter().skip(1))?;
+    pictures.extend(planned);
     let (written, font) = draw_pictures(out, &pictures, &x)?;
-    println!();
-    println!("Pictures in {}/: {}", out.display(), written.iter().filter_map(|p| p.file_name()).map(|f| f.to_string_lossy().into_owned()).collect::<Vec<_>>().join(", "));
+    say!();
+    say!("Pictures in {}/: {}", out.display(), written.iter().filter_map(|p| p.file_name()).map(|f| f.to_string_lossy().into_owned()).collect::<Vec<_>>().join(", "));
     if !font {
-        println!("  (no PNGs: no font for their labels; install DejaVu Sans or set ROBBIE_FONT)");
+        say!("  (no PNGs: no font for their labels; install DejaVu Sans or set ROBBIE_FONT)");
     }
-    println!();
-    println!(
+    say!();
+    say!(
         "Next: `robbie explain {0}`, `robbie why {0} N`, `robbie schemas show {1}`, `robbie plan facts/paper/fig6.robbie`, `robbie query queries/resting.robbie`.",
         ep.name, stored.name
     );
+    if json {
+        super::json::print(serde_json::json!({
+            "store": store.display().to_string(),
+            "episodes": names,
+            "training": training_json(&x),
+            "learned": {
+                "schema": stored.name,
+                "new": stored.new,
+                "goal": learned.goal,
+                "roles": learned.roles.iter().map(|r| super::json::role(r)).collect::<Vec<_>>(),
+            },
+            "plans": plans,
+            "pictures": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        }));
+    }
     Ok(())
+}
+
+/// The training episode's explanation in brief.
+fn training_json(x: &Explanation) -> serde_json::Value {
+    serde_json::json!({ "episode": x.episode, "goal": x.goal, "achieved": x.achieved, "commands": x.commands.len(), "needed": x.needed, "not_needed": x.not_needed })
 }
 
 /// Load the paper's example; the names of its episodes (the training episode first).
@@ -75,7 +110,7 @@ fn load_paper(robbie: &Robbie, store: &Path) -> Result<Vec<String>, CliError> {
     let docs = robbie::embedded::PAPER.iter().map(|(f, t)| Doc::parse(f, t)).collect::<Result<Vec<_>, _>>()?;
     let report = robbie.load(&docs, false)?;
     let names: Vec<String> = docs.iter().flat_map(|d| d.episodes().map(|b| b.name.clone()).collect::<Vec<_>>()).collect();
-    println!(
+    say!(
         "Loaded the paper's example into {} ({} new, {} already there): episodes {}.",
         store.display(),
         report.episodes_added.len(),
@@ -96,7 +131,7 @@ fn tell_run(ep: &Episode, trace: &Trace) -> Result<(), CliError> {
     let worth_telling_coaxial = |a: &Atom| {
         a.args.len() == 5 && a.args[1].to_string() < a.args[3].to_string() && (is_hole(&a.args[1], &a.args[2]) || is_hole(&a.args[3], &a.args[4]))
     };
-    println!("Running its {} commands in the arm emulator:", ep.commands.len());
+    say!("Running its {} commands in the arm emulator:", ep.commands.len());
     let mut prev = &trace.initial;
     // The relations a person wants to follow; poses and the hotspot are in `robbie simulate`.
     let telling = ["holding", "on", "coaxial", "inserted", "travel"];
@@ -123,16 +158,16 @@ fn tell_run(ep: &Episode, trace: &Trace) -> Result<(), CliError> {
             Outcome::Done if step.report.fallen.is_empty() => String::new(),
             _ => format!(" [{}]", step.report),
         };
-        println!("  {:>2}. {}{}", i + 1, ep.command_text[i], outcome);
+        say!("  {:>2}. {}{}", i + 1, ep.command_text[i], outcome);
         if !notes.is_empty() {
-            println!("      {}", notes.join("; "));
+            say!("      {}", notes.join("; "));
         }
         prev = &step.facts;
     }
-    println!();
-    println!("At the end:");
+    say!();
+    say!("At the end:");
     for f in prev.iter().filter(|f| ["on", "inserted", "travel", "holding", "empty"].contains(&f.pred.as_str())) {
-        println!("  {}", untimed(f));
+        say!("  {}", untimed(f));
     }
     Ok(())
 }
@@ -146,17 +181,17 @@ fn tell_explanation(x: &Explanation) {
     for t in tasks {
         let (a, e) = t.interval.unwrap_or((0, 0));
         let made: Vec<String> = net.consumers(t.id).into_iter().map(|(_, f)| f).collect::<BTreeSet<_>>().into_iter().collect();
-        println!("  commands {a:>2}-{e:<2} {}: makes {}", t.text, made.join(", "));
+        say!("  commands {a:>2}-{e:<2} {}: makes {}", t.text, made.join(", "));
     }
     for j in &x.joints {
-        println!("  {j}");
+        say!("  {j}");
     }
-    println!("  the goal {} holds; needed commands: {} of {}; pieces of the result: {}", x.goal, x.needed.len(), x.commands.len(), x.pieces.join(", "));
+    say!("  the goal {} holds; needed commands: {} of {}; pieces of the result: {}", x.goal, x.needed.len(), x.commands.len(), x.pieces.join(", "));
     if let Some(w) = x.why_command(x.commands.len().saturating_sub(1) as u32) {
-        println!();
-        println!("Why was {} needed?", w.subject);
+        say!();
+        say!("Why was {} needed?", w.subject);
         for s in &w.chain {
-            println!("  {}", s.text);
+            say!("  {}", s.text);
         }
     }
 }
@@ -166,16 +201,19 @@ fn reasons_of(x: &Explanation) -> Vec<Option<String>> {
     (1..=x.commands.len() as u32).map(|t| x.why_command(t).and_then(|w| w.chain.first().map(|s| s.text.clone()))).collect()
 }
 
-/// Plan the other worlds with the learned schema only; the verified plans, to draw.
-fn plan_worlds<'a>(robbie: &Robbie, names: impl Iterator<Item = &'a String>) -> Result<Vec<Picture>, CliError> {
+/// Plan the other worlds with the learned schema only; the verified plans, to draw, and
+/// every plan as JSON.
+fn plan_worlds<'a>(robbie: &Robbie, names: impl Iterator<Item = &'a String>) -> Result<(Vec<Picture>, Vec<serde_json::Value>), CliError> {
     let lib = robbie.library(None)?;
     let mut pictures = Vec::new();
+    let mut plans = Vec::new();
     for name in names {
         let Some(world) = robbie.episode(name)? else { continue };
         let Some(goal) = world.goal.clone() else { continue };
         let plan = robbie.plan(&world, &goal, &lib, robbie::Budget::default())?;
-        println!();
-        super::plan::print_plan(name, &plan);
+        say!();
+        say!("{}", super::plan::plan_text(name, &plan).trim_end());
+        plans.push(super::plan::plan_json(name, &plan));
         if plan.verified {
             let planned = Episode {
                 name: format!("{name}_plan"),
@@ -188,7 +226,7 @@ fn plan_worlds<'a>(robbie: &Robbie, names: impl Iterator<Item = &'a String>) -> 
             pictures.push((planned.name.clone(), planned, reasons));
         }
     }
-    Ok(pictures)
+    Ok((pictures, plans))
 }
 
 /// A storyboard of each episode and plan and its final state (SVG, and PNG when a font is

@@ -5,11 +5,13 @@ use super::CliError;
 use robbie::Explanation;
 use std::path::Path;
 
-/// Explain TARGET (a file or a stored episode) and store the explanation graph.
-fn explanation(store: &Path, target: &str, which: Option<&str>) -> Result<Explanation, CliError> {
+/// Explain TARGET (a file or a stored episode) and store the explanation graph; `check`
+/// may refuse the episode first.
+fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOnce(&robbie::Episode) -> Result<(), CliError>) -> Result<Explanation, CliError> {
     // read a copy of the store, explain without holding it, then record the explanation
     let reader = open_reader(store)?;
     let (ep, file) = resolve_episode(&reader, target, which)?;
+    check(&ep)?;
     let lib = reader.library(file.as_ref())?;
     let x = reader.explain(&ep, &lib)?;
     open(store)?.record(&x)?;
@@ -22,9 +24,9 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
             return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; give a file name ending in .svg", out.display()).into());
         }
     }
-    let x = explanation(store, target, which)?;
+    let x = explanation(store, target, which, |_| Ok(()))?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&x.to_json()).unwrap_or_default());
+        super::json::print(x.to_json());
     } else if dot {
         print!("{}", x.to_dot());
     } else {
@@ -38,23 +40,34 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
 }
 
 pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<u32>, piece: Option<&str>, json: bool) -> Result<(), CliError> {
-    let x = explanation(store, target, which)?;
+    let check = |ep: &robbie::Episode| -> Result<(), CliError> {
+        match (command, piece) {
+            (Some(n), None) if n == 0 || n as usize > ep.commands.len() => {
+                Err(CliError::Usage(format!("episode {} has {} command(s), numbered from 1; there is no command {n}", ep.name, ep.commands.len())))
+            }
+            (None, Some(p)) if !ep.world.pieces.iter().any(|q| q.name == p) => {
+                let names: Vec<&str> = ep.world.pieces.iter().map(|p| p.name.as_str()).collect();
+                Err(CliError::Usage(format!("episode {} has no piece `{p}`{}; its pieces: {}", ep.name, super::input::did_you_mean(p, names.iter().copied()), names.join(", "))))
+            }
+            (None, None) => Err(CliError::Usage("give a command number N or --piece P".into())),
+            _ => Ok(()),
+        }
+    };
+    let x = explanation(store, target, which, check)?;
     let why = match (command, piece) {
-        (Some(n), None) => x.why_command(n).ok_or_else(|| {
-            anyhow::anyhow!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())
-        })?,
+        (Some(n), _) => x.why_command(n).ok_or_else(|| anyhow::anyhow!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len()))?,
         (None, Some(p)) => x.why_piece(p),
-        _ => return Err(anyhow::anyhow!("give a command number N or --piece P (not both)").into()),
+        (None, None) => return Err(CliError::Usage("give a command number N or --piece P".into())),
     };
     if json {
-        let out = serde_json::json!({
+        super::json::print(serde_json::json!({
             "episode": x.episode,
             "command": command,
             "piece": piece,
+            "subject": why.subject,
             "needed": why.needed,
             "chain": why.chain.iter().map(|s| s.text.clone()).collect::<Vec<_>>(),
-        });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        }));
     } else {
         println!("{} — {}", why.subject, if why.needed { "needed" } else { "not needed" });
         for s in &why.chain {

@@ -1,17 +1,28 @@
 //! `robbie load` and `robbie facts`: load facts files into the store, all or nothing; list what is stored.
 
-use super::input::{open, open_reader, read_doc};
+use super::input::{did_you_mean, open, open_reader, read_doc};
 use super::CliError;
-use anyhow::anyhow;
 use std::path::{Path, PathBuf};
 
-pub fn run_load(store: &Path, files: &[PathBuf], replace: bool) -> Result<(), CliError> {
-    let robbie = open(store)?;
+pub fn run_load(store: &Path, files: &[PathBuf], replace: bool, json: bool) -> Result<(), CliError> {
+    // read every file before the store is opened (or made): a bad file leaves no store behind
     let docs = files.iter().map(|f| read_doc(f)).collect::<Result<Vec<_>, _>>()?;
     if let Some(empty) = docs.iter().find(|d| d.module.items.is_empty()) {
         return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.file, &empty.text).into());
     }
+    let robbie = open(store)?;
     let report = robbie.load(&docs, replace)?;
+    robbie.kb().flush()?;
+    if json {
+        super::json::print(serde_json::json!({
+            "store": store.display().to_string(),
+            "files": docs.iter().map(|d| d.file.clone()).collect::<Vec<_>>(),
+            "knowledge": { "added": report.knowledge_added, "unchanged": report.knowledge_unchanged },
+            "episodes": { "added": report.episodes_added, "replaced": report.episodes_replaced, "unchanged": report.episodes_unchanged },
+            "schemata": { "added": report.schemata_added, "replaced": report.schemata_replaced, "unchanged": report.schemata_unchanged },
+        }));
+        return Ok(());
+    }
     println!(
         "loaded {} file(s) into {}: {} new knowledge clause(s) ({} already stored); episodes added: [{}], replaced: [{}], unchanged: [{}]; schemata added: [{}], replaced: [{}], unchanged: [{}]",
         docs.len(),
@@ -25,25 +36,65 @@ pub fn run_load(store: &Path, files: &[PathBuf], replace: bool) -> Result<(), Cl
         report.schemata_replaced.join(", "),
         report.schemata_unchanged.join(", ")
     );
-    robbie.kb().flush()?;
     Ok(())
 }
 
-pub fn run_facts(store: &Path, episode: Option<&str>) -> Result<(), CliError> {
+pub fn run_facts(store: &Path, episode: Option<&str>, json: bool) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let kb = robbie.kb();
     match episode {
         Some(name) => {
-            let rec = kb
-                .episode_record(name)?
-                .ok_or_else(|| anyhow!("no episode `{name}` in the store; stored: {}", kb.episode_names().unwrap_or_default().join(", ")))?;
-            println!("# episode {name}, loaded from {}", rec.file);
-            print!("{}", rec.text);
+            let rec = kb.episode_record(name)?.ok_or_else(|| {
+                let names = kb.episode_names().unwrap_or_default();
+                CliError::Usage(format!("no episode `{name}` in the store{}; stored: {}", did_you_mean(name, names.iter().map(String::as_str)), names.join(", ")))
+            })?;
+            if json {
+                super::json::print(serde_json::json!({ "episode": name, "file": rec.file, "text": rec.text }));
+            } else {
+                println!("# episode {name}, loaded from {}", rec.file);
+                print!("{}", rec.text);
+            }
         }
+        None if json => super::json::print(store_json(kb)?),
         None => print_store(kb)?,
     }
     kb.flush()?;
     Ok(())
+}
+
+/// One stored episode in a line's worth: name, pieces, commands, goal, file.
+struct EpisodeRow {
+    name: String,
+    pieces: Vec<String>,
+    commands: usize,
+    goal: Option<String>,
+    file: String,
+}
+
+fn episode_rows(kb: &robbie::Kb) -> Result<Vec<EpisodeRow>, CliError> {
+    let mut rows = Vec::new();
+    for n in kb.episode_names()? {
+        if let Some(ep) = kb.episode(&n)? {
+            rows.push(EpisodeRow {
+                file: kb.episode_record(&n)?.map(|r| r.file).unwrap_or_default(),
+                pieces: ep.world.pieces.iter().map(|p| p.name.clone()).collect(),
+                commands: ep.commands.len(),
+                goal: ep.goal.as_ref().map(|g| g.to_string()),
+                name: n,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+fn store_json(kb: &robbie::Kb) -> Result<serde_json::Value, CliError> {
+    let k = kb.knowledge()?;
+    let schemata = kb.schema_records()?;
+    Ok(serde_json::json!({
+        "knowledge": k.clauses().map(|c| c.to_string()).collect::<Vec<_>>(),
+        "schemata": schemata.iter().map(|r| serde_json::json!({ "name": r.name, "file": r.file })).collect::<Vec<_>>(),
+        "episodes": episode_rows(kb)?.iter().map(|e| serde_json::json!({ "name": e.name, "pieces": e.pieces, "commands": e.commands, "goal": e.goal, "file": e.file })).collect::<Vec<_>>(),
+    }))
 }
 
 /// The knowledge clause by clause, the schemata by name, the episodes in a line each.
@@ -60,19 +111,18 @@ fn print_store(kb: &robbie::Kb) -> Result<(), CliError> {
     for r in &schemata {
         println!("{} (from {})", r.name, r.file);
     }
-    let names = kb.episode_names()?;
-    println!("# episodes: {}", names.len());
-    for n in names {
-        if let Some(ep) = kb.episode(&n)? {
-            let rec = kb.episode_record(&n)?.map(|r| r.file).unwrap_or_default();
-            println!(
-                "{n}: {} piece(s) [{}], {} command(s), goal {} (from {rec})",
-                ep.world.pieces.len(),
-                ep.world.pieces.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", "),
-                ep.commands.len(),
-                ep.goal.as_ref().map(|g| g.to_string()).unwrap_or_else(|| "none".into())
-            );
-        }
+    let rows = episode_rows(kb)?;
+    println!("# episodes: {}", rows.len());
+    for e in rows {
+        println!(
+            "{}: {} piece(s) [{}], {} command(s), goal {} (from {})",
+            e.name,
+            e.pieces.len(),
+            e.pieces.join(", "),
+            e.commands,
+            e.goal.as_deref().unwrap_or("none"),
+            e.file
+        );
     }
     Ok(())
 }

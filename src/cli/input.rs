@@ -26,8 +26,17 @@ pub fn wait() -> Duration {
     WAIT.get().copied().unwrap_or(Duration::from_secs(5))
 }
 
-/// Open the store for reading: seed it when new, copy it into memory, let go of it.
+/// Whether `dir` holds a store (its manifest or sled's files), as opposed to nothing yet.
+pub fn store_exists(dir: &Path) -> bool {
+    ["robbie-manifest", "conf", "db"].iter().any(|f| dir.join(f).exists())
+}
+
+/// Open the store for reading: copy it into memory, let go of it. A command that only reads
+/// never creates a store: an absent one is an error (a mistyped `--store`, most likely).
 pub fn open_reader(dir: &Path) -> Result<Robbie, CliError> {
+    if !store_exists(dir) {
+        return Err(CliError::NoStore(dir.display().to_string()));
+    }
     let robbie = open(dir)?;
     let copy = robbie.snapshot()?;
     drop(robbie);
@@ -47,10 +56,21 @@ pub fn open(dir: &Path) -> Result<Robbie, CliError> {
     Ok(robbie)
 }
 
-/// A facts file, parsed; text that is not UTF-8 is a located error.
+/// A facts file (`-`: standard input, named `<stdin>`), parsed; text that is not UTF-8 is a
+/// located error.
 pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let file = path.display().to_string();
+    let (bytes, file) = if path.as_os_str() == "-" {
+        // read once: a command may parse its input twice (learn loads, then resolves)
+        static STDIN: OnceLock<Vec<u8>> = OnceLock::new();
+        if STDIN.get().is_none() {
+            let mut b = Vec::new();
+            std::io::Read::read_to_end(&mut std::io::stdin(), &mut b).context("cannot read standard input")?;
+            let _ = STDIN.set(b);
+        }
+        (STDIN.get().cloned().unwrap_or_default(), "<stdin>".to_string())
+    } else {
+        (std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?, path.display().to_string())
+    };
     let text = match String::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -68,12 +88,15 @@ pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
 /// the file's document when it came from a file (its own knowledge counts too).
 pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Result<(Episode, Option<Doc>), CliError> {
     let path = Path::new(target);
-    if path.exists() {
+    if path.exists() || target == "-" {
         let doc = read_doc(path)?;
         robbie::check_doc(&doc)?;
         let names: Vec<String> = doc.episodes().map(|b| b.name.clone()).collect();
         let name = match (which, names.as_slice()) {
-            (Some(w), _) => w.to_string(),
+            (Some(w), _) if names.iter().any(|n| n == w) => w.to_string(),
+            (Some(w), _) => {
+                return Err(CliError::Usage(format!("{target} holds no episode `{w}`{}; it holds: {}", did_you_mean(w, names.iter().map(String::as_str)), names.join(", "))))
+            }
             (None, [one]) => one.clone(),
             (None, []) => return Err(anyhow!("{target} holds no `episode NAME {{ ... }}` block").into()),
             (None, _) => return Err(anyhow!("{target} holds several episodes ({}); choose one with --episode", names.join(", ")).into()),
@@ -83,6 +106,11 @@ pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Re
     }
     match robbie.episode(target)? {
         Some(ep) => Ok((ep, None)),
-        None => Err(anyhow!("`{target}` is neither a file nor a stored episode (stored: {})", robbie.kb().episode_names()?.join(", ")).into()),
+        None => {
+            let names = robbie.kb().episode_names()?;
+            Err(CliError::Usage(format!("`{target}` is neither a file nor a stored episode{} (stored: {})", did_you_mean(target, names.iter().map(String::as_str)), names.join(", "))))
+        }
     }
 }
+
+pub use robbie::did_you_mean;

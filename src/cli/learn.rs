@@ -7,7 +7,7 @@ use std::path::Path;
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
     let robbie = open(store)?;
     // a file is loaded first: its goal's definition (and its pieces' shapes) must outlive it
-    if Path::new(target).exists() {
+    if Path::new(target).exists() || target == "-" {
         let doc = read_doc(Path::new(target))?;
         robbie.load(&[doc], false)?;
     }
@@ -16,16 +16,16 @@ pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) ->
     let lib = robbie.library(file.as_ref())?;
     let (x, learned, stored) = robbie.learn(&ep, &lib)?;
     if json {
-        let out = serde_json::json!({
+        super::json::print(serde_json::json!({
+            "episode": x.episode,
             "schema": stored.name,
             "new": stored.new,
             "goal": learned.goal,
-            "roles": learned.roles,
+            "roles": learned.roles.iter().map(|r| super::json::role(r)).collect::<Vec<_>>(),
             "constraints": learned.constraints,
             "steps": learned.steps,
             "text": learned.text,
-        });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        }));
     } else {
         if stored.new {
             println!("# learned {} from episode {}, stored under goal {}", stored.name, x.episode, learned.goal);
@@ -46,33 +46,41 @@ pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), C
     let kb = robbie.kb();
     let recs = kb.schema_records()?;
     kb.flush()?;
-    if let Some(name) = show {
-        let rec = recs.iter().find(|r| r.name == name).ok_or_else(|| {
-            anyhow::anyhow!("no schema `{name}` in the store; stored: {}", recs.iter().map(|r| r.name.as_str()).collect::<Vec<_>>().join(", "))
-        })?;
-        print!("{}", rec.text);
-        return Ok(());
-    }
     let k = kb.knowledge()?;
     let schemata = robbie::read_schemata(&[&k])?;
-    let rows: Vec<(String, String, String)> = recs
+    // (name, goal, learned from, file, text)
+    let rows: Vec<(String, Option<String>, Option<String>, String, String)> = recs
         .iter()
         .map(|r| {
             let s = schemata.iter().find(|s| s.id.0 == r.name);
-            let goal = s.and_then(|s| s.achieves.as_ref()).map(|g| g.to_string()).unwrap_or_else(|| "-".into());
-            let origin = match s.and_then(|s| s.learned_from.clone()) {
-                Some(e) => format!("learned from {e}"),
-                None => format!("built-in ({})", r.file),
-            };
-            (r.name.clone(), goal, origin)
+            let goal = s.and_then(|s| s.achieves.as_ref()).map(|g| g.to_string());
+            (r.name.clone(), goal, s.and_then(|s| s.learned_from.clone()), r.file.clone(), r.text.clone())
         })
         .collect();
+    let row_json = |(n, g, l, f, _): &(String, Option<String>, Option<String>, String, String)| serde_json::json!({ "name": n, "goal": g, "learned_from": l, "file": f });
+    if let Some(name) = show {
+        let row = rows.iter().find(|r| r.0 == name).ok_or_else(|| {
+            let names: Vec<&str> = rows.iter().map(|r| r.0.as_str()).collect();
+            CliError::Usage(format!("no schema `{name}` in the store{}; stored: {}", super::input::did_you_mean(name, names.iter().copied()), names.join(", ")))
+        })?;
+        if json {
+            let mut v = row_json(row);
+            v["text"] = serde_json::Value::String(row.4.clone());
+            super::json::print(v);
+        } else {
+            print!("{}", row.4);
+        }
+        return Ok(());
+    }
     if json {
-        let out: Vec<serde_json::Value> = rows.iter().map(|(n, g, o)| serde_json::json!({ "name": n, "goal": g, "origin": o })).collect();
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        super::json::print(serde_json::json!({ "schemas": rows.iter().map(row_json).collect::<Vec<_>>() }));
     } else {
-        for (n, g, o) in rows {
-            println!("{n:<28} {g:<40} {o}");
+        for (n, g, l, f, _) in &rows {
+            let origin = match l {
+                Some(e) => format!("learned from {e}"),
+                None => format!("built-in ({f})"),
+            };
+            println!("{n:<28} {:<40} {origin}", g.as_deref().unwrap_or("-"));
         }
     }
     Ok(())

@@ -1,8 +1,10 @@
 //! Subcommands of the `robbie` binary and the mapping from errors to exit codes.
 //!
-//! Exit codes: 0 success; 1 other failure; 2 usage error (clap); 3 bad facts input (file, line,
-//! column named); 4 store unusable (in use, corrupt); 5 a simulated command could not be
-//! executed (named by its number).
+//! Exit codes (the README's table): 0 success; 1 other failure; 2 usage (clap's, or a name on
+//! the command line that does not exist); 3 bad facts input (file, line, column named); 4 store
+//! unusable (in use, corrupt, absent for a command that only reads); 5 a simulated command
+//! could not be executed (named by its number); 6 no plan, refused (saying why); 7 no plan, out
+//! of budget.
 //!
 //! `store check` exits 0 when the store is sound and 4 when it is not; `load` of a file with
 //! nothing in it exits 3 ("nothing to load").
@@ -12,6 +14,7 @@ mod demo;
 mod explain;
 mod facts;
 mod input;
+mod json;
 mod learn;
 mod plan;
 mod query;
@@ -26,7 +29,7 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(name = "robbie", version, about, long_about = None)]
 pub struct Cli {
-    /// The store directory (created when absent).
+    /// The store directory (created, and said so, only by a command that writes).
     #[arg(long, global = true, env = "ROBBIE_STORE", default_value = "store")]
     pub store: PathBuf,
     /// Seconds to wait for the store while another robbie process has it open.
@@ -46,12 +49,18 @@ pub enum Cmd {
         /// Replace stored episodes of the same name that hold other facts.
         #[arg(long)]
         replace: bool,
+        /// Print JSON: files, knowledge, episodes and schemata added, replaced, unchanged.
+        #[arg(long)]
+        json: bool,
     },
     /// List what is stored: the knowledge and the episodes, or one episode's facts.
     Facts {
         /// Print this episode's facts.
         #[arg(long)]
         episode: Option<String>,
+        /// Print JSON: knowledge, schemata, episodes (or one episode's file and text).
+        #[arg(long)]
+        json: bool,
     },
     /// Run an episode's commands in the arm emulator and print the state after each.
     Simulate {
@@ -60,7 +69,7 @@ pub enum Cmd {
         /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
-        /// Print JSON: {"steps": [{"index", "command", "outcome", "holding", "facts"}]}.
+        /// Print JSON: {"episode", "initial", "steps": [{"index", "command", "outcome", "holding", "facts"}]}.
         #[arg(long)]
         json: bool,
         /// Print every state fact after each command, not only what changed.
@@ -109,7 +118,7 @@ pub enum Cmd {
         /// Print each answer's proof.
         #[arg(long)]
         why: bool,
-        /// Print JSON: [{"query", "answers": [{"bindings", "proofs"?}]}].
+        /// Print JSON: {"episode", "queries": [{"query", "answers": [{"bindings", "proofs"}]}]}.
         #[arg(long)]
         json: bool,
         /// Print each answer's proof as a Graphviz digraph.
@@ -136,8 +145,8 @@ pub enum Cmd {
     Schemas {
         #[command(subcommand)]
         action: Option<SchemasCmd>,
-        /// Print JSON: [{"name", "goal", "origin"}].
-        #[arg(long)]
+        /// Print JSON: {"schemas": [{"name", "goal", "learned_from", "file"}]} (with `show`, one schema).
+        #[arg(long, global = true)]
         json: bool,
     },
     /// Plan the goal from a world's placement with the schema the library has for it, and prove
@@ -150,7 +159,7 @@ pub enum Cmd {
         /// The goal, e.g. "Concept(A, C)" (default: the world's goal(..) fact).
         #[arg(long)]
         goal: Option<String>,
-        /// Print JSON: goal, schema, bindings, commands, verified, reasons.
+        /// Print JSON: goal, schema, bindings, commands [{index, command, reason}], stop, ...
         #[arg(long)]
         json: bool,
         /// Write the plan as an episode (world + commands) to this file.
@@ -166,11 +175,17 @@ pub enum Cmd {
         /// Where the pictures go.
         #[arg(long, default_value = "robbie-demo")]
         out: PathBuf,
+        /// Print JSON (the story goes to stderr): episodes, the learned schema, plans, pictures.
+        #[arg(long)]
+        json: bool,
     },
     /// Check the store (every record re-read) or repair it (keep what reads back).
     Store {
         #[command(subcommand)]
         action: store::StoreCmd,
+        /// Print JSON: the check's or the repair's report.
+        #[arg(long, global = true)]
+        json: bool,
     },
     /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
     Render {
@@ -191,6 +206,9 @@ pub enum Cmd {
         /// The output file; its extension (.svg, .png, .html) picks the format.
         #[arg(short = 'o', long = "out")]
         out: PathBuf,
+        /// Print JSON: file, kind, view, step, bytes.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -207,8 +225,21 @@ pub enum CliError {
     Facts(#[from] robbie::LangError),
     #[error(transparent)]
     Store(#[from] robbie::StoreError),
+    /// A command the emulator could not execute (exit 5).
+    #[error("{0}")]
+    Unexecuted(String),
+    /// No plan: the planner refused, saying why (exit 6).
     #[error("{0}")]
     Refused(String),
+    /// No plan: the planner's budget ran out (exit 7).
+    #[error("{0}")]
+    OutOfBudget(String),
+    /// A command that only reads found no store there (exit 4).
+    #[error("no store at {0}: a command that only reads never creates one (check --store or ROBBIE_STORE; `robbie load FILE` or `robbie demo` makes a store)")]
+    NoStore(String),
+    /// A command line that names what does not exist (after clap's own checks).
+    #[error("{0}")]
+    Usage(String),
     #[error(transparent)]
     Other(#[from] anyhow::Error),
 }
@@ -248,24 +279,43 @@ pub fn run() -> i32 {
     }
 }
 
+/// Print the error once and give its exit code (the README's table).
 fn report(e: CliError) -> i32 {
+    let code = exit_code(&e);
     match e {
-        CliError::Facts(f) => {
-            eprintln!("error: {f}");
-            eprintln!("{:?}", miette::Report::new(f));
-            3
-        }
-        CliError::Store(s) => {
-            eprintln!("error: {s}");
-            4
-        }
-        CliError::Refused(msg) => {
-            eprintln!("error: {msg}");
-            5
-        }
-        CliError::Other(e) => {
-            eprintln!("error: {e:#}");
-            1
-        }
+        // the box names the file, line and column and says the message itself
+        CliError::Facts(f) => eprint!("{}", facts_box(&f)),
+        CliError::Other(e) => eprintln!("error: {e:#}"),
+        other => eprintln!("error: {other}"),
+    }
+    code
+}
+
+/// A facts error as miette's box, unwrapped (so the `file:line:col: message` line stays one
+/// line), coloured only on a terminal.
+fn facts_box(f: &robbie::LangError) -> String {
+    use std::io::IsTerminal;
+    let theme = if std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none() {
+        miette::GraphicalTheme::unicode()
+    } else {
+        miette::GraphicalTheme::unicode_nocolor()
+    };
+    let mut out = String::new();
+    match miette::GraphicalReportHandler::new_themed(theme).with_width(usize::MAX / 4).render_report(&mut out, f) {
+        Ok(()) => out,
+        Err(_) => format!("error: {f}\n"),
+    }
+}
+
+/// The exit code of an error.
+pub fn exit_code(e: &CliError) -> i32 {
+    match e {
+        CliError::Other(_) => 1,
+        CliError::Usage(_) => 2,
+        CliError::Facts(_) => 3,
+        CliError::Store(_) | CliError::NoStore(_) => 4,
+        CliError::Unexecuted(_) => 5,
+        CliError::Refused(_) => 6,
+        CliError::OutOfBudget(_) => 7,
     }
 }

@@ -35,18 +35,7 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
         eprintln!("wrote {}", path.display());
     }
     if a.json {
-        let out = serde_json::json!({
-            "goal": plan.goal,
-            "schema": plan.schema,
-            "bindings": plan.bindings.iter().map(|(r, v)| (r.clone(), serde_json::Value::String(v.clone()))).collect::<serde_json::Map<_, _>>(),
-            "commands": plan.commands.iter().map(|c| c.text.clone()).collect::<Vec<_>>(),
-            "verified": plan.verified,
-            "reasons": plan.commands.iter().map(|c| c.reason.clone()).collect::<Vec<_>>(),
-            "skipped": plan.skipped,
-            "stop": plan.stop,
-            "nodes": plan.nodes,
-        });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        super::json::print(plan_json(&ep.name, &plan));
     } else {
         print_plan(&ep.name, &plan);
     }
@@ -54,13 +43,46 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
         StopReason::Verified => Ok(()),
         StopReason::Refused(why) => Err(CliError::Refused(format!("no verified plan for {}: {why}", plan.goal))),
         StopReason::OutOfBudget { nodes, elapsed_ms } => {
-            Err(CliError::Refused(format!("planning ran out of budget after {nodes} node(s), {elapsed_ms} ms")))
+            Err(CliError::OutOfBudget(format!("planning ran out of budget after {nodes} node(s), {elapsed_ms} ms")))
         }
     }
 }
 
+/// `{"status": "verified"|"refused"|"out_of_budget", "reason": text or null}`.
+pub fn stop_json(stop: &StopReason) -> serde_json::Value {
+    let (status, reason) = match stop {
+        StopReason::Verified => ("verified", None),
+        StopReason::Refused(why) => ("refused", Some(why.clone())),
+        StopReason::OutOfBudget { nodes, elapsed_ms } => ("out_of_budget", Some(format!("ran out of budget after {nodes} node(s), {elapsed_ms} ms"))),
+    };
+    serde_json::json!({ "status": status, "reason": reason })
+}
+
+/// A plan as docs/json.md shows it.
+pub fn plan_json(world: &str, plan: &Plan) -> serde_json::Value {
+    serde_json::json!({
+        "world": world,
+        "goal": plan.goal,
+        "schema": plan.schema,
+        "bindings": super::json::bindings(plan.bindings.iter().map(|(r, v)| (r, v))),
+        "commands": plan.commands.iter().enumerate().map(|(i, c)| serde_json::json!({ "index": i + 1, "command": c.text, "reason": c.reason })).collect::<Vec<_>>(),
+        "verified": plan.verified,
+        "skipped": plan.skipped,
+        "stop": stop_json(&plan.stop),
+        "nodes": plan.nodes,
+    })
+}
+
 pub fn print_plan(world: &str, plan: &Plan) {
-    println!(
+    print!("{}", plan_text(world, plan));
+}
+
+/// The plan as `robbie plan` prints it.
+pub fn plan_text(world: &str, plan: &Plan) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
         "plan for {} in {world}: {} command(s), schema {}, {}",
         plan.goal,
         plan.commands.len(),
@@ -68,14 +90,16 @@ pub fn print_plan(world: &str, plan: &Plan) {
         if plan.verified { "verified in the emulator" } else { "NOT verified" }
     );
     if !plan.bindings.is_empty() {
-        println!("  bindings: {}", plan.bindings.iter().map(|(r, v)| format!("?{r} = {v}")).collect::<Vec<_>>().join(", "));
+        let _ = writeln!(s, "  bindings: {}", plan.bindings.iter().map(|(r, v)| format!("?{r} = {v}")).collect::<Vec<_>>().join(", "));
     }
-    for s in &plan.skipped {
-        println!("  already true, skipped: {s}");
+    let out = &mut s;
+    for sk in &plan.skipped {
+        let _ = writeln!(out, "  already true, skipped: {sk}");
     }
     for (i, c) in plan.commands.iter().enumerate() {
-        println!("  {:>2}. {:<60}  # {}", i + 1, c.text, c.reason);
+        let _ = writeln!(out, "  {:>2}. {:<60}  # {}", i + 1, c.text, c.reason);
     }
+    s
 }
 
 /// The plan as an episode: the world's facts and the planned commands, so that it can be

@@ -25,7 +25,10 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
     });
     let name = episode.map(str::to_string).or(named);
     let ep = match &name {
-        Some(n) => Some(kb.episode(n)?.ok_or_else(|| anyhow::anyhow!("no episode `{n}` in the store (stored: {})", kb.episode_names().unwrap_or_default().join(", ")))?),
+        Some(n) => Some(kb.episode(n)?.ok_or_else(|| {
+            let names = kb.episode_names().unwrap_or_default();
+            CliError::Usage(format!("no episode `{n}` in the store{} (stored: {})", super::input::did_you_mean(n, names.iter().map(String::as_str)), names.join(", ")))
+        })?),
         None => None,
     };
     kb.flush()?;
@@ -37,6 +40,21 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
     let queries: Vec<&robbie::lang::ast::Query> = doc.module.items.iter().filter_map(|i| if let Item::Query(q) = i { Some(q) } else { None }).collect();
     if queries.is_empty() {
         return Err(CliError::Facts(LangError::meaning(Default::default(), "expected at least one query `?- ...` in the file").in_file(&doc.file, &doc.text)));
+    }
+    // a predicate nothing defines answers nothing: say so, with the closest that exists
+    let mut warnings: Vec<String> = Vec::new();
+    for q in &queries {
+        for l in &q.body {
+            let (robbie::lang::ast::Literal::Pos(a) | robbie::lang::ast::Literal::Neg(a)) = l else { continue };
+            if !engine.defines(&a.pred) {
+                let names = engine.relation_names();
+                let w = format!("nothing defines `{}/{}` (in `?- {}`){}", a.pred, a.args.len(), q.body.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", "), super::input::did_you_mean(&a.pred, names.iter().map(String::as_str)));
+                if !warnings.contains(&w) {
+                    eprintln!("warning: {w}");
+                    warnings.push(w);
+                }
+            }
+        }
     }
     let mut out = Vec::new();
     for q in queries {
@@ -51,12 +69,8 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
             let rows: Vec<serde_json::Value> = answers
                 .iter()
                 .map(|a| {
-                    let b: serde_json::Map<String, serde_json::Value> = a.bindings.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect();
-                    let mut row = serde_json::json!({ "bindings": b });
-                    if why {
-                        row["proofs"] = serde_json::Value::Array(engine.answer_proofs(a).iter().map(|p| serde_json::to_value(p).unwrap_or_default()).collect());
-                    }
-                    row
+                    let proofs = why.then(|| engine.answer_proofs(a).iter().map(|p| serde_json::to_value(p).unwrap_or_default()).collect::<Vec<_>>());
+                    serde_json::json!({ "bindings": super::json::bindings(a.bindings.iter().map(|(k, v)| (k, v))), "proofs": proofs })
                 })
                 .collect();
             out.push(serde_json::json!({ "query": q.to_string(), "answers": rows }));
@@ -75,7 +89,7 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
         }
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::Value::Array(out)).unwrap_or_default());
+        super::json::print(serde_json::json!({ "episode": name, "queries": out, "warnings": warnings }));
     }
     Ok(())
 }

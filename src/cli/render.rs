@@ -13,6 +13,7 @@ pub struct Request {
     pub view: String,
     pub storyboard: bool,
     pub out: PathBuf,
+    pub json: bool,
 }
 
 /// Where the PNG labels' font is looked for (Debian's fonts-dejavu-core puts it in the first).
@@ -63,7 +64,18 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
         other => return Err(anyhow!("unknown output extension `.{other}` of {}: use .svg, .png or .html", req.out.display()).into()),
     };
     write(&req.out, &bytes)?;
-    eprintln!("wrote {} ({} view, {} bytes)", req.out.display(), view, bytes.len());
+    if req.json {
+        super::json::print(serde_json::json!({
+            "episode": ep.name,
+            "file": req.out.display().to_string(),
+            "kind": if matches!(ext.as_str(), "html" | "htm") { "html" } else { ext.as_str() },
+            "view": view.to_string(),
+            "step": if matches!(ext.as_str(), "html" | "htm") { None } else { Some(req.step.unwrap_or(ep.commands.len())) },
+            "bytes": bytes.len(),
+        }));
+    } else {
+        eprintln!("wrote {} ({} view, {} bytes)", req.out.display(), view, bytes.len());
+    }
     Ok(())
 }
 

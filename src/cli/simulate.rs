@@ -48,7 +48,7 @@ pub fn run(store: &Path, target: &str, which: Option<&str>, json: bool, full: bo
     if refused.is_empty() {
         Ok(())
     } else {
-        Err(CliError::Refused(refused.join("\n       ")))
+        Err(CliError::Unexecuted(refused.join("\n       ")))
     }
 }
 
@@ -88,6 +88,10 @@ fn print_json(ep: &Episode, trace: &Trace) {
                 "index": i + 1,
                 "command": ep.command_text[i],
                 "outcome": s.report.to_string(),
+                "refused": match &s.report.outcome {
+                    Outcome::Refused { reason } => Some(reason.clone()),
+                    _ => None,
+                },
                 "holding": holding(&s.facts),
                 "gripper": s.gripper.to_json(),
                 "events": s.report.events_json(s.gripper.holding.as_deref()),
@@ -100,5 +104,5 @@ fn print_json(ep: &Episode, trace: &Trace) {
         "initial": trace.initial.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
         "steps": steps,
     });
-    println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    super::json::print(out);
 }

@@ -82,7 +82,8 @@ pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model) -> R
 /// Why no binding exists: the first condition that fails, and for each piece that could take
 /// the first open role, the condition it fails and what holds instead.
 fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, world: &World, engine: &mut Engine) -> String {
-    let fixed_text: Vec<String> = fixed.iter().map(|(k, v)| format!("?{k} = {v}")).collect();
+    // in the schema's role order, never the map's
+    let fixed_text: Vec<String> = schema.roles.iter().filter_map(|r| fixed.get(r).map(|v| format!("?{r} = {v}"))).collect();
     let mut msg = format!("schema {} cannot be used with {}", schema.id, fixed_text.join(", "));
     let open = schema.roles.iter().find(|r| !fixed.contains_key(*r) && role_is_piece(schema, r));
     let Some(open) = open else {

@@ -621,6 +621,18 @@ impl Engine {
         self.db.by_name.get(pred).copied()
     }
 
+    /// Whether anything defines `pred`: a fact, a rule, a mention, or a built-in.
+    pub fn defines(&self, pred: &str) -> bool {
+        self.db.by_name.contains_key(pred) || self.builtins.lookup(pred).is_some()
+    }
+
+    /// The names of every relation, sorted.
+    pub fn relation_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.db.by_name.keys().cloned().collect();
+        v.sort();
+        v
+    }
+
     /// Number of tuples in a relation.
     pub fn len(&self, rel: RelId) -> usize {
         self.db.rels.get(rel.index()).map_or(0, |r| r.len())

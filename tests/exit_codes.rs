@@ -1,0 +1,116 @@
+//! The README's exit-code table, run: each row's example exits with the row's code, and each
+//! error is printed once.
+
+use crate::support::*;
+
+/// (code, example command line after `robbie`) for each row of the README's table.
+fn table() -> Vec<(i32, Vec<String>)> {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| code | meaning | example |"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let code: i32 = cells[1].parse().expect("a code in the first column");
+            let cmd = cells[3].trim_matches('`');
+            let args = cmd.split_whitespace().skip(1).map(str::to_string).collect();
+            (code, args)
+        })
+        .collect()
+}
+
+/// A store holding the paper's example, with its schema learned.
+fn paper_store(dir: &std::path::Path) -> std::path::PathBuf {
+    let store = dir.join("store");
+    let run = robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    store
+}
+
+#[test]
+fn every_exit_code_in_the_readme_is_what_its_example_exits_with() {
+    let rows = table();
+    let codes: Vec<i32> = rows.iter().map(|r| r.0).collect();
+    assert_eq!(codes, (0..=7).collect::<Vec<_>>(), "the table has one row per code, in order");
+    let dir = scratch();
+    let store = paper_store(dir.path());
+    for (code, args) in rows {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        // `--store` in the example replaces the scratch store
+        let run = if args.first() == Some(&"--store") {
+            robbie(&root(), &[&["--store", &dir.path().join(args[1]).display().to_string()], &args[2..]].concat())
+        } else {
+            robbie_raw(&store, &args)
+        };
+        assert_eq!(run.code, code, "robbie {}: stderr:\n{}", args.join(" "), run.stderr);
+        assert!(!run.stderr.contains("panicked"), "{}", run.stderr);
+        if code != 0 {
+            assert!(!run.stderr.trim().is_empty(), "robbie {}: exit {code} says nothing", args.join(" "));
+        }
+    }
+    assert!(!dir.path().join("no-such-store").exists(), "a command that only reads made a store");
+}
+
+#[test]
+fn a_facts_error_is_printed_once() {
+    let dir = scratch();
+    let run = robbie_at(&dir.path().join("store"), &["load", "tests/bad/missing_place.robbie"]);
+    assert_eq!(run.code, 3);
+    let first = run.stderr.lines().find(|l| l.contains("missing_place.robbie:")).expect("the location");
+    let message = first.split(": ").last().unwrap();
+    assert_eq!(run.stderr.matches(message).count(), 1, "printed more than once:\n{}", run.stderr);
+}
+
+#[test]
+fn names_that_do_not_exist_are_usage_errors_with_a_suggestion() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    for (args, says) in [
+        (vec!["why", "fig4"], "give a command number N or --piece P"),
+        (vec!["why", "fig4", "--piece", "b"], "did you mean `B`?"),
+        (vec!["simulate", "fig5"], "did you mean `fig4`?"),
+        (vec!["facts", "--episode", "fgi4"], "did you mean `fig4`?"),
+        (vec!["schemas", "show", "Stak"], "did you mean `Stack`?"),
+    ] {
+        let run = robbie_raw(&store, &args);
+        assert_eq!(run.code, 2, "robbie {}: {}", args.join(" "), run.stderr);
+        assert!(run.stderr.contains(says), "robbie {}: {}", args.join(" "), run.stderr);
+    }
+    let sub = robbie_raw(&store, &["simulte", "fig4"]);
+    assert_eq!(sub.code, 2);
+    assert!(sub.stderr.contains("simulate"), "{}", sub.stderr);
+}
+
+#[test]
+fn a_query_predicate_nothing_defines_is_warned_about() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let q = dir.path().join("q.robbie");
+    std::fs::write(&q, "episode(fig4).\n?- holdng(?t, ?p).\n?- holding(?t, ?p).\n").unwrap();
+    let run = robbie_raw(&store, &["query", &q.display().to_string()]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stderr.contains("warning: nothing defines `holdng/2`"), "{}", run.stderr);
+    assert!(run.stderr.contains("did you mean `holding`?"), "{}", run.stderr);
+    assert_eq!(run.stderr.matches("warning").count(), 1, "only the misspelled one: {}", run.stderr);
+}
+
+#[test]
+fn a_new_store_is_announced_and_only_a_writer_makes_one() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    for args in [vec!["facts"], vec!["schemas"], vec!["plan", "facts/paper/fig6.robbie"], vec!["store", "check"]] {
+        let run = robbie_raw(&store, &args);
+        assert_eq!(run.code, 4, "robbie {}: {}", args.join(" "), run.stderr);
+        assert!(run.stderr.contains("never creates one"), "{}", run.stderr);
+        assert!(!store.exists(), "robbie {} made a store", args.join(" "));
+    }
+    let load = robbie_raw(&store, &["load", "facts/paper/fig4.robbie"]);
+    assert_eq!(load.code, 0);
+    assert!(load.stderr.contains("note: new store at"), "{}", load.stderr);
+    let again = robbie_raw(&store, &["load", "facts/paper/fig4.robbie"]);
+    assert!(!again.stderr.contains("new store"), "{}", again.stderr);
+}
