@@ -149,3 +149,42 @@ pub fn command_facts(t: u32, c: &Command) -> Vec<Atom> {
         Atom::new(COMMAND, vec![n(t), Term::sym(command_kind(c))]),
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vocab::relations::{relation, RelKind};
+
+    /// Every fact the analyzer gives the rules, and every state fact the emulator reports, is
+    /// of a relation in the table, with the table's arity and kind.
+    #[test]
+    fn the_facts_use_only_relations_of_the_table() {
+        let robbie = crate::api::Robbie::in_memory().unwrap();
+        let docs: Vec<crate::knowledge::Doc> =
+            crate::embedded_files::PAPER.iter().map(|(f, t)| crate::knowledge::Doc::parse(f, t).unwrap()).collect();
+        robbie.load(&docs, false).unwrap();
+        let name = docs[0].episodes().next().unwrap().name.clone();
+        let ep = robbie.episode(&name).unwrap().unwrap();
+        let model = Model::build(&ep.world).unwrap();
+        let trace = crate::emulator::simulate(&ep.world, &ep.commands).unwrap();
+        let check = |a: &Atom, kinds: &[RelKind]| {
+            let r = relation(&a.pred).unwrap_or_else(|| panic!("{a}: not in the relation table"));
+            assert_eq!(r.args.len(), a.args.len(), "{a}: arity of {}", r.doc);
+            assert!(kinds.contains(&r.kind), "{a}: a {:?} relation", r.kind);
+        };
+        let mut given = static_facts(&ep.world, &model);
+        given.extend(holds_facts(0, &trace.initial));
+        for (i, step) in trace.steps.iter().enumerate() {
+            given.extend(command_facts(i as u32 + 1, &step.command));
+            given.extend(holds_facts(i as u32 + 1, &step.facts));
+            step.facts.iter().for_each(|a| check(a, &[RelKind::State]));
+        }
+        given.push(last_fact(trace.steps.len() as u32));
+        assert!(given.len() > 50);
+        for a in &given {
+            check(a, &[RelKind::Timeline, RelKind::Static, RelKind::Causal]);
+        }
+        let kinds: std::collections::BTreeSet<&str> = trace.steps.iter().map(|s| command_kind(&s.command)).collect();
+        assert!(kinds.iter().all(|k| COMMAND_KINDS.contains(k)), "{kinds:?}");
+    }
+}
