@@ -169,3 +169,64 @@ mod random_worlds {
         }
     }
 }
+
+mod random_commands {
+    use super::*;
+    use nalgebra::{Unit, Vector3};
+    use proptest::prelude::*;
+
+    /// A command from a small vocabulary: MoveTo from above to a grasp point or a spot, Close,
+    /// Open, axis-aligned Translates and turns about Z or X.
+    fn command() -> impl Strategy<Value = Command> {
+        let down = |x: f64, y: f64, z: f64, yaw: f64| {
+            Pose::from_parts(
+                Translation3::new(x, y, z),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw.to_radians())
+                    * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+            )
+        };
+        prop_oneof![
+            // the middle of C, D's head, the middle of A (under C), from above
+            (0usize..3, 0i32..4).prop_map(move |(k, yaw)| {
+                let (x, y, z) = [(0.0, 0.0, 50.0), (150.0, 0.0, 50.0), (0.0, 0.0, 20.0)][k];
+                Command::MoveTo(down(x, y, z, 45.0 * yaw as f64))
+            }),
+            (-60i32..200, -60i32..60, 0i32..130, 0i32..4).prop_map(move |(x, y, z, k)| Command::MoveTo(down(x as f64, y as f64, z as f64, 45.0 * k as f64))),
+            Just(Command::Close),
+            Just(Command::Open),
+            (0usize..6, 1i32..60).prop_map(|(k, d)| {
+                let v = [Vector3::x(), -Vector3::x(), Vector3::y(), -Vector3::y(), Vector3::z(), -Vector3::z()][k];
+                Command::Translate { dir: Unit::new_normalize(v), distance: d as f64 }
+            }),
+            (any::<bool>(), -90i32..90).prop_map(|(about_z, deg)| Command::Rotate {
+                axis: if about_z { Vector3::z_axis() } else { Vector3::x_axis() },
+                degrees: deg as f64,
+            }),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+        /// On figure 5's stack, any command sequence keeps every state physical, a refused
+        /// command changes nothing, and a replay gives the same trace.
+        #[test]
+        fn random_commands_keep_the_world_physical(cmds in proptest::collection::vec(command(), 1..10)) {
+            let kb = memory_store(&["facts/paper/fig5.robbie"]);
+            let ep = kb.episode("fig5").unwrap().unwrap();
+            let r = physical(&ep.world, &cmds);
+            prop_assert!(r.is_ok(), "{:?}\n{}", r, robbie::plan_text(&cmds));
+            let mut emu = Emulator::new(&ep.world).unwrap();
+            for c in &cmds {
+                let before = emu.clone();
+                let report = emu.step(c);
+                if matches!(report.outcome, robbie::Outcome::Refused { .. }) {
+                    prop_assert_eq!(emu.poses(), before.poses());
+                    prop_assert_eq!(emu.hotspot(), before.hotspot());
+                    prop_assert_eq!(emu.holding(), before.holding());
+                    prop_assert_eq!(emu.jaws(), before.jaws());
+                }
+            }
+            prop_assert_eq!(robbie::simulate(&ep.world, &cmds).unwrap(), robbie::simulate(&ep.world, &cmds).unwrap());
+        }
+    }
+}

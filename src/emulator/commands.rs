@@ -9,6 +9,11 @@ use crate::world::{Command, PieceId, Pose, Primitive};
 
 /// Below this (radians), a rotation does not tilt anything.
 const NO_TILT: f64 = 1e-9;
+/// Closing lines tried across and along a pad (plus one), to find where a finger stops.
+const GRASP_LINES_ACROSS: usize = 8;
+const GRASP_LINES_ALONG: usize = 10;
+/// Most contact-tolerance steps a finger backs off to clear a curved face between the lines.
+const GRASP_BACKOFF_STEPS: usize = 200;
 /// Step of the pad contact samples along and across a finger (mm).
 const PAD_STEP: f64 = 1.0;
 
@@ -83,20 +88,69 @@ impl Emulator {
         self.end_hit(&mv, &Pose::identity(), Holes::Honoured)
     }
 
-    /// The jaws of a grasp of `p` along the closing line through the hotspot: its first
-    /// entry and last exit (filled), backed off by half the contact tolerance.
+    /// The jaws of a grasp of `p`: each finger stops at the piece's first (or last) point
+    /// under its pad, found on closing lines across the pad (a grid over its width and length,
+    /// the line through the hotspot among them), backed off by half the contact tolerance and
+    /// then outward until the finger no longer cuts into the piece. With the world points
+    /// where each pad touches (for the contact normals).
     pub(super) fn grasp_jaws(&self, p: PieceId) -> Option<Jaws> {
+        self.grasp_contacts(p).map(|g| g.0)
+    }
+
+    fn grasp_contacts(&self, p: PieceId) -> Option<(Jaws, Point3<f64>, Point3<f64>)> {
         let pose = self.poses.get(p.index())?;
-        let at = Point3::from(self.hotspot.translation.vector);
+        let g = &self.gripper;
         let closing = Unit::new_normalize(self.hotspot.rotation * Vector3::x());
-        let (s0, s1) = self.model.span_piece_line(p, pose, &at, &closing)?;
-        let half = self.model.tolerances().contact.max(0.0) / 2.0;
-        Some(Jaws { x0: s0 - half, x1: s1 + half })
+        let (z0, z1) = (-g.tcp, g.finger.length - g.tcp);
+        let half_w = g.finger.width / 2.0;
+        let mut lines = vec![(0.0, 0.0)];
+        for i in 0..=GRASP_LINES_ACROSS {
+            for j in 0..=GRASP_LINES_ALONG {
+                let y = -half_w + g.finger.width * i as f64 / GRASP_LINES_ACROSS as f64;
+                let z = z0 + (z1 - z0) * j as f64 / GRASP_LINES_ALONG as f64;
+                lines.push((y, z));
+            }
+        }
+        let tol = self.model.tolerances().contact.max(0.0);
+        let mut lo: Option<(f64, Point3<f64>)> = None;
+        let mut hi: Option<(f64, Point3<f64>)> = None;
+        for (y, z) in lines {
+            let o = self.hotspot * Point3::new(0.0, y, z);
+            let Some((s0, s1)) = self.model.span_piece_line(p, pose, &o, &closing) else { continue };
+            // A line replaces the best so far (the hotspot's first) only when clearly wider,
+            // so that a face's contact is not taken at its edge.
+            if lo.is_none_or(|l| s0 < l.0 - tol / 2.0) {
+                lo = Some((s0, o + closing.into_inner() * s0));
+            }
+            if hi.is_none_or(|h| s1 > h.0 + tol / 2.0) {
+                hi = Some((s1, o + closing.into_inner() * s1));
+            }
+        }
+        let ((s0, c0), (s1, c1)) = (lo?, hi?);
+        let mut jaws = Jaws { x0: s0 - tol / 2.0, x1: s1 + tol / 2.0 };
+        // Between the lines a curved face may bulge past them: back the fingers off to clear.
+        for first in [true, false] {
+            for _ in 0..GRASP_BACKOFF_STEPS {
+                let parts = gripper_parts(g, jaws);
+                let Some(f) = parts.iter().filter(|q| q.finger).nth(if first { 0 } else { 1 }) else { break };
+                if !self.model.interpenetrate_prim_piece(&f.shape, &(self.hotspot * f.pose), p, pose) {
+                    break;
+                }
+                if first {
+                    jaws.x0 -= tol;
+                } else {
+                    jaws.x1 += tol;
+                }
+            }
+        }
+        Some((jaws, c0, c1))
     }
 
     /// How far pad `x` (hotspot frame, its inner face; `inward` +1 or -1 toward the piece)
     /// touches piece `p`'s material: the larger extent of the touching samples along the
-    /// finger and across it (mm; a flat face gives an area, a cylinder's side a line).
+    /// finger and across it (mm; a flat face gives an area, a cylinder's side or an edge a
+    /// line). A sample touches when there is material within half the sampling step of the
+    /// pad's face, so that an edge between two samples is found.
     fn pad_contact(&self, p: PieceId, x: f64, inward: f64) -> f64 {
         let Some(pose) = self.poses.get(p.index()) else { return 0.0 };
         let g = &self.gripper;
@@ -116,7 +170,7 @@ impl Emulator {
             let z = z0 + i as f64 * PAD_STEP;
             for j in 0..=cols {
                 let y = y0 + j as f64 * PAD_STEP;
-                let w = self.hotspot * Point3::new(x + inward * tol, y, z);
+                let w = self.hotspot * Point3::new(x + inward * tol.max(PAD_STEP / 2.0), y, z);
                 if self.model.material_depth_piece_point(p, pose, &w).is_some_and(|d| d >= 0.0) {
                     grow(&mut zr, z);
                     grow(&mut yr, y);
@@ -154,7 +208,7 @@ impl Emulator {
             };
         };
         let name = self.name(p).to_string();
-        let Some(jaws) = self.grasp_jaws(p) else {
+        let Some((jaws, c0, c1)) = self.grasp_contacts(p) else {
             self.open = false;
             self.jaws = Jaws::shut();
             return Outcome::ClosedOnNothing { reason: format!("the closing axis misses piece {name}") };
@@ -176,14 +230,27 @@ impl Emulator {
         let x = self.hotspot.rotation * Vector3::x();
         let cone = self.gripper.friction.atan().cos();
         let inset = 1e-3;
-        let n0 = self.model.normal_piece_point(p, &pose, &(at + x * (jaws.x0 + inset)));
-        let n1 = self.model.normal_piece_point(p, &pose, &(at + x * (jaws.x1 - inset)));
-        let (Some(n0), Some(n1)) = (n0, n1) else {
-            return Outcome::ClosedOnNothing { reason: format!("the fingers find no contact faces on piece {name}") };
-        };
-        let (c0, c1) = ((-n0).dot(&x), n1.dot(&x));
-        if c0 < cone || c1 < cone {
-            let worst = c0.min(c1).clamp(-1.0, 1.0).acos().to_degrees();
+        // The normals where the pads first touch; when one of those contacts is at an edge
+        // or corner (its normal is then ill-defined, the pad's own face holds it), the
+        // normals where the closing line through the hotspot meets the piece's faces.
+        let at_line = self.model.span_piece_line(p, &pose, &at, &Unit::new_normalize(x)).map(|(a, b)| (at + x * a, at + x * b));
+        let mut worst = f64::INFINITY;
+        let mut holds = false;
+        for (p0, p1) in std::iter::once((c0, c1)).chain(at_line) {
+            let n0 = self.model.normal_piece_point(p, &pose, &(p0 + x * inset));
+            let n1 = self.model.normal_piece_point(p, &pose, &(p1 - x * inset));
+            let (Some(n0), Some(n1)) = (n0, n1) else { continue };
+            let (k0, k1) = ((-n0).dot(&x), n1.dot(&x));
+            worst = worst.min(k0.min(k1).clamp(-1.0, 1.0).acos().to_degrees());
+            if k0 >= cone && k1 >= cone {
+                holds = true;
+                break;
+            }
+        }
+        if !holds {
+            if !worst.is_finite() {
+                return Outcome::ClosedOnNothing { reason: format!("the fingers find no contact faces on piece {name}") };
+            }
             return Outcome::ClosedOnNothing {
                 reason: format!(
                     "piece {name} would slip: a contact face is {worst:.1} degrees off the closing line, more than the friction angle {:.1}",

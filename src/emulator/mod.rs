@@ -22,11 +22,13 @@
 //!   farthest point, then the end): refused if anything would hit, if the approach would
 //!   point up at any step, or if the turn tilts a carried piece that rests loose on another.
 //! - **Close** holds a piece only on a real grasp: the piece whose filled solid holds the
-//!   hotspot; the fingers close along X onto the first and last points of it on the closing
-//!   line; they hold when that width is within the opening, both contact normals lie within
-//!   the friction angle atan(mu) of the closing line (antipodal grasp: parallel faces of a
-//!   block, the two sides of a cylinder), each pad touches the piece (holes honoured) over at
-//!   least `min_contact` along or across the finger, and the closed fingers hit no other piece.
+//!   hotspot. Each finger closes along X until its pad meets the piece (closing lines across
+//!   the pad, then backed off until the finger's box clears the piece). The grasp holds when
+//!   that width is within the opening, the contact normals lie within the friction angle
+//!   atan(mu) of the closing line (antipodal: parallel faces of a block, the two sides of a
+//!   cylinder; where a pad first meets an edge, the normals where the closing line through
+//!   the hotspot meets the faces), each pad touches the piece (holes honoured) over at least
+//!   `min_contact` along or across the finger, and the closing fingers hit no other piece.
 //!   Otherwise the gripper closes on nothing (an outcome, with the reason). The grasp offset
 //!   is then fixed. Closing a closed gripper is refused.
 //! - **Open** releases the held piece; the fingers open to the widest opening (refused if they
