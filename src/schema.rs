@@ -71,13 +71,19 @@ pub struct Schema {
     /// `subgoal(K, FLUENT, HOW)`: the K-th fluent to make true before the steps, if it does not
     /// hold, and the schema instance that achieved it when learned.
     pub subgoals: Vec<(u32, Term, Term)>,
+    /// `by(GEN(?a, ..))`: the geometric generator that carries the schema out when the
+    /// planner expands it (planning only; the explanation recognises it by its steps).
+    pub by: Option<Term>,
+    /// `needs(F)`: fluents the generator needs before it runs, made true first as subgoals
+    /// (planning only).
+    pub needs: Vec<Term>,
     /// The block as written.
     pub block: Block,
 }
 
 const DECLS: &[&str] = &[
     "doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds", "learned_from",
-    "achieves", "subgoal",
+    "achieves", "subgoal", "by", "needs",
 ];
 
 impl Schema {
@@ -103,6 +109,8 @@ impl Schema {
             learned_from: None,
             achieves: None,
             subgoals: Vec::new(),
+            by: None,
+            needs: Vec::new(),
             block: b.clone(),
         };
         for item in &b.items {
@@ -178,6 +186,11 @@ impl Schema {
                 }
             }
             "pre" => s.pre.extend(args.iter().cloned()),
+            "needs" => s.needs.extend(args.iter().cloned()),
+            "by" => match args.as_slice() {
+                [g @ Term::Compound(..)] | [g @ Term::Sym(..)] => s.by = Some(g.clone()),
+                _ => return Err(err(c.head.span, "expected by(GENERATOR(?a, ...))".into())),
+            },
             "pre_not" => s.pre_not.extend(args.iter().cloned()),
             "effect" => s.effects.extend(args.iter().cloned()),
             "when" => {

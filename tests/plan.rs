@@ -217,7 +217,7 @@ fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world
     let lib = library(&kb);
     let p = plan_world(&kb, &ep, &lib);
     assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
-    assert!(p.commands.iter().any(|c| c.reason.contains("MoveAside(Lid)")), "{p:#?}");
+    assert!(p.commands.iter().any(|c| c.reason.contains("MoveAside(Lid, ")), "{p:#?}");
     replays(&ep, &lib, &p);
     let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
     assert_eq!(o.stop, StopReason::Verified);

@@ -1,18 +1,18 @@
-//! Which operator makes which kind of fluent true: the dispatch from a subgoal's fluents to an operator application, the fluents that hold in an emulator state, and every operator application a state allows (the exhaustive planner's moves).
+//! The geometric generators the schemata's `by(..)` name (the only geometry the planner gets from Rust), the fluents that hold in an emulator state, and every generator application a state allows (the exhaustive planner's moves).
 //!
-//! The kinds, as the facts language writes them: `facing(p, f, up)` is made true by turning
-//! the feature up; `clear(q)` by moving aside what rests on q; `on(c, a)` with `coaxial(c, h,
-//! a, g)` by stacking c on a with the two features aligned; `inserted(p, s, q, h, d)` (one or
-//! more, along one axis) by inserting p's shaft through the holes, the top-most first. Which
-//! fluents to make true, and in which order, is the schema's (data); this file is the only
-//! place in the planning code that names a fluent.
+//! A generator is named in facts (`by(orient_feature_up(?p, ?f))` in a task schema, with the
+//! schema's `needs(..)` made true first) and certifies that schema's effects: it turns a
+//! feature up, moves a piece aside (onto the table, or onto another piece when the table is
+//! full), places a piece on another, stacks a piece on another with two holes aligned, or
+//! inserts a shaft into one hole or through two stacked ones. Which generator serves which
+//! fluent, and in which order subgoals come, is the schemata's (data).
 
 use super::{Operators, PlanFailure};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
 use crate::lang::term::match_term;
 use crate::solid::Model;
-use crate::vocab::relations::{COAXIAL, FACING, INSERTED, ON};
+use crate::vocab::relations::{COAXIAL, FACING, ON};
 use crate::vocab::untimed_term;
 use crate::world::{Command, PieceId, World};
 use std::collections::HashMap;
@@ -39,94 +39,77 @@ pub fn holds(emu: &Emulator, world: &World, f: &Term) -> bool {
     fluents(emu, world).iter().any(|g| match_term(f, g, &mut HashMap::new()))
 }
 
-/// The operator application that makes a subgoal's fluents true.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Achiever {
-    /// Turn `feature` of the piece up.
-    OrientUp(PieceId, String),
-    /// Move these pieces aside (they rest on one that must be clear).
-    MoveAside(Vec<String>),
-    /// Stack the first piece on the second with their features aligned.
-    StackAligned(PieceId, String, PieceId, String),
-    /// Insert the piece's shaft through these holes, the top-most first.
-    InsertThrough(PieceId, String, Vec<(PieceId, String)>),
+/// The geometric generators a schema's `by(..)` may name, with what each argument is: a
+/// piece or one of its features. Each certifies the effects of the schemata that name it
+/// (tested per generator in `tests.rs`); the planner knows them only by these names.
+pub const GENERATORS: &[(&str, &[Arg])] = &[
+    ("orient_feature_up", &[Arg::Piece, Arg::Feature]),
+    ("move_aside", &[Arg::Piece]),
+    ("place_on", &[Arg::Piece, Arg::Piece]),
+    ("stack_aligned", &[Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature]),
+    ("insert", &[Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature]),
+    ("insert_through", &[Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature]),
+];
+
+/// What a generator's argument stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arg {
+    Piece,
+    Feature,
 }
 
-impl Achiever {
-    /// The operator that makes `fluents` (of one kind; `how` names the schema's way, for the
-    /// refusal) true in the emulator's state.
-    pub fn of(fluents: &[Term], how: &Term, emu: &Emulator, world: &World) -> Result<Achiever, String> {
-        let id = |t: &Term| world.find(&t.to_string()).ok_or_else(|| format!("{t} is not a piece"));
-        let first = fluents.first().ok_or("no fluent")?;
-        let Term::Compound(kind, args, _) = first else { return Err(format!("cannot make {first} true")) };
-        match (kind.as_str(), args.as_slice()) {
-            (FACING, [p, f, Term::Sym(up, _)]) if up == "up" => Ok(Achiever::OrientUp(id(p)?, f.to_string())),
-            (CLEAR, [q]) => {
-                let q = q.to_string();
-                let on_it = fluents_on(emu, world, &q);
-                Ok(Achiever::MoveAside(on_it))
-            }
-            (ON, _) | (COAXIAL, _) => {
-                // on(c, a) with coaxial(c, h, a, g): stack aligned
-                let co = fluents.iter().find_map(|f| match f {
-                    Term::Compound(k, a, _) if k == COAXIAL && a.len() == 4 => Some(a.clone()),
-                    _ => None,
-                });
-                match co {
-                    Some(a) => Ok(Achiever::StackAligned(id(&a[0])?, a[1].to_string(), id(&a[2])?, a[3].to_string())),
-                    None => Err(format!("no operator makes {first} true without an alignment (how: {how})")),
-                }
-            }
-            (INSERTED, [p, s, ..]) => {
-                let peg = id(p)?;
-                let mut holes: Vec<(PieceId, String)> = Vec::new();
-                for f in fluents {
-                    if let Term::Compound(k, a, _) = f {
-                        if k == INSERTED && a.len() == 5 {
-                            holes.push((id(&a[2])?, a[3].to_string()));
-                        }
-                    }
-                }
-                // top-most piece first along the axis
-                holes.sort_by(|x, y| {
-                    let z = |id: PieceId| emu.pose(id).map(|p| p.translation.vector.z).unwrap_or(0.0);
-                    z(y.0).partial_cmp(&z(x.0)).unwrap_or(std::cmp::Ordering::Equal)
-                });
-                Ok(Achiever::InsertThrough(peg, s.to_string(), holes))
-            }
-            _ => Err(format!("no operator makes {first} true (how: {how})")),
+/// Why a generator call produced no commands.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GenError {
+    #[error("no generator {0} (known: {known})", known = GENERATORS.iter().map(|g| g.0).collect::<Vec<_>>().join(", "))]
+    Unknown(String),
+    #[error("generator {name} takes {expected} argument(s), given {found}")]
+    Arity { name: String, expected: usize, found: usize },
+    #[error("generator {name}: argument {index} ({arg}) is not bound to a piece or feature")]
+    Unbound { name: String, index: usize, arg: String },
+    #[error("generator {name}: {arg} is not a piece")]
+    NotAPiece { name: String, arg: String },
+    #[error("{0}")]
+    Failed(#[from] PlanFailure),
+}
+
+/// Run the generator `call` (`name(arg, ..)`, every argument bound) from the emulator's state:
+/// the commands that make its certified fluents true, verified on a copy of the emulator.
+pub fn generate(ops: &Operators, emu: &Emulator, world: &World, call: &Term) -> Result<Vec<Command>, GenError> {
+    let (name, args): (&str, &[Term]) = match call {
+        Term::Compound(f, a, _) => (f.as_str(), a.as_slice()),
+        Term::Sym(f, _) => (f.as_str(), &[]),
+        other => return Err(GenError::Unknown(other.to_string())),
+    };
+    let (_, kinds) = GENERATORS.iter().find(|g| g.0 == name).ok_or_else(|| GenError::Unknown(name.to_string()))?;
+    if kinds.len() != args.len() {
+        return Err(GenError::Arity { name: name.into(), expected: kinds.len(), found: args.len() });
+    }
+    let mut pieces = Vec::new();
+    let mut feats = Vec::new();
+    for (i, (a, k)) in args.iter().zip(kinds.iter()).enumerate() {
+        let Term::Sym(v, _) = a else { return Err(GenError::Unbound { name: name.into(), index: i + 1, arg: a.to_string() }) };
+        match k {
+            Arg::Piece => pieces.push(world.find(v).ok_or_else(|| GenError::NotAPiece { name: name.into(), arg: v.clone() })?),
+            Arg::Feature => feats.push(v.as_str()),
         }
     }
-
-    /// The commands of the operator (not for [`Achiever::MoveAside`], which is one move per
-    /// piece).
-    pub fn commands(&self, ops: &Operators, emu: &Emulator) -> Result<Vec<Command>, PlanFailure> {
-        match self {
-            Achiever::OrientUp(p, f) => ops.orient_feature_up(emu, *p, f),
-            Achiever::StackAligned(c, h, q, g) => ops.stack_aligned(emu, *c, h, *q, g),
-            Achiever::InsertThrough(peg, shaft, holes) => {
-                let hs: Vec<(PieceId, &str)> = holes.iter().map(|(i, h)| (*i, h.as_str())).collect();
-                ops.insert_through(emu, *peg, shaft, &hs)
-            }
-            Achiever::MoveAside(_) => Ok(Vec::new()),
+    let cmds = match name {
+        "orient_feature_up" => ops.orient_feature_up(emu, pieces[0], feats[0])?,
+        "move_aside" => ops.move_aside(emu, pieces[0])?,
+        "place_on" => ops.place_on(emu, pieces[0], pieces[1])?,
+        "stack_aligned" => ops.stack_aligned(emu, pieces[0], feats[0], pieces[1], feats[1])?,
+        "insert" => ops.insert(emu, pieces[0], feats[0], pieces[1], feats[1])?,
+        "insert_through" => {
+            // the top-most piece first along the axis
+            let mut holes = vec![(pieces[1], feats[1]), (pieces[2], feats[2])];
+            let z = |id: PieceId| emu.pose(id).map(|p| p.translation.vector.z).unwrap_or(0.0);
+            holes.sort_by(|x, y| z(y.0).total_cmp(&z(x.0)));
+            ops.insert_through(emu, pieces[0], feats[0], &holes)?
         }
-    }
-}
-
-/// The pieces resting on `q` now.
-fn fluents_on(emu: &Emulator, world: &World, q: &str) -> Vec<String> {
-    fluents(emu, world)
-        .iter()
-        .filter_map(|g| match g {
-            Term::Compound(f, a, _) if f == ON && a.len() == 2 && a[1].to_string() == q => Some(a[0].to_string()),
-            _ => None,
-        })
-        .collect()
-}
-
-/// The effects of a schema's steps that an operator makes true (the insertions).
-pub fn step_effects(effects: Vec<Term>) -> Vec<Term> {
-    effects.into_iter().filter(|e| matches!(e, Term::Compound(k, _, _) if k == INSERTED)).collect()
+        _ => return Err(GenError::Unknown(name.to_string())),
+    };
+    Ok(cmds)
 }
 
 /// Every operator application that succeeds in this state: move a piece resting on another

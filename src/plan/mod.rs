@@ -36,7 +36,7 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
-pub use achieve::{applications, holds, step_effects, Achiever};
+pub use achieve::{applications, fluents, generate, Arg, GenError, GENERATORS};
 pub use space::Footprint;
 
 /// Numeric margins of the operators (mm, degrees). They are clearances that make a motion

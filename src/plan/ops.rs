@@ -67,14 +67,65 @@ impl Operators<'_> {
         let sim = self.after(emu, &cmds)?;
         let here: Vec<_> = emu.pose(p).and_then(|pose| footprint_piece(emu.model(), p, pose)).into_iter().collect();
         let rot = sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
-        cmds.extend(self.place_somewhere(&sim, p, rot, &here)?);
+        match self.place_somewhere(&sim, p, rot, &here) {
+            Ok(c) => {
+                cmds.extend(c);
+                let end = self.after(emu, &cmds)?;
+                require(&end, &[("on", &[&name, "table"])])?;
+            }
+            // the table is full: onto the top of a clear piece it does not rest on
+            Err(PlanFailure::NoFreeSpot { .. }) => {
+                let mut placed = None;
+                for q in (0..emu.poses().len() as u32).map(PieceId) {
+                    if q == p || below.contains(&q) || !self.resting_on(&sim, q).is_empty() {
+                        continue;
+                    }
+                    if let Ok(c) = self.put_on_top(&sim, p, q) {
+                        placed = Some(c);
+                        break;
+                    }
+                }
+                cmds.extend(placed.ok_or_else(|| PlanFailure::NoFreeSpot { piece: name.clone() })?);
+            }
+            Err(e) => return Err(e),
+        }
         let end = self.after(emu, &cmds)?;
-        require(&end, &[("on", &[&name, "table"])])?;
         for q in below {
             if !self.resting_on(&end, q).is_empty() {
                 return Err(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
             }
         }
+        Ok(cmds)
+    }
+
+    /// Pick `p` and put it down on the top of `q`, centred over q in plan view, turned as it
+    /// is held (the Stack schema). Verified: `on(p, q)`. `Covered` when something rests on q.
+    pub fn place_on(&self, emu: &Emulator, p: PieceId, q: PieceId) -> Result<Vec<Command>, PlanFailure> {
+        let qn = self.name(emu, q)?;
+        let on_q = self.resting_on(emu, q);
+        if !on_q.is_empty() {
+            return Err(PlanFailure::Covered { piece: qn, by: on_q });
+        }
+        let mut cmds = self.pick(emu, p)?;
+        let sim = self.after(emu, &cmds)?;
+        cmds.extend(self.put_on_top(&sim, p, q)?);
+        Ok(cmds)
+    }
+
+    /// Put the held piece `p` down on the top of `q`, centred over it: verified `on(p, q)`.
+    fn put_on_top(&self, sim: &Emulator, p: PieceId, q: PieceId) -> Result<Vec<Command>, PlanFailure> {
+        let (pn, qn) = (self.name(sim, p)?, self.name(sim, q)?);
+        let model = sim.model();
+        let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        let qpose = *sim.pose(q).ok_or(PlanFailure::UnknownPiece(q))?;
+        let no_spot = || PlanFailure::NoFreeSpot { piece: pn.clone() };
+        let (qx, qy) = footprint_piece(model, q, &qpose).ok_or_else(no_spot)?.centre();
+        let (px, py) = footprint_piece(model, p, &ppose).ok_or_else(no_spot)?.centre();
+        let above = Translation3::new(qx - px, qy - py, 0.0) * ppose;
+        let rest = self.rest_pose(sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
+        let cmds = self.place_at(sim, p, &rest)?;
+        let end = self.after(sim, &cmds)?;
+        require(&end, &[("on", &[&pn, &qn])])?;
         Ok(cmds)
     }
 
@@ -126,6 +177,10 @@ impl Operators<'_> {
         let (ppose, qpose) = (*emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?, *emu.pose(q).ok_or(PlanFailure::UnknownPiece(q))?);
         if require(emu, &[("facing", &[&qn, hq, "up"])]).is_err() {
             return Err(PlanFailure::Unmet { fluent: format!("facing({qn}, {hq}, up)") });
+        }
+        let on_base = self.resting_on(emu, q);
+        if !on_base.is_empty() {
+            return Err(PlanFailure::Covered { piece: qn, by: on_base });
         }
         let fq = up_opening(&qh, &qpose);
         let zp = (ppose * ph.axis).rotation * Vector3::z();

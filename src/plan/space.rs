@@ -36,7 +36,7 @@ impl Footprint {
     fn shifted(&self, dx: f64, dy: f64) -> Footprint {
         Footprint { x_min: self.x_min + dx, x_max: self.x_max + dx, y_min: self.y_min + dy, y_max: self.y_max + dy }
     }
-    fn centre(&self) -> (f64, f64) {
+    pub(crate) fn centre(&self) -> (f64, f64) {
         ((self.x_min + self.x_max) / 2.0, (self.y_min + self.y_max) / 2.0)
     }
 }
