@@ -11,6 +11,7 @@ mod fuzz;
 mod lang;
 mod json;
 mod learn;
+mod hierarchy;
 mod physics;
 mod plan;
 mod query;

@@ -218,9 +218,9 @@ fn the_cli_has_no_import_circle() {
     }
 }
 
-/// The planner names no fluent and no schema: which fluents to make true, in which order,
-/// comes from a schema (data), and which operator makes a kind of fluent true is the
-/// operators' layer (`plan/achieve.rs`).
+/// The planner names no fluent, no schema and no generator: which fluents to make true, in
+/// which order, and by which schema comes from the library (data); the geometry a schema's
+/// `by(..)` names is the operators' layer (`plan/achieve.rs`).
 #[test]
 fn the_planner_names_no_fluent_or_schema() {
     let mut names: Vec<String> = robbie::RELATIONS.iter().filter(|r| r.kind == robbie::RelKind::State).map(|r| r.name.to_string()).collect();
@@ -229,6 +229,10 @@ fn the_planner_names_no_fluent_or_schema() {
         let text = std::fs::read_to_string(d.unwrap().path()).unwrap();
         for line in text.lines() {
             if let Some(rest) = line.trim_start().strip_prefix("schema ") {
+                names.push(rest.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap().to_string());
+            }
+            // and the generators the schemata name: the planner knows them only from by(..)
+            if let Some(rest) = line.trim_start().strip_prefix("by(") {
                 names.push(rest.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap().to_string());
             }
         }

@@ -74,7 +74,7 @@ impl Operators<'_> {
                 require(&end, &[("on", &[&name, "table"])])?;
             }
             // the table is full: onto the top of a clear piece it does not rest on
-            Err(PlanFailure::NoFreeSpot { .. }) => {
+            Err(first) => {
                 let mut placed = None;
                 for q in (0..emu.poses().len() as u32).map(PieceId) {
                     if q == p || below.contains(&q) || !self.resting_on(&sim, q).is_empty() {
@@ -85,9 +85,8 @@ impl Operators<'_> {
                         break;
                     }
                 }
-                cmds.extend(placed.ok_or_else(|| PlanFailure::NoFreeSpot { piece: name.clone() })?);
+                cmds.extend(placed.ok_or(first)?);
             }
-            Err(e) => return Err(e),
         }
         let end = self.after(emu, &cmds)?;
         for q in below {

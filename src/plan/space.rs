@@ -11,6 +11,8 @@ use crate::world::{Command, PieceId, Pose};
 
 /// How many free spots a placement tries before it gives up.
 const SPOTS_TRIED: usize = 24;
+/// Least distance (mm) between two spots tried for one placement.
+const SPOT_SPREAD: f64 = 25.0;
 
 /// A vector shorter than this (of unit-vector arithmetic) has no usable direction.
 const DEGENERATE: f64 = 1e-6;
@@ -102,7 +104,17 @@ impl Operators<'_> {
     /// `SPOTS_TRIED` spots.
     pub fn place_somewhere(&self, emu: &Emulator, p: PieceId, rotation: UnitQuaternion<f64>, avoid: &[Footprint]) -> Result<Vec<Command>, PlanFailure> {
         let mut first_err = None;
-        for spot in self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED)? {
+        // nearest first, but each tried spot at least `SPOT_SPREAD` from the ones tried before,
+        // so that a gripper blocked near a tall neighbour soon tries farther away
+        let mut tried: Vec<Pose> = Vec::new();
+        for spot in self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED * 64)? {
+            if tried.len() >= SPOTS_TRIED {
+                break;
+            }
+            if tried.iter().any(|t| (t.translation.vector - spot.translation.vector).norm() < SPOT_SPREAD) {
+                continue;
+            }
+            tried.push(spot);
             match self.place_at(emu, p, &spot) {
                 Ok(c) => return Ok(c),
                 Err(e) => {

@@ -1,0 +1,188 @@
+//! The hierarchical planner over the library: a task schema written only in a fixture, a subgoal naming no schema, the generators on their own, clutter at any depth (stacking aside when the table is full).
+
+use crate::support::*;
+use robbie::{exhaustive_plan, Budget, Doc, Library, Plan, StopReason};
+
+/// The plan's commands replay in a fresh emulator and the goal holds at the end.
+fn replays(ep: &robbie::Episode, lib: &Library, plan: &Plan) {
+    let cmds: Vec<robbie::Command> = plan.commands.iter().map(|c| c.command.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    for (i, s) in trace.steps.iter().enumerate() {
+        assert!(!matches!(s.report.outcome, robbie::Outcome::Refused { .. } | robbie::Outcome::ClosedOnNothing { .. }), "command {} {}", i + 1, s.report);
+    }
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map(|s| s.facts.clone()).unwrap_or(trace.initial.clone());
+    assert!(robbie::goal_holds(&robbie::goal_rules(lib), &ep.world, &model, &last, ep.goal.as_ref().unwrap()).unwrap());
+}
+
+/// Plan an episode's goal with the library's schemata that achieve its concept.
+fn plan_with(lib: &Library, ep: &robbie::Episode, budget: Budget) -> Plan {
+    let goal = ep.goal.clone().unwrap();
+    let schemata: Vec<&robbie::Schema> = lib.schemata().iter().filter(|s| s.goal_concept().as_deref() == Some(goal.pred.as_str())).collect();
+    robbie::plan(&ep.world, &goal, lib, &schemata, budget)
+}
+
+#[test]
+fn a_task_schema_written_only_in_a_fixture_is_retrieved_and_planned() {
+    let kb = memory_store(&["tests/fixtures/tower.robbie"]);
+    let lib = library(&kb);
+    assert!(lib.schema("BuildTower").is_some());
+    let ep = kb.episode("towerworld").unwrap().unwrap();
+    let p = plan_with(&lib, &ep, Budget::default());
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    replays(&ep, &lib, &p);
+    // the top block comes off the bottom one before the middle one goes there
+    assert!(p.commands[0].reason.contains("MoveAside(Top, Bottom"), "{:#?}", p.commands);
+    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 300, ..Budget::default() });
+    if let Some(oc) = o.commands {
+        assert!(p.commands.len() <= oc.len() + 4, "{} against the oracle's {}", p.commands.len(), oc.len());
+    }
+}
+
+/// The schema learned from the paper's training episode, as text.
+fn learned_text() -> (robbie::Kb, String) {
+    let kb = memory_store(&["facts/paper/fig4.robbie", "facts/paper/fig6.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    (kb, robbie::generalize(&x, &lib).unwrap().text)
+}
+
+#[test]
+fn a_subgoal_naming_a_schema_that_does_not_exist_is_an_error_naming_it() {
+    let (kb, text) = learned_text();
+    assert!(text.contains("OrientFeatureUp(?a, ?f3)"), "{text}");
+    let edited = text.replace("OrientFeatureUp(?a, ?f3)", "Nonsense(?a)");
+    let doc = Doc::parse("edited.robbie", &edited).unwrap();
+    let base = library(&kb);
+    let mut schemata: Vec<robbie::Schema> = base.schemata().to_vec();
+    let s = robbie::Library::from_docs(&[&doc]).unwrap().schemata()[0].clone();
+    schemata.push(s.clone());
+    let lib = Library::new(schemata, base.clauses().to_vec());
+    let ep = kb.episode("fig6").unwrap().unwrap();
+    let p = robbie::plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, &[&s], Budget::default());
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("Nonsense") && why.contains("not in the library"), "{why}");
+    assert!(p.commands.is_empty());
+}
+
+/// Each generator on its own: run from a fixture world, its commands replay, and the effects
+/// of the schema that names it (bound to the call's arguments) hold afterwards.
+#[test]
+fn every_generator_certifies_the_effects_of_the_schemata_naming_it() {
+    let kb = memory_store(&["facts/paper/fig6.robbie", "tests/fixtures/tower.robbie"]);
+    let lib = library(&kb);
+    // (world, schema, role values)
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("towerworld", "MoveAside", &["Top", "Bottom", "table"]),
+        ("towerworld", "Stack", &["Middle", "Top"]),
+        ("fig6", "MoveAside", &["D", "C", "table"]),
+    ];
+    let mut named = std::collections::BTreeSet::new();
+    for (w, sname, vals) in cases {
+        let ep = kb.episode(w).unwrap().unwrap();
+        let s = lib.schema(sname).unwrap();
+        let by = s.by.clone().unwrap_or_else(|| panic!("{sname} names no generator"));
+        let env: std::collections::HashMap<String, robbie::lang::ast::Term> = s.roles.iter().zip(vals.iter()).map(|(r, v)| (r.clone(), robbie::lang::ast::Term::sym(*v))).collect();
+        let call = robbie::lang::term::substitute(&by, &env);
+        named.insert(call.to_string().split('(').next().unwrap().to_string());
+        let mut emu = robbie::Emulator::new(&ep.world).unwrap();
+        let ops = robbie::Operators::new(&ep.world);
+        let cmds = robbie::generate(&ops, &emu, &ep.world, &call).unwrap_or_else(|e| panic!("{call}: {e}"));
+        let stop = cmds.iter().position(|c| matches!(c, robbie::Command::Translate { .. }));
+        robbie::run_commands(&mut emu, &cmds, stop).unwrap();
+        let facts: Vec<String> = robbie::fluents(&emu, &ep.world).iter().map(|f| f.to_string()).collect();
+        for e in &s.effects {
+            let f = robbie::lang::term::substitute(e, &env).to_string();
+            assert!(facts.contains(&f), "{call}: {f} does not hold; {facts:?}");
+        }
+    }
+    assert!(named.len() >= 2);
+    // an unknown generator and a wrong arity are refused naming them
+    let ep = kb.episode("fig6").unwrap().unwrap();
+    let emu = robbie::Emulator::new(&ep.world).unwrap();
+    let ops = robbie::Operators::new(&ep.world);
+    let bad = robbie::lang::ast::Term::app("levitate", vec![robbie::lang::ast::Term::sym("A")]);
+    assert!(matches!(robbie::generate(&ops, &emu, &ep.world, &bad), Err(robbie::GenError::Unknown(n)) if n == "levitate"));
+    let short = robbie::lang::ast::Term::app("move_aside", vec![]);
+    assert!(matches!(robbie::generate(&ops, &emu, &ep.world, &short), Err(robbie::GenError::Arity { .. })));
+    // every by(..) of the built-in library names a known generator with the right arity
+    for s in lib.schemata() {
+        if let Some(robbie::lang::ast::Term::Compound(g, a, _)) = &s.by {
+            let known = robbie::GENERATORS.iter().find(|k| k.0 == g).unwrap_or_else(|| panic!("{} names {g}", s.id));
+            assert_eq!(known.1.len(), a.len(), "{}", s.id);
+        }
+    }
+}
+
+/// A world of the paper's shapes with `n` extra blocks: `deep` on the base, `deep` on the
+/// wheel, the rest in towers of `h` over a grid of the table.
+fn clutter_world(n: usize, deep: usize, h: usize) -> String {
+    let mut t = String::from(
+        "shape(base_block, difference(block(60, 60, 40), named(socket, at(cylinder(10, 24), pose([0, 0, 12]))))).\n\
+         shape(wheel, difference(cylinder(40, 20), named(bore, cylinder(12, 24)))).\n\
+         shape(peg, union(named(shaft, at(cylinder(10, 45), pose([0, 0, 22.5]))), named(head, at(cylinder(18, 10), pose([0, 0, 50]))))).\n\
+         WheelAndPegAssembly(?a, ?c) := RevoluteJoint(?a, ?c).\n\
+         episode clutter {\n  piece(Base, base_block).\n  piece(Wheel, wheel).\n  piece(Peg, peg).\n\
+         place(Base, pose([-200, -200, 20])).\n  place(Wheel, pose([200, -200, 10])).\n  place(Peg, pose([0, -200, 0])).\n",
+    );
+    let mut k = 0;
+    let mut block = |t: &mut String, x: f64, y: f64, z: f64| {
+        k += 1;
+        t.push_str(&format!("  piece(X{k}, block(40, 40, 20)).\n  place(X{k}, pose([{x}, {y}, {z}])).\n"));
+    };
+    for i in 0..deep.min(n) {
+        block(&mut t, -200.0, -200.0, 50.0 + 20.0 * i as f64);
+    }
+    for i in 0..deep.min(n.saturating_sub(deep)) {
+        block(&mut t, 200.0, -200.0, 30.0 + 20.0 * i as f64);
+    }
+    let mut left = n.saturating_sub(2 * deep);
+    'grid: for gy in 0..5 {
+        for gx in 0..6 {
+            let (x, y) = (-250.0 + 100.0 * gx as f64, 250.0 - 100.0 * gy as f64);
+            if y < -100.0 {
+                continue;
+            }
+            for j in 0..h {
+                if left == 0 {
+                    break 'grid;
+                }
+                block(&mut t, x, y, 10.0 + 20.0 * j as f64);
+                left -= 1;
+            }
+        }
+    }
+    assert_eq!(left, 0, "the grid holds too few towers");
+    t.push_str("  goal(WheelAndPegAssembly(Base, Wheel)).\n}\n");
+    t
+}
+
+fn clutter_plan(n: usize, deep: usize, h: usize) -> (Plan, robbie::Episode, Library) {
+    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    kb.load(&[Doc::parse("clutter.robbie", &clutter_world(n, deep, h)).unwrap()], false).unwrap();
+    let ep = kb.episode("clutter").unwrap().unwrap();
+    let lib = library(&kb);
+    let p = plan_with(&lib, &ep, Budget { nodes: 100_000, ..Budget::default() });
+    (p, ep, lib)
+}
+
+#[test]
+fn a_needed_piece_under_more_than_seven_others_is_dug_out() {
+    let (p, ep, lib) = clutter_plan(20, 9, 2);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    replays(&ep, &lib, &p);
+    // each of the 18 blocks over the base and the wheel is moved once (pick and place: 4
+    // commands), then one stack and one insertion
+    assert!(p.commands.len() <= 18 * 4 + 4 + 5, "{} commands", p.commands.len());
+}
+
+#[test]
+fn fifty_extra_blocks_plan_and_verify() {
+    let (p, ep, lib) = clutter_plan(50, 5, 2);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    replays(&ep, &lib, &p);
+    assert!(p.commands.len() <= 10 * 4 + 4 + 5, "{} commands", p.commands.len());
+}
