@@ -56,7 +56,7 @@ pub use rules::{
 };
 pub use learn::{generalize, LearnError, Learned};
 pub use planner::{
-    bindings, exhaustive_plan, goal_holds, goal_rules, plan, Binding, Budget, ExhaustiveResult, Plan, PlannedCommand, StopReason,
+    bindings, exhaustive_plan, goal_holds, goal_rules, plan, plan_all, Binding, Budget, ExhaustiveResult, Plan, PlannedCommand, StopReason,
 };
 pub use plan::{command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};

@@ -186,3 +186,81 @@ fn fifty_extra_blocks_plan_and_verify() {
     replays(&ep, &lib, &p);
     assert!(p.commands.len() <= 10 * 4 + 4 + 5, "{} commands", p.commands.len());
 }
+
+/// `n` wheel-and-peg assemblies of other names and sizes, spread over the table; `only`
+/// keeps just assembly `only` (to plan it alone).
+fn assemblies_world(n: usize, only: Option<usize>) -> String {
+    let mut t = String::from(
+        "shape(hub, difference(block(56, 56, 36), named(socket, at(cylinder(9, 22), pose([0, 0, 11]))))).\n\
+         shape(disc, difference(cylinder(34, 16), named(bore, cylinder(11, 22)))).\n\
+         shape(pin, union(named(shaft, at(cylinder(9, 40), pose([0, 0, 20]))), named(head, at(cylinder(16, 8), pose([0, 0, 44]))))).\n\
+         Spins(?a, ?c) := RevoluteJoint(?a, ?c).\n\
+         episode many {\n",
+    );
+    let mut goals = Vec::new();
+    for i in 0..n {
+        if only.is_some_and(|o| o != i) {
+            continue;
+        }
+        let y = -220.0 + 150.0 * i as f64;
+        t.push_str(&format!(
+            "  piece(Hub{i}, hub).\n  piece(Disc{i}, disc).\n  piece(Pin{i}, pin).\n\
+             place(Hub{i}, pose([-180, {y}, 18])).\n  place(Disc{i}, pose([0, {y}, 8])).\n  place(Pin{i}, pose([180, {y}, 0])).\n"
+        ));
+        goals.push(format!("Spins(Hub{i}, Disc{i})"));
+    }
+    t.push_str(&format!("  goal({}).\n}}\n", goals[0]));
+    t
+}
+
+fn plan_assemblies(n: usize, only: Option<usize>) -> (Plan, robbie::Episode, Library, Vec<robbie::lang::ast::Atom>) {
+    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    kb.load(&[Doc::parse("many.robbie", &assemblies_world(n, only)).unwrap()], false).unwrap();
+    let ep = kb.episode("many").unwrap().unwrap();
+    let lib = library(&kb);
+    // the unit schema: the one learned from the paper's single assembly
+    let unit: Vec<&robbie::Schema> = lib.schemata().iter().filter(|s| s.learned_from.is_some()).collect();
+    assert_eq!(unit.len(), 1);
+    let goals: Vec<robbie::lang::ast::Atom> = (0..n)
+        .filter(|i| only.is_none_or(|o| o == *i))
+        .map(|i| robbie::lang::ast::Atom::new("Spins", vec![robbie::lang::ast::Term::sym(format!("Hub{i}")), robbie::lang::ast::Term::sym(format!("Disc{i}"))]))
+        .collect();
+    // the learned schema achieves WheelAndPegAssembly(?a, ?c); Spins has the same definition:
+    // each conjunct is planned as that goal, and Spins is checked after a replay
+    let as_unit: Vec<(robbie::lang::ast::Atom, Vec<&robbie::Schema>)> =
+        goals.iter().map(|g| (robbie::lang::ast::Atom::new("WheelAndPegAssembly", g.args.clone()), unit.clone())).collect();
+    let p = robbie::plan_all(&ep.world, &as_unit, &lib, Budget::default());
+    (p, ep, lib, goals)
+}
+
+fn check_assemblies(n: usize) {
+    let (p, ep, lib, goals) = plan_assemblies(n, None);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    // every conjunct holds after a replay in a fresh emulator
+    let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map(|s| s.facts.clone()).unwrap();
+    for g in &goals {
+        assert!(robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, &last, g).unwrap(), "{g}");
+    }
+    // distinct pieces for the pegs
+    let pegs: std::collections::BTreeSet<&str> = p.bindings.iter().filter(|(r, _)| r.starts_with("p1")).map(|(_, v)| v.as_str()).collect();
+    assert_eq!(pegs.len(), n, "{:?}", p.bindings);
+    // never longer than doing them one after the other, each alone
+    let alone: usize = (0..n).map(|i| plan_assemblies(n, Some(i)).0.commands.len()).sum();
+    assert!(p.commands.len() <= alone, "{} against {alone} one after the other", p.commands.len());
+}
+
+#[test]
+fn two_assemblies_with_the_single_assembly_schema_applied_twice() {
+    check_assemblies(2);
+}
+
+#[test]
+fn three_assemblies_with_the_single_assembly_schema_applied_three_times() {
+    check_assemblies(3);
+}

@@ -26,6 +26,7 @@ use crate::vocab::Library;
 use crate::lang::ast::{Atom, Clause, Term};
 use crate::plan::Operators;
 use expand::{Ctx, Env, Fail, State};
+use std::collections::BTreeSet;
 use crate::schema::Schema;
 use crate::solid::Model;
 use crate::world::{Command, World};
@@ -82,6 +83,61 @@ pub struct Plan {
 
 /// Plan `goal` in `world` with `schemata` (those the library's goal index gave for it).
 pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], budget: Budget) -> Plan {
+    plan_from(world, None, &BTreeSet::new(), goal, lib, schemata, budget).0
+}
+
+/// Plan a conjunction of goals, each with the schemata retrieved for it (N assemblies: the
+/// same unit schema once per conjunct), one after the other from the state the previous left.
+/// A role the goal does not fix never takes a piece an earlier conjunct's binding took
+/// (distinct roles bind distinct pieces), and every conjunct must hold at the end.
+pub fn plan_all(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> Plan {
+    let text = goals.iter().map(|(g, _)| g.to_string()).collect::<Vec<_>>().join(", ");
+    let mut out = Plan { goal: text, schema: None, bindings: Vec::new(), commands: Vec::new(), verified: false, stop: StopReason::Refused("no goal".into()), nodes: 0, skipped: Vec::new() };
+    let mut used: BTreeSet<String> = BTreeSet::new();
+    let mut state: Option<State> = None;
+    let mut names: Vec<String> = Vec::new();
+    for (i, (goal, schemata)) in goals.iter().enumerate() {
+        let (p, st) = plan_from(world, state.take(), &used, goal, lib, schemata, budget);
+        out.nodes += p.nodes;
+        if p.stop != StopReason::Verified {
+            out.stop = match p.stop {
+                StopReason::Refused(why) => StopReason::Refused(format!("conjunct {} ({goal}): {why}", i + 1)),
+                other => other,
+            };
+            out.commands = p.commands;
+            return out;
+        }
+        for (r, v) in &p.bindings {
+            if world.find(v).is_some() {
+                used.insert(v.clone());
+            }
+            let role = if goals.len() > 1 { format!("{r}#{}", i + 1) } else { r.clone() };
+            out.bindings.push((role, v.clone()));
+        }
+        names.extend(p.schema);
+        out.skipped = p.skipped;
+        out.commands = p.commands;
+        state = st;
+    }
+    out.schema = Some(names.join(", "));
+    // every conjunct at the end, by the joint rules
+    let (Ok(model), Some(st)) = (Model::build(world), state.as_ref()) else { return out };
+    let rules = goal_rules(lib);
+    let facts = st.emu.state_facts(st.out.len() as u32);
+    for (goal, _) in goals {
+        if !goal_holds(&rules, world, &model, &facts, goal).unwrap_or(false) {
+            out.stop = StopReason::Refused(format!("{goal} no longer holds at the end of the plan"));
+            return out;
+        }
+    }
+    out.verified = true;
+    out.stop = StopReason::Verified;
+    out
+}
+
+/// Plan `goal` from `start` (the world's placement when `None`), no open role taking a piece
+/// of `used`; the plan's commands include the start's. Returns the final state as well.
+fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal: &Atom, lib: &Library, schemata: &[&Schema], budget: Budget) -> (Plan, Option<State>) {
     let started = std::time::Instant::now();
     let refuse = |why: String, nodes: usize| Plan {
         goal: goal.to_string(),
@@ -95,21 +151,21 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
     };
     let model = match Model::build(world) {
         Ok(m) => m,
-        Err(e) => return refuse(e.to_string(), 0),
+        Err(e) => return (refuse(e.to_string(), 0), None),
     };
     if schemata.is_empty() {
-        return refuse(format!("no schema in the library achieves {}; learn one from an episode that builds it (robbie learn)", goal.pred), 0);
+        return (refuse(format!("no schema in the library achieves {}; learn one from an episode that builds it (robbie learn)", goal.pred), 0), None);
     }
     let rules = goal_rules(lib);
     let ops = Operators::new(world);
     let statics: Vec<Term> = crate::vocab::static_facts(world, &model).iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
     let ctx = Ctx { world, lib, ops: &ops, statics, budget, started, nodes: std::cell::Cell::new(0) };
-    let mut best: Option<Plan> = None;
+    let mut best: Option<(Plan, State)> = None;
     let mut reasons: Vec<String> = Vec::new();
     let mut nodes = 0;
     for s in schemata {
         if let Err(why) = check_hows(s, lib) {
-            return refuse(why, nodes);
+            return (refuse(why, nodes), None);
         }
         let bs = match bindings(s, goal, world, &model) {
             Ok(bs) => bs,
@@ -118,19 +174,23 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
                 continue;
             }
         };
+        let fixed: BTreeSet<String> = goal.args.iter().map(|a| a.to_string()).collect();
         for b in bs {
+            if b.iter().any(|(_, v)| used.contains(v) && !fixed.contains(v)) {
+                continue;
+            }
             nodes += 1;
             if nodes > budget.nodes || started.elapsed() > budget.time {
-                let mut p = best.unwrap_or_else(|| refuse(String::new(), nodes));
+                let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
                 p.stop = StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() };
                 p.nodes = nodes;
-                return p;
+                return (p, st);
             }
-            match plan_binding(&ctx, &model, &rules, s, &b, goal) {
-                Ok((commands, skipped, verified)) => {
-                    let better = best.as_ref().is_none_or(|p| (!p.verified && verified) || (p.verified == verified && commands.len() < p.commands.len()));
+            match plan_binding(&ctx, &model, &rules, start.clone(), s, &b, goal) {
+                Ok((commands, skipped, verified, st)) => {
+                    let better = best.as_ref().is_none_or(|(p, _)| (!p.verified && verified) || (p.verified == verified && commands.len() < p.commands.len()));
                     if better {
-                        best = Some(Plan {
+                        best = Some((Plan {
                             goal: goal.to_string(),
                             schema: Some(s.id.0.clone()),
                             bindings: b.clone(),
@@ -139,26 +199,26 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
                             stop: if verified { StopReason::Verified } else { StopReason::Refused("the goal does not hold at the end of the plan".into()) },
                             nodes,
                             skipped,
-                        });
+                        }, st));
                     }
                 }
                 Err(Fail::Refused(why)) => reasons.push(format!("with {}: {why}", binding_text(&b))),
-                Err(Fail::Invalid(why)) => return refuse(why, nodes + ctx.nodes.get()),
+                Err(Fail::Invalid(why)) => return (refuse(why, nodes + ctx.nodes.get()), None),
                 Err(Fail::Budget) => {
-                    let mut p = best.unwrap_or_else(|| refuse(String::new(), nodes));
+                    let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
                     p.stop = StopReason::OutOfBudget { nodes: nodes + ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
                     p.nodes = nodes + ctx.nodes.get();
-                    return p;
+                    return (p, st);
                 }
             }
         }
     }
     match best {
-        Some(mut p) => {
+        Some((mut p, st)) => {
             p.nodes = nodes;
-            p
+            (p, Some(st))
         }
-        None => refuse(reasons.join("; "), nodes),
+        None => (refuse(reasons.join("; "), nodes), None),
     }
 }
 
@@ -180,12 +240,15 @@ fn check_hows(s: &Schema, lib: &Library) -> Result<(), String> {
 
 /// Plan with one schema and one binding by expanding it over the library; returns the
 /// commands, the skipped subgoals and whether the goal holds at the end.
-fn plan_binding(ctx: &Ctx, model: &Model, rules: &[Clause], s: &Schema, b: &Binding, goal: &Atom) -> Result<(Vec<PlannedCommand>, Vec<String>, bool), Fail> {
+#[allow(clippy::type_complexity)]
+fn plan_binding(ctx: &Ctx, model: &Model, rules: &[Clause], start: Option<State>, s: &Schema, b: &Binding, goal: &Atom) -> Result<(Vec<PlannedCommand>, Vec<String>, bool, State), Fail> {
     let env: Env = b.iter().map(|(r, v)| (r.clone(), Term::sym(v.clone()))).collect();
-    let emu = Emulator::new(ctx.world).map_err(|e| Fail::Refused(e.to_string()))?;
-    let mut st = State { emu, out: Vec::new(), skipped: Vec::new() };
+    let mut st = match start {
+        Some(st) => st,
+        None => State { emu: Emulator::new(ctx.world).map_err(|e| Fail::Refused(e.to_string()))?, out: Vec::new(), skipped: Vec::new() },
+    };
     ctx.carry_out(&mut st, s, &env, &format!("{}", expand::instance(s, &env)), &mut Vec::new())?;
     let state = st.emu.state_facts(st.out.len() as u32);
     let verified = goal_holds(rules, ctx.world, model, &state, goal).map_err(|e| Fail::Refused(e.to_string()))?;
-    Ok((st.out, st.skipped, verified))
+    Ok((st.out.clone(), st.skipped.clone(), verified, st))
 }
