@@ -175,11 +175,52 @@ impl Robbie {
         Ok((x, learned, stored))
     }
 
-    /// Plan `goal` in `ep`'s world with the schemata the store's goal index has for it.
+    /// Plan `goal` in `ep`'s world with the schemata the store's goal index has for it, or,
+    /// when it has none, for a concept defined the same way (the name is unimportant: a
+    /// joint `RevoluteJoint(X, Y)` finds the schema learned for `Concept(?a, ?c) :=
+    /// RevoluteJoint(?a, ?c)`).
     pub fn plan(&self, ep: &Episode, goal: &Atom, lib: &Library, budget: Budget) -> Result<Plan, RobbieError> {
-        let names = self.kb.schemata_for_goal(&goal.pred)?;
+        let (as_goal, names) = self.retrieve(goal, lib)?;
         let schemata: Vec<&Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
         self.kb.flush()?;
-        Ok(crate::planner::plan(&ep.world, goal, lib, &schemata, budget))
+        let mut p = crate::planner::plan(&ep.world, &as_goal, lib, &schemata, budget);
+        p.goal = goal.to_string();
+        Ok(p)
+    }
+
+    /// Plan a conjunction of goals (`X, Y`), each conjunct retrieved as [`Robbie::plan`] does.
+    pub fn plan_all(&self, ep: &Episode, goals: &[Atom], lib: &Library, budget: Budget) -> Result<Plan, RobbieError> {
+        let mut conj: Vec<(Atom, Vec<&Schema>)> = Vec::new();
+        for g in goals {
+            let (as_goal, names) = self.retrieve(g, lib)?;
+            conj.push((as_goal, names.iter().filter_map(|n| lib.schema(n)).collect()));
+        }
+        self.kb.flush()?;
+        let mut p = crate::planner::plan_all(&ep.world, &conj, lib, budget);
+        p.goal = goals.iter().map(|g| g.to_string()).collect::<Vec<_>>().join(", ");
+        Ok(p)
+    }
+
+    /// The goal as the schemata found for it achieve it, and their names: by the goal index,
+    /// else through a concept whose definition unfolds to the same joints.
+    fn retrieve(&self, goal: &Atom, lib: &Library) -> Result<(Atom, Vec<String>), RobbieError> {
+        let names = self.kb.schemata_for_goal(&goal.pred)?;
+        if !names.is_empty() {
+            return Ok((goal.clone(), names));
+        }
+        let unfolded = crate::planner::unfold(goal, lib.clauses());
+        for d in lib.clauses().iter().filter(|c| c.kind == crate::lang::ast::ClauseKind::Definition && c.head.pred != goal.pred) {
+            if d.head.args.len() != goal.args.len() {
+                continue;
+            }
+            let other = Atom::new(d.head.pred.clone(), goal.args.clone());
+            if crate::planner::unfold(&other, lib.clauses()) == unfolded {
+                let names = self.kb.schemata_for_goal(&d.head.pred)?;
+                if !names.is_empty() {
+                    return Ok((other, names));
+                }
+            }
+        }
+        Ok((goal.clone(), Vec::new()))
     }
 }

@@ -223,3 +223,38 @@ fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world
     assert_eq!(o.stop, StopReason::Verified);
     assert!(p.commands.len() <= o.commands.unwrap().len());
 }
+
+/// Retrieval through concept definitions and conjunctive goals, from the CLI: the joint itself
+/// (`RevoluteJoint(A, C)`) finds the schema learned for the concept defined as it, and two
+/// assemblies asked for with `--goal "X, Y"` are planned with the single-assembly schema.
+#[test]
+fn the_cli_retrieves_through_definitions_and_plans_a_conjunction() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--goal", "RevoluteJoint(A, C)", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(j["schema"], "MakeWheelAndPegAssembly");
+    assert_eq!(j["verified"], true);
+    let world = dir.path().join("two.robbie");
+    std::fs::write(
+        &world,
+        "shape(hub, difference(block(56, 56, 36), named(socket, at(cylinder(9, 22), pose([0, 0, 11]))))).\n\
+         shape(disc, difference(cylinder(34, 16), named(bore, cylinder(11, 22)))).\n\
+         shape(pin, union(named(shaft, at(cylinder(9, 40), pose([0, 0, 20]))), named(head, at(cylinder(16, 8), pose([0, 0, 44]))))).\n\
+         episode two {\n piece(H1, hub).\n piece(D1, disc).\n piece(P1, pin).\n piece(H2, hub).\n piece(D2, disc).\n piece(P2, pin).\n\
+         place(H1, pose([-180, -100, 18])).\n place(D1, pose([0, -100, 8])).\n place(P1, pose([180, -100, 0])).\n\
+         place(H2, pose([-180, 120, 18])).\n place(D2, pose([0, 120, 8])).\n place(P2, pose([180, 120, 0])).\n}\n",
+    )
+    .unwrap();
+    let w = world.display().to_string();
+    let run = robbie_at(&store, &["plan", &w, "--goal", "RevoluteJoint(H1, D1), RevoluteJoint(H2, D2)", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(j["verified"], true);
+    assert_eq!(j["goal"], "RevoluteJoint(H1, D1), RevoluteJoint(H2, D2)");
+    let bad = robbie_at(&store, &["plan", &w, "--goal", "RevoluteJoint(H1, D1), Nothing(H2)"]);
+    assert_ne!(bad.code, 0);
+    assert!(bad.stderr.contains("Nothing"), "{}", bad.stderr);
+}

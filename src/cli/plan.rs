@@ -20,16 +20,23 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let (ep, file) = resolve_episode(&robbie, a.target, a.episode)?;
     let lib = robbie.library(file.as_ref())?;
-    let goal: Atom = match a.goal {
-        Some(text) => match robbie::lang::parse_term(text, "--goal")? {
-            Term::Compound(f, args, sp) => Atom { pred: f, args, span: sp },
-            Term::Sym(f, sp) => Atom { pred: f, args: Vec::new(), span: sp },
-            other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), found {}", other.describe()).into()),
-        },
-        None => ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", a.target))?,
+    let goals: Vec<Atom> = match a.goal {
+        Some(text) => {
+            let mut goals = Vec::new();
+            for part in conjuncts(text) {
+                goals.push(match robbie::lang::parse_term(part, "--goal")? {
+                    Term::Compound(f, args, sp) => Atom { pred: f, args, span: sp },
+                    Term::Sym(f, sp) => Atom { pred: f, args: Vec::new(), span: sp },
+                    other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), or goals separated by commas, found {}", other.describe()).into()),
+                });
+            }
+            goals
+        }
+        None => vec![ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", a.target))?],
     };
-    // retrieval by goal: the library's goal index
-    let plan = robbie.plan(&ep, &goal, &lib, Budget { nodes: a.nodes, ..Budget::default() })?;
+    // retrieval by goal: the library's goal index (or a concept defined the same way)
+    let budget = Budget { nodes: a.nodes, ..Budget::default() };
+    let plan = if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget)? } else { robbie.plan_all(&ep, &goals, &lib, budget)? };
     if let Some(path) = a.save {
         std::fs::write(path, episode_text(&ep, &plan, file.as_ref())).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
@@ -71,6 +78,24 @@ pub fn plan_json(world: &str, plan: &Plan) -> serde_json::Value {
         "stop": stop_json(&plan.stop),
         "nodes": plan.nodes,
     })
+}
+
+/// `X, Y` split at the commas outside parentheses and brackets.
+fn conjuncts(text: &str) -> Vec<&str> {
+    let (mut depth, mut start, mut out) = (0i32, 0, Vec::new());
+    for (i, c) in text.char_indices() {
+        match c {
+            '(' | '[' => depth += 1,
+            ')' | ']' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(text[start..i].trim());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(text[start..].trim());
+    out
 }
 
 pub fn print_plan(world: &str, plan: &Plan) {

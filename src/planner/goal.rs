@@ -34,3 +34,33 @@ pub fn goal_holds(rules: &[Clause], world: &World, model: &Model, state: &[Atom]
     engine.evaluate();
     Ok(engine.lookup(goal).is_some())
 }
+
+/// The goal unfolded through the concept definitions (`Concept(..) := Joint(..), ..`) down to
+/// its joints, sorted: two concepts defined the same way unfold alike.
+pub fn unfold(goal: &Atom, clauses: &[Clause]) -> Vec<String> {
+    fn go(a: &Atom, clauses: &[Clause], depth: usize, out: &mut Vec<String>) {
+        let def = clauses.iter().find(|c| c.kind == crate::lang::ast::ClauseKind::Definition && c.head.pred == a.pred && c.head.args.len() == a.args.len());
+        match def {
+            Some(d) if depth < 16 => {
+                let mut env = std::collections::HashMap::new();
+                for (v, t) in d.head.args.iter().zip(&a.args) {
+                    if let Term::Var(n, _) = v {
+                        env.insert(n.clone(), t.clone());
+                    }
+                }
+                for l in &d.body {
+                    if let crate::lang::ast::Literal::Pos(b) = l {
+                        go(&crate::lang::term::substitute_atom(b, &env), clauses, depth + 1, out);
+                    } else {
+                        out.push(crate::lang::term::substitute_literal(l, &env).to_string());
+                    }
+                }
+            }
+            _ => out.push(a.to_string()),
+        }
+    }
+    let mut out = Vec::new();
+    go(goal, clauses, 0, &mut out);
+    out.sort();
+    out
+}

@@ -19,7 +19,7 @@ mod goal;
 
 pub use bind::{bindings, Binding};
 pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
-pub use goal::{goal_holds, goal_rules};
+pub use goal::{goal_holds, goal_rules, unfold};
 
 use crate::emulator::Emulator;
 use crate::vocab::Library;
