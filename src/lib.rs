@@ -66,4 +66,4 @@ pub use solid::{
     coaxial_axis_axis, facing_frame, fit_shaft_hole, gripper_parts, BoundKind, Facing, Fit, GripperPart, Hole, HoleKind, Holes, Jaws, Model,
     Obstacle, PieceModel, Shaft, SolidError, SolidErrorKind, Surface, Sweep, Travel,
 };
-pub use render::{draw, png, replay, state_at, storyboard, svg, ArmState, Bounds, Drawing, PieceDrawing, Point2, RenderError, Stroke, StoryFrame, SvgConfig, View};
+pub use render::{draw, Framing, png, replay, state_at, storyboard, svg, ArmState, Bounds, Drawing, PieceDrawing, Point2, RenderError, Stroke, StoryFrame, SvgConfig, View};

@@ -114,3 +114,25 @@ fn a_new_store_is_announced_and_only_a_writer_makes_one() {
     let again = robbie_raw(&store, &["load", "facts/paper/fig4.robbie"]);
     assert!(!again.stderr.contains("new store"), "{}", again.stderr);
 }
+
+#[test]
+fn completions_man_page_and_stdout_as_dash() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    for shell in ["bash", "zsh", "fish"] {
+        let run = robbie_raw(&store, &["completions", shell]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        assert!(run.stdout.contains("simulate") && run.stdout.contains("json"), "{shell}: {}", &run.stdout[..run.stdout.len().min(300)]);
+    }
+    let man = robbie_raw(&store, &["man"]);
+    assert!(man.stdout.starts_with(".ie") || man.stdout.contains(".TH robbie 1"), "{}", &man.stdout[..man.stdout.len().min(200)]);
+    assert!(!store.exists(), "completions and man need no store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let svg = robbie_raw(&store, &["render", "fig4", "-o", "-"]);
+    assert_eq!(svg.code, 0, "{}", svg.stderr);
+    assert!(svg.stdout.starts_with("<svg "), "{}", &svg.stdout[..svg.stdout.len().min(100)]);
+    for sub in ["load", "facts", "simulate", "explain", "why", "query", "learn", "schemas", "plan", "demo", "store", "render", "completions", "man"] {
+        let help = robbie_raw(&store, &[sub, "--help"]);
+        assert!(help.stdout.contains("Examples:\n  robbie "), "robbie {sub} --help has no examples:\n{}", help.stdout);
+    }
+}

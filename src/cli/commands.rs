@@ -9,8 +9,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Cmd::Load { files, replace, json } => super::facts::run_load(store, &files, replace, json),
         Cmd::Facts { episode, json } => super::facts::run_facts(store, episode.as_deref(), json),
         Cmd::Simulate { target, episode, json, full } => super::simulate::run(store, &target, episode.as_deref(), json, full),
-        Cmd::Render { target, episode, step, view, storyboard, out, json } => {
-            super::render::run(store, &target, episode.as_deref(), &super::render::Request { step, view, storyboard, out, json })
+        Cmd::Render { target, episode, step, view, storyboard, out, format, fit, width, json } => {
+            let req = super::render::Request { step, view, storyboard, out, format, fit, width, json };
+            super::render::run(store, &target, episode.as_deref(), &req)
         }
         Cmd::Explain { target, episode, json, dot, svg } => super::explain::run_explain(store, &target, episode.as_deref(), json, dot, svg.as_deref()),
         Cmd::Why { target, command, piece, episode, json } => {
@@ -33,6 +34,16 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
         ),
         Cmd::Store { action, json } => super::store::run(store, &action, json),
+        Cmd::Completions { shell } => {
+            let mut cmd = super::help::command();
+            clap_complete::generate(shell, &mut cmd, "robbie", &mut std::io::stdout());
+            Ok(())
+        }
+        Cmd::Man { out } => {
+            let mut page = Vec::new();
+            clap_mangen::Man::new(super::help::command()).render(&mut page).map_err(anyhow::Error::from)?;
+            super::input::write_out(&out, &page)
+        }
         Cmd::Demo { out, json } => super::demo::run(store, &out, json),
     }
 }

@@ -20,12 +20,14 @@ fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOn
 
 pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {
     if let Some(out) = svg {
-        if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+        if !super::input::is_stdio(out) && !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
             return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; give a file name ending in .svg", out.display()).into());
         }
     }
     let x = explanation(store, target, which, |_| Ok(()))?;
-    if json {
+    if svg.is_some_and(super::input::is_stdio) {
+        // the drawing is the output
+    } else if json {
         super::json::print(x.to_json());
     } else if dot {
         print!("{}", x.to_dot());
@@ -33,8 +35,10 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
         print!("{}", x.to_text());
     }
     if let Some(out) = svg {
-        std::fs::write(out, robbie::explanation_svg(&x)).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
-        eprintln!("wrote {}", out.display());
+        super::input::write_out(out, robbie::explanation_svg(&x).as_bytes())?;
+        if !super::input::is_stdio(out) {
+            eprintln!("wrote {}", out.display());
+        }
     }
     Ok(())
 }

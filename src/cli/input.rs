@@ -114,3 +114,20 @@ pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Re
 }
 
 pub use robbie::did_you_mean;
+
+/// Write `bytes` to `path`, or to standard output when it is `-`.
+pub fn write_out(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    if path.as_os_str() == "-" {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes).and_then(|_| out.flush()).context("cannot write standard output")?;
+    } else {
+        std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Whether `path` is `-` (standard input or output).
+pub fn is_stdio(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}

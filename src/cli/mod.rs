@@ -13,6 +13,7 @@ mod commands;
 mod demo;
 mod explain;
 mod facts;
+mod help;
 mod input;
 mod json;
 mod learn;
@@ -27,7 +28,12 @@ use std::path::PathBuf;
 
 /// robbie: teach a manipulator by showing it once.
 #[derive(Parser, Debug)]
-#[command(name = "robbie", version, about, long_about = None)]
+#[command(
+    name = "robbie",
+    version,
+    about,
+    long_about = None
+)]
 pub struct Cli {
     /// The store directory (created, and said so, only by a command that writes).
     #[arg(long, global = true, env = "ROBBIE_STORE", default_value = "store")]
@@ -187,6 +193,16 @@ pub enum Cmd {
         #[arg(long, global = true)]
         json: bool,
     },
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions {
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), or write it to a file.
+    Man {
+        /// The file to write (`-`: standard output, the default).
+        #[arg(short = 'o', long = "out", default_value = "-")]
+        out: PathBuf,
+    },
     /// Draw the workspace at one step of an episode (.svg, .png), or a storyboard of every step (.html).
     Render {
         /// A facts file, or the name of a stored episode.
@@ -203,9 +219,19 @@ pub enum Cmd {
         /// A storyboard of every step (OUT must end in .html).
         #[arg(long)]
         storyboard: bool,
-        /// The output file; its extension (.svg, .png, .html) picks the format.
+        /// The output file; its extension (.svg, .png, .html) picks the format (`-`: standard
+        /// output, SVG unless --format or --storyboard says otherwise).
         #[arg(short = 'o', long = "out")]
         out: PathBuf,
+        /// The format, when OUT's extension does not say (svg, png, html).
+        #[arg(long, value_parser = ["svg", "png", "html"])]
+        format: Option<String>,
+        /// What the picture is framed on: the pieces and the gripper, or the whole table.
+        #[arg(long, default_value = "pieces", value_parser = ["pieces", "table"])]
+        fit: String,
+        /// The picture's width in pixels (its height follows).
+        #[arg(long, value_name = "PX", default_value_t = 800, value_parser = clap::value_parser!(u32).range(16..=8000))]
+        width: u32,
         /// Print JSON: file, kind, view, step, bytes.
         #[arg(long)]
         json: bool,
@@ -266,7 +292,8 @@ impl From<robbie::LoadError> for CliError {
 }
 
 pub fn run() -> i32 {
-    let cli = match Cli::try_parse() {
+    let parsed = help::command().try_get_matches().and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();

@@ -38,10 +38,15 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     let budget = Budget { nodes: a.nodes, ..Budget::default() };
     let plan = if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget)? } else { robbie.plan_all(&ep, &goals, &lib, budget)? };
     if let Some(path) = a.save {
-        std::fs::write(path, episode_text(&ep, &plan, file.as_ref())).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        super::input::write_out(path, episode_text(&ep, &plan, file.as_ref()).as_bytes())?;
+        if !super::input::is_stdio(path) {
+            eprintln!("wrote {}", path.display());
+        }
     }
-    if a.json {
+    if a.save.is_some_and(super::input::is_stdio) {
+        // the saved episode is the output; the plan's summary goes to stderr
+        eprint!("{}", plan_text(&ep.name, &plan));
+    } else if a.json {
         super::json::print(plan_json(&ep.name, &plan));
     } else {
         print_plan(&ep.name, &plan);

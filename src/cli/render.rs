@@ -3,7 +3,7 @@
 
 use super::input::{open_reader, resolve_episode};
 use super::CliError;
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use robbie::{Doc, Episode, Robbie, SvgConfig, View};
 use std::path::{Path, PathBuf};
 
@@ -13,6 +13,9 @@ pub struct Request {
     pub view: String,
     pub storyboard: bool,
     pub out: PathBuf,
+    pub format: Option<String>,
+    pub fit: String,
+    pub width: u32,
     pub json: bool,
 }
 
@@ -36,7 +39,13 @@ pub fn run(store: &Path, target: &str, which: Option<&str>, req: &Request) -> Re
 
 fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Result<(), CliError> {
     let view = View::from_name(&req.view).ok_or_else(|| anyhow!("unknown view `{}` (iso, front, top, side)", req.view))?;
-    let ext = req.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+    let ext = match (&req.format, super::input::is_stdio(&req.out)) {
+        (Some(f), _) => f.clone(),
+        (None, true) if req.storyboard => "html".into(),
+        (None, true) => "svg".into(),
+        (None, false) => req.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default(),
+    };
+    let fit = robbie::Framing::from_name(&req.fit).ok_or_else(|| anyhow!("unknown --fit `{}` (pieces, table)", req.fit))?;
     let bytes: Vec<u8> = match ext.as_str() {
         "html" | "htm" => {
             if req.step.is_some() {
@@ -52,7 +61,7 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
             let step = req.step.unwrap_or(ep.commands.len());
             let state = robbie::state_at(ep, step).map_err(|e| anyhow!("episode {}: {e}", ep.name))?;
             let drawing = robbie::draw(&ep.world, &state, view);
-            let cfg = SvgConfig::default();
+            let cfg = SvgConfig { width_px: req.width as f64, fit, ..SvgConfig::default() };
             if ext == "svg" {
                 robbie::svg(&drawing, &cfg).into_bytes()
             } else {
@@ -63,7 +72,7 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
         "" => return Err(anyhow!("{} has no extension: use .svg, .png or .html", req.out.display()).into()),
         other => return Err(anyhow!("unknown output extension `.{other}` of {}: use .svg, .png or .html", req.out.display()).into()),
     };
-    write(&req.out, &bytes)?;
+    super::input::write_out(&req.out, &bytes)?;
     if req.json {
         super::json::print(serde_json::json!({
             "episode": ep.name,
@@ -73,7 +82,7 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
             "step": if matches!(ext.as_str(), "html" | "htm") { None } else { Some(req.step.unwrap_or(ep.commands.len())) },
             "bytes": bytes.len(),
         }));
-    } else {
+    } else if !super::input::is_stdio(&req.out) {
         eprintln!("wrote {} ({} view, {} bytes)", req.out.display(), view, bytes.len());
     }
     Ok(())
@@ -102,11 +111,6 @@ fn reasons(robbie: &Robbie, ep: &Episode, file: Option<&Doc>) -> Result<Vec<Opti
             Ok(vec![None; ep.commands.len()])
         }
     }
-}
-
-fn write(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
 }
 
 /// The font for PNG labels: `ROBBIE_FONT`, else the first of [`FONTS`] that exists.

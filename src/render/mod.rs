@@ -175,8 +175,40 @@ pub struct Drawing {
     pub pieces: Vec<PieceDrawing>,
     /// The gripper (fingers, palm, wrist), drawn on top of everything.
     pub gripper: Vec<Stroke>,
-    /// Everything the state occupies on the drawing plane, hidden parts included.
+    /// Everything the state occupies on the drawing plane (the table too), hidden parts included.
     pub bounds: Bounds,
+    /// What the pieces and the gripper occupy: the default framing ([`Fit::Subject`]).
+    pub subject: Bounds,
+}
+
+/// What a picture is framed on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Framing {
+    /// The pieces and the gripper, so that the assembly fills the picture.
+    #[default]
+    Subject,
+    /// The whole table (and whatever stands out of it).
+    Table,
+}
+
+impl Framing {
+    pub fn from_name(s: &str) -> Option<Framing> {
+        match s {
+            "pieces" | "subject" => Some(Framing::Subject),
+            "table" => Some(Framing::Table),
+            _ => None,
+        }
+    }
+}
+
+impl Drawing {
+    /// The region `fit` frames, before the margin.
+    pub fn framed(&self, fit: Framing) -> Bounds {
+        match fit {
+            Framing::Subject if !self.subject.is_empty() => self.subject,
+            _ => self.bounds,
+        }
+    }
 }
 
 /// Draw `state` of `world` from `view`.
@@ -206,7 +238,18 @@ pub fn draw(world: &World, state: &ArmState, view: View) -> Drawing {
         }
     }
     let table = table_strokes(world, &cells, &cam, &tol, &mut bounds);
-    let gripper = gripper_strokes(world, state, &cam, &tol, &mut bounds);
+    let pieces_box = areas.iter().fold(Bounds::empty(), |b, a| if a.is_empty() { b } else { b.union(a) });
+    let mut gripper_box = Bounds::empty();
+    let gripper = gripper_strokes(world, state, &cam, &tol, &mut gripper_box);
+    // the gripper is framed with the pieces when it holds one or works near them, not when it
+    // waits far above
+    let near = {
+        let m = 0.5 * pieces_box.width().max(pieces_box.height());
+        let grown = Bounds { min: [pieces_box.min[0] - m, pieces_box.min[1] - m], max: [pieces_box.max[0] + m, pieces_box.max[1] + m] };
+        !gripper_box.is_empty() && gripper_box.min[0] <= grown.max[0] && gripper_box.max[0] >= grown.min[0] && gripper_box.min[1] <= grown.max[1] && gripper_box.max[1] >= grown.min[1]
+    };
+    let subject = if pieces_box.is_empty() || state.holding.is_some() || near { pieces_box.union(&gripper_box) } else { pieces_box };
+    bounds = bounds.union(&gripper_box);
     // labels keep a label's height apart (the SVG's label size is about 1/36 of the picture)
     let spacing = bounds.width().max(bounds.height()) / 36.0;
     let candidates: Vec<Vec<Point2>> =
@@ -214,7 +257,7 @@ pub fn draw(world: &World, state: &ArmState, view: View) -> Drawing {
     for (pd, label) in pieces.iter_mut().zip(visibility::place_labels(&candidates, spacing)) {
         pd.label = label;
     }
-    Drawing { view, table, pieces, gripper, bounds }
+    Drawing { view, table, pieces, gripper, bounds, subject }
 }
 
 /// The table's border at z = 0, with the parts behind pieces removed.

@@ -34,8 +34,8 @@ pub fn storyboard(ep: &Episode, reasons: &[Option<String>], view: View) -> Resul
     let (start, steps) = replay(ep)?;
     let mut drawings = vec![draw(&ep.world, &start, view)];
     drawings.extend(steps.iter().map(|(s, _)| draw(&ep.world, s, view)));
-    let frame = drawings.iter().fold(Bounds::empty(), |b, d| b.union(&d.bounds));
-    let cfg = SvgConfig { frame: Some(frame), width_px: 720.0 };
+    let frame = drawings.iter().fold(Bounds::empty(), |b, d| b.union(&d.framed(super::Framing::Subject)));
+    let cfg = SvgConfig { frame: Some(frame), width_px: 720.0, ..SvgConfig::default() };
     let mut frames = vec![StoryFrame { svg: svg(&drawings[0], &cfg), command: None, outcome: None, reason: None }];
     for (i, ((_, report), d)) in steps.iter().zip(&drawings[1..]).enumerate() {
         let text = ep.command_text.get(i).cloned().unwrap_or_default();

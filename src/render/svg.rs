@@ -13,17 +13,19 @@ pub struct SvgConfig {
     pub frame: Option<Bounds>,
     /// Width of the picture in pixels (its height follows the frame's aspect).
     pub width_px: f64,
+    /// What the picture is framed on when `frame` is `None`.
+    pub fit: super::Framing,
 }
 
 impl Default for SvgConfig {
     fn default() -> SvgConfig {
-        SvgConfig { frame: None, width_px: 800.0 }
+        SvgConfig { frame: None, width_px: 800.0, fit: super::Framing::Subject }
     }
 }
 
 /// The frame shown for `d` under `cfg`: its bounds with a margin, in drawing millimetres.
 pub(crate) fn viewport(d: &Drawing, cfg: &SvgConfig) -> Bounds {
-    let mut b = cfg.frame.unwrap_or(d.bounds);
+    let mut b = cfg.frame.unwrap_or_else(|| d.framed(cfg.fit));
     if b.is_empty() {
         b = Bounds { min: [0.0, 0.0], max: [100.0, 100.0] };
     }
