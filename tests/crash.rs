@@ -1,7 +1,8 @@
 //! The kill loop: `kill -9` at random moments during `load`, `load --replace` and `learn`; afterwards the store always opens, passes `store check`, holds no partial load and has lost no acknowledged write.
 //!
 //! `cargo test` runs a few dozen kills; `ROBBIE_KILLS=2000 cargo test --release kill_loop -- --nocapture`
-//! runs thousands and prints the tally (refused / partial / lost).
+//! runs thousands and prints the tally (refused / partial / lost); `ROBBIE_KILL_SCALE=3`
+//! stretches the kill delays threefold (more acknowledged writes, later kills).
 
 use crate::support::*;
 use std::collections::BTreeSet;
@@ -79,7 +80,8 @@ fn run_or_kill(store: &Path, args: &[&str], delay: Duration) -> (bool, bool) {
     }
 }
 
-fn kill_loop(kills: usize, seed: u64) -> Tally {
+/// `scale` stretches the random kill delays (0-15 ms for a load, 0-100 ms for a learn).
+fn kill_loop(kills: usize, seed: u64, scale: u64) -> Tally {
     let dir = scratch();
     let mut rng = Rng(seed);
     let mut t = Tally::default();
@@ -107,7 +109,7 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                     let b = format!("g{generation}_{i}_b");
                     let fa = episode_file(dir.path(), &a, 10);
                     let fb = episode_file(dir.path(), &b, 12);
-                    let r = run_or_kill(&store, &["load", &fa, &fb], Duration::from_micros(rng.below(15_000)));
+                    let r = run_or_kill(&store, &["load", &fa, &fb], Duration::from_micros(rng.below(15_000 * scale)));
                     if r.0 {
                         must_have.insert(a.clone());
                         must_have.insert(b.clone());
@@ -120,7 +122,7 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                 1 => {
                     let size = 10 + rng.below(40);
                     let f = episode_file(dir.path(), "rep", size);
-                    let r = run_or_kill(&store, &["load", "--replace", &f], Duration::from_micros(rng.below(15_000)));
+                    let r = run_or_kill(&store, &["load", "--replace", &f], Duration::from_micros(rng.below(15_000 * scale)));
                     tried.insert(size);
                     if r.0 {
                         replaced = Some(size);
@@ -129,7 +131,7 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
                     r
                 }
                 _ => {
-                    let r = run_or_kill(&store, &["learn", "fig4"], Duration::from_micros(rng.below(100_000)));
+                    let r = run_or_kill(&store, &["learn", "fig4"], Duration::from_micros(rng.below(100_000 * scale)));
                     learned |= r.0;
                     r
                 }
@@ -172,7 +174,8 @@ fn kill_loop(kills: usize, seed: u64) -> Tally {
 fn kill_loop_leaves_no_store_refused_partial_or_lost() {
     let kills = std::env::var("ROBBIE_KILLS").ok().and_then(|v| v.parse().ok()).unwrap_or(12);
     let seed = std::env::var("ROBBIE_KILL_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(0x9e37_79b9_7f4a_7c15);
-    let t = kill_loop(kills, seed);
+    let scale = std::env::var("ROBBIE_KILL_SCALE").ok().and_then(|v| v.parse().ok()).unwrap_or(1).max(1);
+    let t = kill_loop(kills, seed, scale);
     eprintln!("kill loop: {t:?}");
     assert!(t.killed >= kills, "{t:?}");
     assert_eq!((t.refused, t.partial, t.lost), (0, 0, 0), "{t:?}");
