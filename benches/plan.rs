@@ -1,4 +1,4 @@
-//! Planning the wheel-and-peg goal in workspaces of 5 to 50 pieces, with the learned schema and with the built-in schemata alone (exhaustive search).
+//! Planning the wheel-and-peg goal in workspaces of 5 to 50 pieces, and with 5 to 100 extra blocks stacked over the needed pieces, hierarchically from the library and by exhaustive search.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use robbie::{exhaustive_plan, generalize, plan, Budget, Doc, ExplainConfig, Kb, Library, StopReason};
@@ -37,6 +37,14 @@ fn world(n: usize) -> String {
 }
 
 fn setup(n: usize) -> (Kb, robbie::Episode, Library) {
+    let (kb, ep, lib) = setup_world(&world(n), "clutter");
+    assert_eq!(ep.world.pieces.len(), n);
+    (kb, ep, lib)
+}
+
+/// A store with the built-in library, the schema learned from figure 4, and the world
+/// `text` (its episode `name`).
+fn setup_world(text: &str, name: &str) -> (Kb, robbie::Episode, Library) {
     let root = env!("CARGO_MANIFEST_DIR");
     let kb = Kb::in_memory();
     let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
@@ -49,9 +57,8 @@ fn setup(n: usize) -> (Kb, robbie::Episode, Library) {
     let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
     let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, ExplainConfig::default()).unwrap();
     kb.store_learned(&generalize(&x, &lib).unwrap()).unwrap();
-    kb.load(&[Doc::parse("clutter.robbie", &world(n)).unwrap()], true).unwrap();
-    let ep = kb.episode("clutter").unwrap().unwrap();
-    assert_eq!(ep.world.pieces.len(), n);
+    kb.load(&[Doc::parse("world.robbie", text).unwrap()], true).unwrap();
+    let ep = kb.episode(name).unwrap().unwrap();
     let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
     (kb, ep, lib)
 }
@@ -90,5 +97,80 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Figure 5's shapes with `extra` blocks: `deep` stacked on the base, `deep` on the wheel,
+/// the rest in towers of `h` over a grid of the table (as tests/hierarchy.rs builds them).
+fn clutter_world(extra: usize, deep: usize, h: usize) -> String {
+    let mut t = String::from(
+        "episode deep {\n  piece(Base, base_block).\n  piece(Wheel, wheel).\n  piece(Peg, peg).\n\
+         place(Base, pose([-200, -200, 20])).\n  place(Wheel, pose([200, -200, 10])).\n  place(Peg, pose([0, -200, 0])).\n",
+    );
+    let mut k = 0;
+    let mut block = |t: &mut String, x: f64, y: f64, z: f64| {
+        k += 1;
+        t.push_str(&format!("  piece(X{k}, block(40, 40, 20)).\n  place(X{k}, pose([{x}, {y}, {z}])).\n"));
+    };
+    let on_base = deep.min(extra);
+    let on_wheel = deep.min(extra - on_base);
+    for i in 0..on_base {
+        block(&mut t, -200.0, -200.0, 50.0 + 20.0 * i as f64);
+    }
+    for i in 0..on_wheel {
+        block(&mut t, 200.0, -200.0, 30.0 + 20.0 * i as f64);
+    }
+    let mut left = extra - on_base - on_wheel;
+    'grid: for gy in 0..4 {
+        for gx in 0..6 {
+            let (x, y) = (-250.0 + 100.0 * gx as f64, 250.0 - 100.0 * gy as f64);
+            for j in 0..h {
+                if left == 0 {
+                    break 'grid;
+                }
+                block(&mut t, x, y, 10.0 + 20.0 * j as f64);
+                left -= 1;
+            }
+        }
+    }
+    assert_eq!(left, 0);
+    t.push_str("  goal(WheelAndPegAssembly(Base, Wheel)).\n}\n");
+    t
+}
+
+/// Needed pieces buried under clutter: 5 to 100 extra blocks, the hierarchical planner timed
+/// by criterion, the exhaustive one run once with a 10 s budget.
+fn bench_clutter(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plan_clutter");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    for (extra, deep, h) in [(5usize, 2usize, 1usize), (10, 3, 1), (20, 5, 1), (50, 5, 2), (100, 10, 4)] {
+        let (kb, ep, lib) = setup_world(&clutter_world(extra, deep, h), "deep");
+        let goal = ep.goal.clone().unwrap();
+        let names = kb.schemata_for_goal(&goal.pred).unwrap();
+        let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|s| lib.schema(s)).collect();
+        let budget = Budget { nodes: 100_000, ..Budget::default() };
+        let t = Instant::now();
+        let p = plan(&ep.world, &goal, &lib, &schemata, budget);
+        let h_time = t.elapsed();
+        assert_eq!(p.stop, StopReason::Verified, "{extra} extra blocks: {:?}", p.stop);
+        let t = Instant::now();
+        let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 200, time: Duration::from_secs(10) });
+        let ex_time = t.elapsed();
+        println!(
+            "clutter/{extra}_extra ({} over the base and the wheel): hierarchical {} commands, {} node(s), {:.3} s; exhaustive {} after {} node(s), {:.3} s",
+            2 * deep.min(extra),
+            p.commands.len(),
+            p.nodes,
+            h_time.as_secs_f64(),
+            match (&o.stop, &o.commands) {
+                (StopReason::Verified, Some(cmds)) => format!("{} commands", cmds.len()),
+                (stop, _) => format!("no plan ({stop:?})"),
+            },
+            o.nodes,
+            ex_time.as_secs_f64()
+        );
+        group.bench_with_input(BenchmarkId::new("hierarchical", extra), &extra, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, budget)));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_clutter);
 criterion_main!(benches);

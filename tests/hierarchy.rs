@@ -264,3 +264,21 @@ fn two_assemblies_with_the_single_assembly_schema_applied_twice() {
 fn three_assemblies_with_the_single_assembly_schema_applied_three_times() {
     check_assemblies(3);
 }
+
+#[test]
+fn a_hundred_extra_blocks_plan_and_verify() {
+    // ten over the base, ten over the wheel, eighty in towers of four over the table
+    let (p, ep, lib) = clutter_plan(100, 10, 4);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    replays(&ep, &lib, &p);
+    assert!(p.commands.len() <= 20 * 4 + 4 + 5, "{} commands", p.commands.len());
+}
+
+#[test]
+fn with_blocks_stacked_over_the_needed_pieces_the_plan_is_the_exhaustive_optimum() {
+    let (p, ep, lib) = clutter_plan(6, 3, 0);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
+    assert_eq!(o.stop, StopReason::Verified, "{:?} after {} nodes", o.stop, o.nodes);
+    assert_eq!(p.commands.len(), o.commands.unwrap().len());
+}
