@@ -136,3 +136,31 @@ fn completions_man_page_and_stdout_as_dash() {
         assert!(help.stdout.contains("Examples:\n  robbie "), "robbie {sub} --help has no examples:\n{}", help.stdout);
     }
 }
+
+/// `robbie ARGS` with stderr on a pseudo-terminal (util-linux `script`), its stderr and
+/// stdout together; `None` when `script` is not installed.
+fn on_a_terminal(store: &std::path::Path, args: &str) -> Option<String> {
+    let bin = env!("CARGO_BIN_EXE_robbie");
+    let line = format!("{bin} --store {} {args}", store.display());
+    let out = std::process::Command::new("script").current_dir(root()).stdin(std::process::Stdio::null()).args(["-qec", &line, "/dev/null"]).output().ok()?;
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    // the run itself must show (its stdout), else `script` could not make a terminal here
+    text.contains("plan for").then_some(text)
+}
+
+#[test]
+fn a_spinner_shows_on_a_terminal_only_and_never_with_quiet() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let piped = robbie_raw(&store, &["plan", "facts/paper/fig6.robbie"]);
+    assert_eq!(piped.code, 0);
+    assert!(!piped.stderr.contains("planning"), "a spinner on a pipe: {}", piped.stderr);
+    let Some(tty) = on_a_terminal(&store, "plan facts/paper/fig6.robbie") else {
+        eprintln!("skipped the terminal half: util-linux `script` is not installed or cannot make a terminal here");
+        return;
+    };
+    assert!(tty.contains("planning"), "no spinner on a terminal: {tty}");
+    let quiet = on_a_terminal(&store, "--quiet plan facts/paper/fig6.robbie").expect("the same run with --quiet");
+    assert!(!quiet.contains("planning"), "a spinner despite --quiet: {quiet}");
+}

@@ -4,6 +4,7 @@ use super::{Cli, CliError, Cmd, SchemasCmd};
 
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     super::input::set_wait(cli.wait);
+    super::progress::set_quiet(cli.quiet);
     let store = cli.store.as_path();
     match cli.command {
         Cmd::Load { files, replace, json } => super::facts::run_load(store, &files, replace, json),

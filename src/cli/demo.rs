@@ -42,7 +42,7 @@ pub fn run(store: &Path, out: &Path, json: bool) -> Result<(), CliError> {
     }
     say!();
     let lib = robbie.library(None)?;
-    let x = robbie.explain(&ep, &lib)?;
+    let x = super::progress::during(format!("explaining {}", ep.name), || robbie.explain(&ep, &lib))?;
     robbie.record(&x)?;
     say!("Explaining why the commands were there (the justification analyzer):");
     if !x.achieved {
@@ -55,7 +55,7 @@ pub fn run(store: &Path, out: &Path, json: bool) -> Result<(), CliError> {
     tell_explanation(&x);
     say!();
     say!("Learning a schema from it (the generalizer):");
-    let (x, learned, stored) = robbie.learn(&ep, &lib)?;
+    let (x, learned, stored) = super::progress::during(format!("learning from {}", ep.name), || robbie.learn(&ep, &lib))?;
     say!(
         "  {} {} for the goal {}, with roles {}:",
         if stored.new { "stored" } else { "already had" },
@@ -108,7 +108,7 @@ fn training_json(x: &Explanation) -> serde_json::Value {
 /// Load the paper's example; the names of its episodes (the training episode first).
 fn load_paper(robbie: &Robbie, store: &Path) -> Result<Vec<String>, CliError> {
     let docs = robbie::embedded::PAPER.iter().map(|(f, t)| Doc::parse(f, t)).collect::<Result<Vec<_>, _>>()?;
-    let report = robbie.load(&docs, false)?;
+    let report = super::progress::during("loading the paper's example", || robbie.load(&docs, false))?;
     let names: Vec<String> = docs.iter().flat_map(|d| d.episodes().map(|b| b.name.clone()).collect::<Vec<_>>()).collect();
     say!(
         "Loaded the paper's example into {} ({} new, {} already there): episodes {}.",
@@ -210,7 +210,7 @@ fn plan_worlds<'a>(robbie: &Robbie, names: impl Iterator<Item = &'a String>) -> 
     for name in names {
         let Some(world) = robbie.episode(name)? else { continue };
         let Some(goal) = world.goal.clone() else { continue };
-        let plan = robbie.plan(&world, &goal, &lib, robbie::Budget::default())?;
+        let plan = super::progress::during(format!("planning {name}"), || robbie.plan(&world, &goal, &lib, robbie::Budget::default()))?;
         say!();
         say!("{}", super::plan::plan_text(name, &plan).trim_end());
         plans.push(super::plan::plan_json(name, &plan));
@@ -241,7 +241,7 @@ fn draw_pictures(out: &Path, pictures: &[Picture], x: &Explanation) -> Result<(V
         Ok(())
     };
     for (name, episode, reasons) in pictures {
-        let html = robbie::storyboard(episode, reasons, robbie::View::Iso).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let html = super::progress::during(format!("drawing the storyboard of {name}"), || robbie::storyboard(episode, reasons, robbie::View::Iso)).map_err(|e| anyhow::anyhow!("{e}"))?;
         write(out.join(format!("{name}.html")), html.as_bytes(), &mut written)?;
         let last = robbie::state_at(episode, episode.commands.len()).map_err(|e| anyhow::anyhow!("{e}"))?;
         let drawing = robbie::draw(&episode.world, &last, robbie::View::Iso);

@@ -13,7 +13,7 @@ fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOn
     let (ep, file) = resolve_episode(&reader, target, which)?;
     check(&ep)?;
     let lib = reader.library(file.as_ref())?;
-    let x = reader.explain(&ep, &lib)?;
+    let x = super::progress::during(format!("explaining {}", ep.name), || reader.explain(&ep, &lib))?;
     open(store)?.record(&x)?;
     Ok(x)
 }

@@ -11,7 +11,7 @@ pub fn run_load(store: &Path, files: &[PathBuf], replace: bool, json: bool) -> R
         return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.file, &empty.text).into());
     }
     let robbie = open(store)?;
-    let report = robbie.load(&docs, replace)?;
+    let report = super::progress::during(format!("loading {} file(s)", docs.len()), || robbie.load(&docs, replace))?;
     robbie.kb().flush()?;
     if json {
         super::json::print(serde_json::json!({

@@ -14,7 +14,7 @@ pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) ->
     let (ep, file) = resolve_episode(&robbie, target, which)?;
     // learn the goal afresh: explain without what was learned of this goal before
     let lib = robbie.library(file.as_ref())?;
-    let (x, learned, stored) = robbie.learn(&ep, &lib)?;
+    let (x, learned, stored) = super::progress::during(format!("learning from {}", ep.name), || robbie.learn(&ep, &lib))?;
     if json {
         super::json::print(serde_json::json!({
             "episode": x.episode,

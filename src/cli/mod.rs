@@ -18,6 +18,7 @@ mod input;
 mod json;
 mod learn;
 mod plan;
+mod progress;
 mod query;
 mod render;
 mod simulate;
@@ -41,6 +42,9 @@ pub struct Cli {
     /// Seconds to wait for the store while another robbie process has it open.
     #[arg(long, global = true, value_name = "SECS", default_value_t = 5.0)]
     pub wait: f64,
+    /// No progress spinners (they are shown only on a terminal anyway).
+    #[arg(long, short = 'q', global = true)]
+    pub quiet: bool,
     #[command(subcommand)]
     pub command: Cmd,
 }

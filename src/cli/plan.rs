@@ -36,7 +36,7 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     };
     // retrieval by goal: the library's goal index (or a concept defined the same way)
     let budget = Budget { nodes: a.nodes, ..Budget::default() };
-    let plan = if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget)? } else { robbie.plan_all(&ep, &goals, &lib, budget)? };
+    let plan = super::progress::during(format!("planning {}", ep.name), || if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget) } else { robbie.plan_all(&ep, &goals, &lib, budget) })?;
     if let Some(path) = a.save {
         super::input::write_out(path, episode_text(&ep, &plan, file.as_ref()).as_bytes())?;
         if !super::input::is_stdio(path) {

@@ -51,8 +51,8 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
             if req.step.is_some() {
                 return Err(anyhow!("--step does not apply to a storyboard, which shows every step").into());
             }
-            let reasons = reasons(robbie, ep, file)?;
-            robbie::storyboard(ep, &reasons, view).map_err(anyhow::Error::from)?.into_bytes()
+            let reasons = super::progress::during(format!("explaining {}", ep.name), || reasons(robbie, ep, file))?;
+            super::progress::during(format!("drawing the storyboard of {} ({} steps)", ep.name, ep.commands.len() + 1), || robbie::storyboard(ep, &reasons, view)).map_err(anyhow::Error::from)?.into_bytes()
         }
         "svg" | "png" if req.storyboard => {
             return Err(anyhow!("a storyboard is an HTML file: give -o with a .html name").into());
