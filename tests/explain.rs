@@ -161,6 +161,11 @@ fn the_cli_prints_json_and_stores_the_explanation() {
     assert_eq!(w["command"], 18);
     assert_eq!(w["needed"], true);
     assert!(w["chain"].as_array().unwrap().len() >= 4);
+    assert!(j["redundant"].as_array().unwrap().iter().any(|r| r["commands"] == serde_json::json!([7, 8, 9]) && r["replacement"].as_str().is_some_and(|m| m.starts_with("move_to(")) && r["why"].is_string()));
+    assert!(j["timeline"].as_array().unwrap().iter().any(|e| e["event"] == "cancelled"));
+    let trace = robbie_at(&store, &["explain", "fig4", "--trace"]);
+    assert_eq!(trace.code, 0, "{}", trace.stderr);
+    assert!(trace.stdout.lines().any(|l| l.contains(": cancelled ") && l.contains("?p = ")), "{}", trace.stdout);
     let dot = robbie_at(&store, &["explain", "fig4", "--dot"]);
     assert!(dot.stdout.starts_with("digraph explanation {"));
     let kb = Kb::open(&store).unwrap();
@@ -170,4 +175,70 @@ fn the_cli_prints_json_and_stores_the_explanation() {
     let bad = robbie_at(&store, &["why", "fig4", "40"]);
     assert_eq!(bad.code, 2, "a command that does not exist is a usage error");
     assert!(bad.stderr.contains("there is no command 40"), "{}", bad.stderr);
+}
+
+#[test]
+fn the_carry_over_b_is_one_move_to_and_the_insertion_is_crucial() {
+    let x = explain_file("facts/paper/fig4.robbie");
+    let runs: Vec<(Vec<u32>, Option<String>)> = x.redundant.iter().map(|r| (r.commands.clone(), r.replacement.clone())).collect();
+    assert_eq!(runs.len(), 1, "{runs:?}");
+    assert_eq!(runs[0].0, vec![7, 8, 9]);
+    // the pose the three translates end at: above B, where D is let go
+    assert!(runs[0].1.as_deref().is_some_and(|m| m.starts_with("move_to(pose([-125, 250, 110]")), "{runs:?}");
+    assert_eq!(x.crucial.iter().map(|c| c.command).collect::<Vec<_>>(), vec![18]);
+    assert!(x.crucial[0].why.contains("interpenetrating"), "{}", x.crucial[0].why);
+    let text = x.to_text();
+    assert!(text.contains("redundant: 7-9, replaced by move_to(") && text.contains("crucial: 18."), "{text}");
+    assert!(x.why_command(8).unwrap().chain.iter().any(|s| s.text.contains("redundant")));
+    assert!(x.why_command(18).unwrap().chain.iter().any(|s| s.text.contains("crucial")));
+    assert!(!x.why_command(13).unwrap().chain.iter().any(|s| s.text.contains("redundant") || s.text.contains("crucial")));
+    // the joints hold once the shaft is pushed in, before the gripper lets go
+    assert_eq!(x.goal_first_held, Some(18));
+}
+
+#[test]
+fn a_wiggle_while_carrying_is_not_needed() {
+    let x = explain_file("facts/examples/wiggle.robbie");
+    assert!(x.achieved);
+    assert!(x.not_needed.contains(&9) && x.not_needed.contains(&10), "{}", x.to_text());
+    assert!(x.redundant.iter().any(|r| r.commands == [9, 10] && r.replacement.is_none()), "{:?}", x.redundant);
+    assert!(x.redundant.iter().any(|r| r.commands == [7, 8, 11] && r.replacement.is_some()), "{:?}", x.redundant);
+    assert_eq!(x.crucial.iter().map(|c| c.command).collect::<Vec<_>>(), vec![20]);
+}
+
+#[test]
+fn suggestions_carry_bindings_and_cancelled_ones_never_activate() {
+    for f in ["facts/paper/fig4.robbie", "facts/paper/fig4-noisy.robbie", "facts/examples/axle.robbie"] {
+        let x = explain_file(f);
+        let cancelled: Vec<_> = x.timeline.iter().filter(|e| e.event == "cancelled").collect();
+        assert!(!cancelled.is_empty(), "{f}");
+        for c in &cancelled {
+            // removed from the working set: never activated afterwards
+            assert!(
+                !x.timeline.iter().any(|e| e.event == "activated" && e.schema == c.schema && e.by == c.by && e.bindings == c.bindings),
+                "{f}: {c}"
+            );
+            assert!(c.why.is_some());
+        }
+        // every suggestion ends activated or cancelled, once
+        for s in x.timeline.iter().filter(|e| e.event == "suggested") {
+            let ends = x
+                .timeline
+                .iter()
+                .filter(|e| e.event != "suggested" && e.schema == s.schema && e.by == s.by && e.bindings == s.bindings && e.command >= s.command)
+                .count();
+            assert!(ends >= 1, "{f}: {s} neither activated nor cancelled");
+        }
+        // an activation agrees with the suggestion's bindings
+        for a in x.timeline.iter().filter(|e| e.event == "activated") {
+            let inst = a.instance.clone().unwrap_or_default();
+            for (_, v) in &a.bindings {
+                assert!(inst.contains(v.as_str()), "{f}: {a}");
+            }
+        }
+    }
+    let x = explain_file("facts/paper/fig4.robbie");
+    // PutDown(4, 4, A, table) suggests stacking A on the table, which cannot be: cancelled at 4
+    assert!(x.timeline.iter().any(|e| e.event == "cancelled" && e.command == 4 && e.schema == "Stack" && e.bindings.contains(&("p".into(), "A".into()))));
+    assert!(x.trace_text().lines().count() > x.timeline.len());
 }

@@ -14,7 +14,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let req = super::render::Request { step, view, storyboard, out, format, fit, width, json };
             super::render::run(store, &target, episode.as_deref(), &req)
         }
-        Cmd::Explain { target, episode, json, dot, svg } => super::explain::run_explain(store, &target, episode.as_deref(), json, dot, svg.as_deref()),
+        Cmd::Explain { target, episode, json, dot, svg, trace } => {
+            super::explain::run_explain(store, &target, episode.as_deref(), (json, dot, trace), svg.as_deref())
+        }
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }

@@ -18,7 +18,8 @@ fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOn
     Ok(x)
 }
 
-pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, dot: bool, svg: Option<&Path>) -> Result<(), CliError> {
+/// `(json, dot, trace)`: the output form asked for (plain text when none).
+pub fn run_explain(store: &Path, target: &str, which: Option<&str>, (json, dot, trace): (bool, bool, bool), svg: Option<&Path>) -> Result<(), CliError> {
     if let Some(out) = svg {
         if !super::input::is_stdio(out) && !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
             return Err(anyhow::anyhow!("--svg {}: the explanation is drawn as SVG; give a file name ending in .svg", out.display()).into());
@@ -31,6 +32,8 @@ pub fn run_explain(store: &Path, target: &str, which: Option<&str>, json: bool, 
         super::json::print(x.to_json());
     } else if dot {
         print!("{}", x.to_dot());
+    } else if trace {
+        print!("{}", x.trace_text());
     } else {
         print!("{}", x.to_text());
     }

@@ -101,6 +101,10 @@ pub enum Cmd {
         /// Draw the explanation network as SVG to this file.
         #[arg(long, value_name = "OUT.svg")]
         svg: Option<PathBuf>,
+        /// Print the timeline: each command's suggestions (with bindings), activations and
+        /// cancellations.
+        #[arg(long, conflicts_with_all = ["json", "dot"])]
+        trace: bool,
     },
     /// Why was command N (or piece P) needed for the episode's goal?
     Why {

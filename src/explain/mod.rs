@@ -12,11 +12,15 @@
 mod joints;
 mod network;
 mod query;
+mod redundancy;
+mod suggest;
 mod report;
 mod svg;
 
 pub use network::{FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
+pub use redundancy::{Crucial, Redundant};
+pub use suggest::Event;
 pub use report::{Why, WhyStep};
 pub use svg::to_svg;
 
@@ -26,7 +30,6 @@ use crate::lang::ast::{Atom, Literal, Term};
 use crate::lang::term::{match_term, substitute_atom};
 use crate::rules::{Config, Engine, RulesError};
 use crate::vocab::{base, command_kind, Library};
-use crate::schema::SchemaKind;
 use crate::solid::{Model, SolidError};
 use std::collections::BTreeSet;
 
@@ -42,14 +45,30 @@ pub enum ExplainError {
     Rules(#[from] RulesError),
 }
 
-/// What happened when command t was observed.
+/// What happened when command t was observed (the timeline's events at t, as text).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Observation {
     pub command: u32,
+    /// Schemata suggested by this command or by the instances it completed, with bindings.
+    pub suggested: Vec<String>,
     /// Instances activated by this command (recognised with it as their last command).
     pub activated: Vec<String>,
-    /// Suggestions that did not activate: "Schema (suggested by X)".
+    /// Suggestions removed from the working set: no instance can activate them any more.
     pub cancelled: Vec<String>,
+}
+
+fn observation(t: u32, events: &[Event]) -> Observation {
+    let pick = |kind: &str| -> Vec<String> {
+        events.iter().filter(|e| e.event == kind).map(|e| {
+            let b: Vec<String> = e.bindings.iter().map(|(k, v)| format!("?{k} = {v}")).collect();
+            let b = if b.is_empty() { String::new() } else { format!(" {{{}}}", b.join(", ")) };
+            match kind {
+                "activated" => e.instance.clone().unwrap_or_default(),
+                _ => format!("{}{b} (suggested by {})", e.schema, e.by),
+            }
+        }).collect()
+    };
+    Observation { command: t, suggested: pick("suggested"), activated: pick("activated"), cancelled: pick("cancelled") }
 }
 
 /// The explanation of an episode.
@@ -68,6 +87,16 @@ pub struct Explanation {
     /// Pieces that are part of the result (in the goal's joints).
     pub pieces: Vec<String>,
     pub observations: Vec<Observation>,
+    /// The command from which the goal held through the end of the episode, by the joint
+    /// rules on each state (0: from the start); `None` when it does not hold at the end.
+    pub goal_first_held: Option<u32>,
+    /// Every suggestion, activation and cancellation, in order.
+    pub timeline: Vec<Event>,
+    /// Runs of commands inside the explanation's instances that one cheaper command (or
+    /// none) replaces, by the emulator.
+    pub redundant: Vec<Redundant>,
+    /// Motions inside the explanation's instances that no MoveTo to the same pose replaces.
+    pub crucial: Vec<Crucial>,
     /// The emulator's state facts after each step, untimed (index 0 = initial).
     #[serde(skip)]
     pub trace: Option<Trace>,
@@ -102,7 +131,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     // Suggestion: command kinds, then schemata through their `suggested_by` index.
     let kinds: BTreeSet<String> = ep.commands.iter().map(|c| command_kind(c).to_string()).collect();
     let selected: Vec<usize> = lib.suggestion_closure(&kinds).into_iter().collect();
-    let (mut engine, observations) = recognise(ep, lib, &selected, &model, &trace, config)?;
+    let (mut engine, observations, timeline) = recognise(ep, lib, &selected, &model, &trace, config)?;
 
     let n = ep.commands.len() as u32;
     let mut x = Explanation {
@@ -116,6 +145,10 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         not_needed: (1..=n).collect(),
         pieces: Vec::new(),
         observations,
+        goal_first_held: None,
+        timeline,
+        redundant: Vec::new(),
+        crucial: Vec::new(),
         trace: None,
         suggested_schemata: selected.iter().map(|&i| lib.schemata()[i].id.0.clone()).collect(),
         joints: Vec::new(),
@@ -128,9 +161,16 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     };
     let network = network::build(&engine, lib, &proof, &selected);
     x.joints = joints::joints(&network, lib, &ep.world, &model, &trace);
+    x.goal_first_held = first_held(lib, ep, &model, &trace, &goal)?;
     let needed_map = network::needed_commands(&network);
-    x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n).collect();
-    x.not_needed = (1..=n).filter(|t| !needed_map.contains_key(t)).collect();
+    let (redundant, crucial) = redundancy::find(&ep.world, &ep.commands, &trace, &network)?;
+    // a stretch that changes nothing (replaced by no command) is not needed
+    let idle: BTreeSet<u32> =
+        redundant.iter().filter(|r| r.replacement.is_none()).flat_map(|r| r.commands.iter().copied()).collect();
+    x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n && !idle.contains(&t)).collect();
+    x.not_needed = (1..=n).filter(|t| !x.needed.contains(t)).collect();
+    x.redundant = redundant;
+    x.crucial = crucial;
     x.pieces = result_pieces(&network, ep, &goal);
     x.network = network;
     x.achieved = true;
@@ -140,8 +180,8 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
 }
 
 /// The rule engine over the suggested schemata, given the episode's facts command by command
-/// (or all at once), and what each evaluation activated.
-fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, trace: &Trace, config: ExplainConfig) -> Result<(Engine, Vec<Observation>), ExplainError> {
+/// (or all at once), what each evaluation activated, and the timeline of suggestions.
+fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, trace: &Trace, config: ExplainConfig) -> Result<(Engine, Vec<Observation>, Vec<Event>), ExplainError> {
     let mut engine = Engine::new(Config::default());
     let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
     for &i in selected {
@@ -167,22 +207,27 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
     let n = ep.commands.len() as u32;
     let mut pending: Vec<Atom> = Vec::new();
     let mut recomputed = true;
-    let mut new_instances = |engine: &Engine, recomputed: bool| -> Vec<String> {
+    let mut tracker = suggest::Tracker::new(lib);
+    let mut new_instances = |engine: &Engine, recomputed: bool| -> Vec<suggest::Seen> {
         let mut fresh = Vec::new();
         for (k, name) in names.iter().enumerate() {
             let start = if recomputed { 0 } else { lens[k] };
             for row in engine.facts_from(name, start) {
                 let text = instance_text(name, &row);
                 if seen.insert(text.clone()) {
-                    fresh.push(text);
+                    let schema = &lib.schemata()[selected[k]];
+                    fresh.push(suggest::parse(schema, text, row.iter().map(|v| v.to_term()).collect()));
                 }
             }
             lens[k] = engine.relation(name).map_or(0, |r| engine.len(r));
         }
-        fresh.sort();
+        fresh.sort_by(|a, b| a.text.cmp(&b.text));
         fresh
     };
     new_instances(&engine, recomputed);
+    let held = |facts: &[Atom]| -> Option<String> {
+        facts.iter().find(|a| a.pred == crate::vocab::relations::HOLDING).and_then(|a| a.args.last()).map(|p| p.to_string())
+    };
     for (i, step) in trace.steps.iter().enumerate() {
         let t = i as u32 + 1;
         pending.extend(base::command_facts(t, &step.command));
@@ -195,14 +240,18 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
             pending.clear();
             recomputed = stats.recomputed_from.is_some() || !config.incremental;
             let activated = new_instances(&engine, recomputed);
-            observations.push(observe(lib, t, command_kind(&step.command), &activated));
+            let before = held(if i == 0 { &trace.initial } else { &trace.steps[i - 1].facts });
+            let after = held(&step.facts);
+            let from = tracker.events.len();
+            tracker.observe(t, command_kind(&step.command), (before.as_deref(), after.as_deref()), &activated, t == n);
+            observations.push(observation(t, &tracker.events[from..]));
         }
     }
     if n == 0 {
         engine.add_facts(&[base::last_fact(0)])?;
         engine.evaluate();
     }
-    Ok((engine, observations))
+    Ok((engine, observations, tracker.events))
 }
 
 /// The pieces of the result: those bound in the goal's joints, and the goal's own.
@@ -225,28 +274,19 @@ fn result_pieces(network: &Network, ep: &Episode, goal: &Atom) -> Vec<String> {
     pieces.into_iter().collect()
 }
 
-/// What command t activated, and which of the suggestions it raised did not complete.
-fn observe(lib: &Library, t: u32, kind: &str, activated: &[String]) -> Observation {
-    let mut cancelled = Vec::new();
-    let names: BTreeSet<&str> = activated.iter().filter_map(|a| a.split('(').next()).collect();
-    let mut triggers: Vec<(String, String)> = vec![(kind.to_string(), format!("command {t} ({kind})"))];
-    for a in activated {
-        if let Some(name) = a.split('(').next() {
-            triggers.push((name.to_string(), a.clone()));
+/// The first command of the last stretch of states in which the goal holds by the joint rules
+/// (asked from the end back, so the cost is that stretch's length).
+fn first_held(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Atom) -> Result<Option<u32>, ExplainError> {
+    let rules = crate::vocab::goal::goal_rules(lib);
+    let mut first = None;
+    for t in (0..=trace.steps.len()).rev() {
+        let state = if t == 0 { &trace.initial } else { &trace.steps[t - 1].facts };
+        if !crate::vocab::goal::goal_holds(&rules, &ep.world, model, state, goal)? {
+            break;
         }
+        first = Some(t as u32);
     }
-    for (key, by) in &triggers {
-        for &i in lib.suggested_by(key) {
-            let s = &lib.schemata()[i];
-            if s.kind == SchemaKind::Task && !names.contains(s.id.0.as_str()) {
-                let line = format!("{} (suggested by {by})", s.id);
-                if !cancelled.contains(&line) {
-                    cancelled.push(line);
-                }
-            }
-        }
-    }
-    Observation { command: t, activated: activated.to_vec(), cancelled }
+    Ok(first)
 }
 
 /// Descend the why-not reports from `atom` to the deepest literal that fails.

@@ -62,7 +62,17 @@ impl Explanation {
         for i in rest {
             write_instance(&mut s, net, i.id, 1, &mut printed);
         }
+        if let Some(t) = self.goal_first_held {
+            let _ = writeln!(s, "the goal first held after command {t} (and through the end)");
+        }
         let _ = writeln!(s, "needed commands: {}", list(&self.needed));
+        for r in &self.redundant {
+            let by = r.replacement.clone().unwrap_or_else(|| "nothing".into());
+            let _ = writeln!(s, "redundant: {}, replaced by {by}: {}", list(&r.commands), r.why);
+        }
+        for c in &self.crucial {
+            let _ = writeln!(s, "crucial: {}. {}: {}", c.command, self.commands.get(c.command as usize - 1).map_or("", |x| x.as_str()), c.why);
+        }
         let _ = writeln!(s, "not needed: {}", if self.not_needed.is_empty() { "none".into() } else { list(&self.not_needed) });
         let _ = writeln!(s, "pieces of the result: {}", self.pieces.join(", "));
         if !self.joints.is_empty() {
@@ -70,6 +80,16 @@ impl Explanation {
             for j in &self.joints {
                 let _ = writeln!(s, "  {j}");
             }
+        }
+        s
+    }
+
+    /// The timeline of suggestions, activations and cancellations, one line each.
+    pub fn trace_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "episode {}: suggestions, activations and cancellations", self.episode);
+        for e in &self.timeline {
+            let _ = writeln!(s, "{e}");
         }
         s
     }
@@ -100,6 +120,10 @@ impl Explanation {
             "pieces": self.pieces,
             "schemata": schemata,
             "observations": self.observations,
+            "goal_first_held": self.goal_first_held,
+            "timeline": self.timeline,
+            "redundant": self.redundant,
+            "crucial": self.crucial,
             "joints": self.joints.iter().map(|j| j.to_string()).collect::<Vec<_>>(),
             "network": self.network,
         })
@@ -205,6 +229,13 @@ impl Explanation {
             }
         }
         chain.push(WhyStep { text: format!("which the goal {} is defined by", self.goal) });
+        for r in self.redundant.iter().filter(|r| r.commands.contains(&t)) {
+            let by = r.replacement.clone().unwrap_or_else(|| "nothing".into());
+            chain.push(WhyStep { text: format!("but commands {} are redundant, replaced by {by}: {}", list(&r.commands), r.why) });
+        }
+        for c in self.crucial.iter().filter(|c| c.command == t) {
+            chain.push(WhyStep { text: format!("and it is crucial: {}", c.why) });
+        }
         Some(Why { subject, needed: true, chain })
     }
 

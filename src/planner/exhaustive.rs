@@ -7,7 +7,7 @@
 //! commands, so the first state where the goal holds gives a shortest plan over these
 //! operators. States are told apart by the rounded poses of the pieces.
 
-use super::goal::{goal_holds, goal_rules};
+use crate::vocab::goal::{goal_holds, goal_rules};
 use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::vocab::Library;

@@ -9,17 +9,16 @@
 //! bottom a schema's `by(..)` generator emits the gripper commands. No fluent, schema or
 //! generator is named here. Every command is run in the emulator as it is emitted, and the
 //! plan is reported verified only if the goal holds at the end by the explanation's own
-//! joint rules (`goal.rs`). The shortest plan over the bindings wins. `exhaustive.rs` is the
+//! joint rules (`vocab/goal.rs`). The shortest plan over the bindings wins. `exhaustive.rs` is the
 //! reference planner the tests compare it with.
 
 mod bind;
 mod exhaustive;
 mod expand;
-mod goal;
 
 pub use bind::{bindings, Binding};
 pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
-pub use goal::{goal_holds, goal_rules, unfold};
+pub use crate::vocab::goal::{goal_holds, goal_rules, unfold};
 
 use crate::emulator::Emulator;
 use crate::vocab::Library;

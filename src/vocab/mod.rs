@@ -10,6 +10,7 @@
 //! the generalizer and the planner read their vocabulary from here, not from each other.
 
 pub mod base;
+pub mod goal;
 pub mod library;
 pub mod relations;
 

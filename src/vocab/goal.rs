@@ -1,4 +1,4 @@
-//! The planner's goal test: does a state satisfy the goal concept? The explanation's joint rules, evaluated on one emulator state.
+//! The goal test the analyzer and the planner share: does a state satisfy the goal concept? The explanation's joint rules, evaluated on one emulator state.
 
 use crate::vocab::relations::{HOLDS, LAST};
 use crate::vocab::{static_facts, untimed_term, Library};
