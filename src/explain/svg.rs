@@ -13,14 +13,15 @@
 //! Edges: command -> the innermost instances covering it; part -> whole (dashed); achiever
 //! -> user (a curve labelled with the fluents it made true); given -> user; roots -> goal.
 //! Edges meeting one side of a box are spread along it in the order of their other ends.
-//! Text widths are estimated per character; every number is rounded to 0.1 px.
+//! Text widths are estimated per character; every number is rounded to 0.1 px. Written with
+//! the one SVG writer, [`crate::markup::Svg`] (apostrophes escaped, as this drawing always has).
 
 use super::network::{InstanceId, Network, Source};
 use crate::lang::ast::Literal;
 use crate::vocab::relations;
 use super::Explanation;
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
+use crate::markup::{PathData, PathStyle, Quotes, Svg};
 
 /// The explanation network of `x` as a self-contained SVG document.
 pub fn to_svg(x: &Explanation) -> String {
@@ -377,99 +378,83 @@ impl Diagram {
     }
 
     fn write(&self, x: &Explanation) -> String {
-        let mut s = String::new();
-        self.write_header(&mut s, x);
+        let mut w = Svg::new(1, Quotes::Both);
+        self.write_header(&mut w, x);
         // edges, in the order built
-        let labels = self.write_edges(&mut s);
+        let labels = self.write_edges(&mut w);
         // nodes
         for n in &self.nodes {
-            self.write_node(&mut s, n, x);
+            self.write_node(&mut w, n, x);
         }
         // edge labels last, nudged up off each other and off the boxes
-        self.write_labels(&mut s, labels);
-        s.push_str("</g>\n</svg>\n");
-        s
+        self.write_labels(&mut w, labels);
+        w.finish()
     }
 
     /// The root element, the arrow markers, the background, the title and the legend.
-    fn write_header(&self, s: &mut String, x: &Explanation) {
-        let (w, h) = (f(self.width), f(self.height));
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="{}">"#,
-            f(FONT)
-        );
-        let _ = writeln!(s, "<title>{}</title>", esc(&format!("explanation of episode {}: {}", x.episode, x.goal)));
-        s.push_str(concat!(
-            "<defs>\n",
-            r##"<marker id="arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#333"/></marker>"##,
-            "\n",
-            r##"<marker id="arrow-grey" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="6" markerHeight="6" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#999"/></marker>"##,
-            "\n",
-            r##"<marker id="arrow-blue" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#2b5fa8"/></marker>"##,
-            "\n</defs>\n"
-        ));
-        let _ = writeln!(s, r#"<rect class="background" x="0" y="0" width="{w}" height="{h}" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" font-size="14" font-weight="bold">{}</text>"#,
-            f(MARGIN),
-            f(MARGIN + 12.0),
-            esc(&format!("episode {}: how the commands reach {}", x.episode, x.goal))
-        );
-        let _ = writeln!(
-            s,
-            r##"<text x="{}" y="{}" fill="#555">{}</text>"##,
-            f(MARGIN),
-            f(MARGIN + 30.0),
-            esc("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given (true from the start, or a static fit or dimension).")
-        );
-
+    fn write_header(&self, w: &mut Svg, x: &Explanation) {
+        let (wd, ht) = (self.width, self.height);
+        w.root().num("width", wd).num("height", ht).nums("viewBox", &[0.0, 0.0, wd, ht]).attr("font-family", "sans-serif").num("font-size", FONT).open().nl();
+        w.elem("title").text(&format!("explanation of episode {}: {}", x.episode, x.goal)).nl();
+        w.elem("defs").open().nl();
+        for (id, size, fill) in [("arrow", "7", "#333"), ("arrow-grey", "6", "#999"), ("arrow-blue", "7", "#2b5fa8")] {
+            w.elem("marker")
+                .attrs(&[("id", id), ("viewBox", "0 0 10 10"), ("refX", "10"), ("refY", "5"), ("markerWidth", size), ("markerHeight", size), ("orient", "auto-start-reverse")])
+                .open();
+            w.elem("path").attr("d", "M 0 0 L 10 5 L 0 10 z").attr("fill", fill).end();
+            w.close().nl();
+        }
+        w.close().nl();
+        w.elem("rect").attr("class", "background").num("x", 0.0).num("y", 0.0).num("width", wd).num("height", ht).attr("fill", "white").end().nl();
+        w.elem("text").num("x", MARGIN).num("y", MARGIN + 12.0).attrs(&[("font-size", "14"), ("font-weight", "bold")]).text(&format!("episode {}: how the commands reach {}", x.episode, x.goal)).nl();
+        w.elem("text")
+            .num("x", MARGIN)
+            .num("y", MARGIN + 30.0)
+            .attr("fill", "#555")
+            .text("bottom: commands (filled, bold: needed; dashed, grey: not needed). boxes: schema instances. dashed line: part of. blue curve: made a fluent true. ellipse: given (true from the start, or a static fit or dimension).")
+            .nl();
     }
 
     /// Every edge; the achiever edges' labels (where, the fluents, the colour), to write last.
-    fn write_edges(&self, s: &mut String) -> Vec<(f64, f64, Vec<String>, &'static str)> {
+    fn write_edges(&self, w: &mut Svg) -> Vec<(f64, f64, Vec<String>, &'static str)> {
         let ends = self.anchors();
         let mut labels: Vec<(f64, f64, Vec<String>, &'static str)> = Vec::new();
-        s.push_str("<g class=\"edges\" fill=\"none\">\n");
+        w.elem("g").attrs(&[("class", "edges"), ("fill", "none")]).open().nl();
         for (e, &((x1, y1), (x2, y2))) in self.edges.iter().zip(&ends) {
-            let (p1, p2) = (format!(r#"x1="{}" y1="{}""#, f(x1), f(y1)), format!(r#"x2="{}" y2="{}""#, f(x2), f(y2)));
-            match &e.kind {
-                EdgeKind::Covers { needed: true } => {
-                    let _ = writeln!(s, r##"<line class="covers" {p1} {p2} stroke="#555" stroke-width="1"/>"##);
-                }
-                EdgeKind::Covers { needed: false } => {
-                    let _ = writeln!(s, r##"<line class="covers" {p1} {p2} stroke="#aaa" stroke-width="1" stroke-dasharray="3 3"/>"##);
-                }
-                EdgeKind::PartOf => {
-                    let _ = writeln!(s, r##"<line class="part-of" {p1} {p2} stroke="#999" stroke-width="0.8" stroke-dasharray="5 3" marker-end="url(#arrow-grey)"/>"##);
-                }
-                EdgeKind::Defines => {
-                    let _ = writeln!(s, r##"<line class="defines" {p1} {p2} stroke="#333" stroke-width="1.5" marker-end="url(#arrow)"/>"##);
-                }
-                EdgeKind::Uses => {
-                    let _ = writeln!(s, r##"<line class="uses" {p1} {p2} stroke="#8a8a8a" stroke-width="0.9" marker-end="url(#arrow-grey)"/>"##);
-                }
+            let line: &[(&str, &str)] = match &e.kind {
+                EdgeKind::Covers { needed: true } => &[("stroke", "#555"), ("stroke-width", "1")],
+                EdgeKind::Covers { needed: false } => &[("stroke", "#aaa"), ("stroke-width", "1"), ("stroke-dasharray", "3 3")],
+                EdgeKind::PartOf => &[("stroke", "#999"), ("stroke-width", "0.8"), ("stroke-dasharray", "5 3"), ("marker-end", "url(#arrow-grey)")],
+                EdgeKind::Defines => &[("stroke", "#333"), ("stroke-width", "1.5"), ("marker-end", "url(#arrow)")],
+                EdgeKind::Uses => &[("stroke", "#8a8a8a"), ("stroke-width", "0.9"), ("marker-end", "url(#arrow-grey)")],
                 EdgeKind::Achieves(fluents) | EdgeKind::Unexplained(fluents) => {
                     let arch = (self.nodes[e.from].y - self.nodes[e.to].y).abs() < 1.0;
-                    let (path, (lx, ly)) = curve((x1, y1), (x2, y2), arch);
-                    let (class, stroke, marker, dash) = match e.kind {
-                        EdgeKind::Achieves(_) => ("achieves", "#2b5fa8", "arrow-blue", ""),
-                        _ => ("unexplained", "#b35900", "arrow", r#" stroke-dasharray="6 3""#),
+                    let (data, (lx, ly)) = curve(w, (x1, y1), (x2, y2), arch);
+                    let (class, stroke, marker, dash): (_, _, _, &[(&str, &str)]) = match e.kind {
+                        EdgeKind::Achieves(_) => ("achieves", "#2b5fa8", "url(#arrow-blue)", &[]),
+                        _ => ("unexplained", "#b35900", "url(#arrow)", &[("stroke-dasharray", "6 3")]),
                     };
-                    let _ = writeln!(s, r#"<path class="{class}" d="{path}" stroke="{stroke}" stroke-width="1.2"{dash} marker-end="url(#{marker})"/>"#);
+                    w.elem("path").attrs(&[("class", class), ("d", data.as_str()), ("stroke", stroke), ("stroke-width", "1.2")]).attrs(dash).attr("marker-end", marker).end().nl();
                     labels.push((lx, ly, fluents.clone(), stroke));
+                    continue;
                 }
-            }
+            };
+            let class = match e.kind {
+                EdgeKind::Covers { .. } => "covers",
+                EdgeKind::PartOf => "part-of",
+                EdgeKind::Defines => "defines",
+                _ => "uses",
+            };
+            w.elem("line").attr("class", class).num("x1", x1).num("y1", y1).num("x2", x2).num("y2", y2).attrs(line).end().nl();
         }
-        s.push_str("</g>\n");
+        w.close().nl();
 
         labels
     }
 
     /// The achiever edges' fluents, each label moved up until it overlaps no box or label.
-    fn write_labels(&self, s: &mut String, labels: Vec<(f64, f64, Vec<String>, &'static str)>) {
-        s.push_str("<g class=\"labels\" text-anchor=\"middle\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">\n");
+    fn write_labels(&self, w: &mut Svg, labels: Vec<(f64, f64, Vec<String>, &'static str)>) {
+        w.elem("g").attrs(&[("class", "labels"), ("text-anchor", "middle"), ("stroke", "white"), ("stroke-width", "3"), ("paint-order", "stroke")]).open().nl();
         let mut taken: Vec<(f64, f64, f64, f64)> = self.nodes.iter().map(|n| (n.left(), n.top(), n.right(), n.bottom())).collect();
         for (lx, ly, lines, colour) in labels {
             let half = lines.iter().map(|l| text_w(l, false)).fold(0.0, f64::max) / 2.0;
@@ -486,7 +471,7 @@ impl Diagram {
             // the last fluent on the anchor line, the others above it
             for (k, line) in lines.iter().enumerate() {
                 let ty = y - (lines.len() - 1 - k) as f64 * 13.0;
-                let _ = writeln!(s, r#"<text x="{}" y="{}" fill="{colour}">{}</text>"#, f(lx), f(ty), esc(line));
+                w.elem("text").num("x", lx).num("y", ty).attr("fill", colour).text(line).nl();
             }
         }
     }
@@ -545,54 +530,42 @@ impl Diagram {
         out
     }
 
-    fn write_node(&self, s: &mut String, n: &Node, x: &Explanation) {
-        let (l, t, w, h) = (f(n.left()), f(n.top()), f(n.w), f(n.h));
-        let text_x = f(n.x);
+    fn write_node(&self, w: &mut Svg, n: &Node, x: &Explanation) {
         let first_y = n.top() + PAD_Y + LINE_H - 3.0;
-        let (class, id, rect, weight, fill_text) = match &n.kind {
+        let goal_fill = if x.achieved { "#fff7b0" } else { "#f6d0d0" };
+        let (class, id, rect, weight, fill_text): (_, _, &[(&str, &str)], _, _) = match &n.kind {
             Kind::Command { index, needed: true } => {
-                ("command needed".to_string(), format!("command-{index}"), r##"rx="2" fill="#cfe8cf" stroke="#2f6b2f" stroke-width="1.6""##.to_string(), true, "#000")
+                ("command needed", format!("command-{index}"), &[("rx", "2"), ("fill", "#cfe8cf"), ("stroke", "#2f6b2f"), ("stroke-width", "1.6")], true, "#000")
             }
             Kind::Command { index, needed: false } => (
-                "command not-needed".to_string(),
+                "command not-needed",
                 format!("command-{index}"),
-                r##"rx="2" fill="#f6f6f6" stroke="#aaa" stroke-width="1" stroke-dasharray="4 3""##.to_string(),
+                &[("rx", "2"), ("fill", "#f6f6f6"), ("stroke", "#aaa"), ("stroke-width", "1"), ("stroke-dasharray", "4 3")],
                 false,
                 "#888",
             ),
-            Kind::Task(id) => ("instance task".to_string(), format!("instance-{}", id.0), r##"rx="8" fill="#eef3fb" stroke="#4a6a9a" stroke-width="1""##.to_string(), false, "#000"),
-            Kind::Joint(id) => ("instance joint".to_string(), format!("instance-{}", id.0), r##"rx="14" fill="#fbf0dc" stroke="#a0722a" stroke-width="1.2""##.to_string(), false, "#000"),
-            Kind::Goal => (
-                "goal".to_string(),
-                "goal".to_string(),
-                format!(r##"rx="4" fill="{}" stroke="#333" stroke-width="2.5""##, if x.achieved { "#fff7b0" } else { "#f6d0d0" }),
-                true,
-                "#000",
-            ),
+            Kind::Task(id) => ("instance task", format!("instance-{}", id.0), &[("rx", "8"), ("fill", "#eef3fb"), ("stroke", "#4a6a9a"), ("stroke-width", "1")], false, "#000"),
+            Kind::Joint(id) => ("instance joint", format!("instance-{}", id.0), &[("rx", "14"), ("fill", "#fbf0dc"), ("stroke", "#a0722a"), ("stroke-width", "1.2")], false, "#000"),
+            Kind::Goal => ("goal", "goal".to_string(), &[("rx", "4"), ("fill", goal_fill), ("stroke", "#333"), ("stroke-width", "2.5")], true, "#000"),
             Kind::Given => {
-                let _ = writeln!(
-                    s,
-                    r##"<g class="given"><title>{}</title><ellipse cx="{}" cy="{}" rx="{}" ry="{}" fill="#f4f4f4" stroke="#8a8a8a" stroke-width="0.9"/><text x="{}" y="{}" text-anchor="middle" fill="#333">{}</text></g>"##,
-                    esc(&n.title),
-                    f(n.x),
-                    f(n.y),
-                    f(n.w / 2.0),
-                    f(n.h / 2.0),
-                    text_x,
-                    f(n.y + 4.0),
-                    esc(&n.lines[0])
-                );
+                w.elem("g").attr("class", "given").open();
+                w.elem("title").text(&n.title);
+                w.elem("ellipse").num("cx", n.x).num("cy", n.y).num("rx", n.w / 2.0).num("ry", n.h / 2.0).attrs(&[("fill", "#f4f4f4"), ("stroke", "#8a8a8a"), ("stroke-width", "0.9")]).end();
+                w.elem("text").num("x", n.x).num("y", n.y + 4.0).attrs(&[("text-anchor", "middle"), ("fill", "#333")]).text(&n.lines[0]);
+                w.close().nl();
                 return;
             }
         };
-        let _ = write!(s, r#"<g class="{class}" id="{id}"><title>{}</title><rect x="{l}" y="{t}" width="{w}" height="{h}" {rect}/>"#, esc(&n.title));
+        w.elem("g").attr("class", class).attr("id", &id).open();
+        w.elem("title").text(&n.title);
+        w.elem("rect").num("x", n.left()).num("y", n.top()).num("width", n.w).num("height", n.h).attrs(rect).end();
         for (k, line) in n.lines.iter().enumerate() {
             let bold = weight || (k == 0 && !matches!(n.kind, Kind::Command { .. }));
-            let extra = if bold { r#" font-weight="bold""# } else { "" };
             let colour = if k > 0 && matches!(n.kind, Kind::Task(_) | Kind::Joint(_)) { "#555" } else { fill_text };
-            let _ = write!(s, r#"<text x="{text_x}" y="{}" text-anchor="middle" fill="{colour}"{extra}>{}</text>"#, f(first_y + k as f64 * LINE_H), esc(line));
+            let t = w.elem("text").num("x", n.x).num("y", first_y + k as f64 * LINE_H).attrs(&[("text-anchor", "middle"), ("fill", colour)]);
+            if bold { t.attr("font-weight", "bold") } else { t }.text(line);
         }
-        s.push_str("</g>\n");
+        w.close().nl();
     }
 }
 
@@ -632,7 +605,7 @@ fn height_of(id: InstanceId, parts: &dyn Fn(InstanceId) -> Vec<InstanceId>, memo
 
 /// A curve from `p` to `q` with vertical ends, and the point halfway along it; an `arch`
 /// joins two tops over the boxes between them.
-fn curve((x1, y1): (f64, f64), (x2, y2): (f64, f64), arch: bool) -> (String, (f64, f64)) {
+fn curve(w: &Svg, (x1, y1): (f64, f64), (x2, y2): (f64, f64), arch: bool) -> (PathData, (f64, f64)) {
     let (c1, c2) = if arch {
         let lift = (18.0 + (x2 - x1).abs() * 0.12).min(GAP_Y * 0.8);
         (y1 - lift, y2 - lift)
@@ -641,7 +614,9 @@ fn curve((x1, y1): (f64, f64), (x2, y2): (f64, f64), arch: bool) -> (String, (f6
     };
     // the cubic's point at t = 1/2
     let (mx, my) = ((x1 + x2) / 2.0, 0.125 * y1 + 0.375 * c1 + 0.375 * c2 + 0.125 * y2);
-    (format!("M {} {} C {} {} {} {} {} {}", f(x1), f(y1), f(x1), f(c1), f(x2), f(c2), f(x2), f(y2)), (mx, my - 3.0))
+    let mut data = w.path_data(PathStyle::Spaced);
+    data.move_to([x1, y1]).cubic_to([x1, c1], [x2, c2], [x2, y2]);
+    (data, (mx, my - 3.0))
 }
 
 /// Centres for boxes in this order, as near `wanted` as possible (least squares) with at
@@ -697,14 +672,6 @@ fn text_w(text: &str, bold: bool) -> f64 {
     text.chars().count() as f64 * if bold { CHAR_W_BOLD } else { CHAR_W }
 }
 
-/// A number rounded to 0.1 px (see [`crate::markup::num`]).
-fn f(v: f64) -> String {
-    crate::markup::num(v, 1)
-}
-
-fn esc(text: &str) -> String {
-    crate::markup::escape(text, crate::markup::Quotes::Both)
-}
 
 #[cfg(test)]
 mod tests {
@@ -720,12 +687,5 @@ mod tests {
     fn wrap_breaks_after_spaces() {
         assert_eq!(wrap("move_to(pose([1, 2, 3]))", 12), vec!["move_to(pose([1,", "2, 3]))"]);
         assert_eq!(wrap("close", 12), vec!["close"]);
-    }
-
-    #[test]
-    fn numbers_and_escapes_are_stable() {
-        assert_eq!(f(-0.04), "0");
-        assert_eq!(f(12.345), "12.3");
-        assert_eq!(esc("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
     }
 }

@@ -1,9 +1,8 @@
 //! SVG text of a [`Drawing`]: byte-stable (coordinates rounded to 0.01 mm, fixed order), one
 //! group per piece with its edges and its features as separate paths, labels on top.
 
-use std::fmt::Write;
-
 use super::{Bounds, Drawing, Stroke};
+use crate::markup::{PathStyle, Quotes, Svg};
 
 /// How to lay a drawing out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,94 +43,52 @@ pub fn svg(d: &Drawing, cfg: &SvgConfig) -> String {
     let vp = viewport(d, cfg);
     let (line, font) = scales(&vp);
     let height_px = cfg.width_px * vp.height() / vp.width();
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{} {} {} {}" width="{}" height="{}" data-view="{}">"#,
-        num(vp.min[0]),
-        num(vp.min[1]),
-        num(vp.width()),
-        num(vp.height()),
-        num(cfg.width_px),
-        num(height_px),
-        d.view
-    );
-    let _ = writeln!(
-        s,
-        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff"/>"##,
-        num(vp.min[0]),
-        num(vp.min[1]),
-        num(vp.width()),
-        num(vp.height())
-    );
-    let _ = writeln!(
-        s,
-        r#"<g fill="none" stroke-linecap="round" stroke-linejoin="round" stroke-width="{}">"#,
-        num(line)
-    );
-    path(&mut s, "table", "#8a8a8a", &d.table);
+    let box_ = [vp.min[0], vp.min[1], vp.width(), vp.height()];
+    let mut w = Svg::new(2, Quotes::Double);
+    w.root().nums("viewBox", &box_).num("width", cfg.width_px).num("height", height_px).attr("data-view", &d.view.to_string()).open().nl();
+    w.elem("rect").num("x", box_[0]).num("y", box_[1]).num("width", box_[2]).num("height", box_[3]).attr("fill", "#ffffff").end().nl();
+    w.elem("g").attrs(&[("fill", "none"), ("stroke-linecap", "round"), ("stroke-linejoin", "round")]).num("stroke-width", line).open().nl();
+    path(&mut w, "table", "#8a8a8a", &d.table);
     for p in &d.pieces {
-        let name = escape(&p.name);
-        let _ = writeln!(s, r#"<g class="piece" id="piece-{name}" data-piece="{name}">"#);
-        path(&mut s, "edges", "#000000", &p.edges);
-        path(&mut s, "features", "#a03010", &p.features);
-        s.push_str("</g>\n");
+        w.elem("g").attr("class", "piece").attr("id", &format!("piece-{}", p.name)).attr("data-piece", &p.name).open().nl();
+        path(&mut w, "edges", "#000000", &p.edges);
+        path(&mut w, "features", "#a03010", &p.features);
+        w.close().nl();
     }
-    path(&mut s, "gripper", "#2060c0", &d.gripper);
-    s.push_str("</g>\n");
-    let _ = writeln!(
-        s,
-        r##"<g class="labels" font-family="DejaVu Sans, Verdana, sans-serif" font-size="{}" text-anchor="middle" fill="#000000" stroke="#ffffff" stroke-width="{}" paint-order="stroke">"##,
-        num(font),
-        num(font / 6.0)
-    );
+    path(&mut w, "gripper", "#2060c0", &d.gripper);
+    w.close().nl();
+    w.elem("g")
+        .attrs(&[("class", "labels"), ("font-family", "DejaVu Sans, Verdana, sans-serif")])
+        .num("font-size", font)
+        .attrs(&[("text-anchor", "middle"), ("fill", "#000000"), ("stroke", "#ffffff")])
+        .num("stroke-width", font / 6.0)
+        .attr("paint-order", "stroke")
+        .open()
+        .nl();
     for p in &d.pieces {
         if let Some(at) = p.label {
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="{}" dy="0.35em">{}</text>"#,
-                num(at[0]),
-                num(at[1]),
-                escape(&p.name)
-            );
+            w.elem("text").num("x", at[0]).num("y", at[1]).attr("dy", "0.35em").text(&p.name).nl();
         }
     }
-    s.push_str("</g>\n</svg>\n");
-    s
+    w.finish()
 }
 
 /// One `<path>` of strokes, or nothing when there are none.
-fn path(s: &mut String, class: &str, colour: &str, strokes: &[Stroke]) {
+fn path(w: &mut Svg, class: &str, colour: &str, strokes: &[Stroke]) {
     if strokes.is_empty() {
         return;
     }
-    let _ = write!(s, r#"<path class="{class}" stroke="{colour}" d=""#);
-    for (i, st) in strokes.iter().enumerate() {
-        if i > 0 {
-            s.push(' ');
-        }
-        match st {
-            Stroke::Line(a, b) => {
-                let _ = write!(s, "M{} L{}", pt(a), pt(b));
-            }
-            Stroke::Cubic(a, b, c, e) => {
-                let _ = write!(s, "M{} C{} {} {}", pt(a), pt(b), pt(c), pt(e));
-            }
-        }
+    let mut data = w.path_data(PathStyle::Compact);
+    for st in strokes {
+        match *st {
+            Stroke::Line(a, b) => data.move_to(a).line_to(b),
+            Stroke::Cubic(a, b, c, e) => data.move_to(a).cubic_to(b, c, e),
+        };
     }
-    s.push_str("\"/>\n");
+    w.elem("path").attr("class", class).attr("stroke", colour).attr("d", data.as_str()).end().nl();
 }
 
-fn pt(p: &[f64; 2]) -> String {
-    format!("{},{}", num(p[0]), num(p[1]))
-}
-
-/// A number rounded to 0.01 mm (see [`crate::markup::num`]).
-pub(crate) fn num(x: f64) -> String {
-    crate::markup::num(x, 2)
-}
-
-/// Text escaped for XML content and attributes.
+/// Text escaped for XML and HTML content and attributes (the storyboard's captions).
 pub(crate) fn escape(s: &str) -> String {
     crate::markup::escape(s, crate::markup::Quotes::Double)
 }
