@@ -1,7 +1,9 @@
 //! The knowledge base over a [`Storage`]: loads facts files all-or-nothing, lists knowledge and episodes.
 //!
-//! Layout (keys are UTF-8): `format` holds the format marker; `k/<clause text>` one clause of
-//! top-level knowledge (the key dedupes); `e/<episode name>` an episode's block text and its
+//! Layout (keys are UTF-8): `format` holds the format marker; `c/<16 hex digits>` a chunk of
+//! top-level knowledge (a [`ChunkRecord`]: clause texts, one a line, none stored before; a load
+//! writes as few chunks as it can, numbered after the last one); `k/<clause text>` one clause of
+//! top-level knowledge (stores written before chunks; still read); `e/<episode name>` an episode's block text and its
 //! source file; `s/<schema name>` likewise for a schema; `g/<concept>/<schema name>` the goal
 //! index; `x/<episode>` an episode's explanation record. The store knows these records and
 //! their keys, not the stages that compute them (explanations and learned schemata are
@@ -18,6 +20,15 @@ use std::path::Path;
 
 const FORMAT_KEY: &[u8] = b"format";
 const FORMAT: &[u8] = b"robbie-store 1";
+/// A load's new clauses go into chunks of about this many bytes of text.
+const CHUNK_BYTES: usize = 1 << 20;
+
+/// A chunk of top-level knowledge as stored under `c/<seq>`: clause texts, each on its line.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct ChunkRecord {
+    pub file: String,
+    pub text: String,
+}
 
 /// Why a load was refused. Nothing was written.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -158,9 +169,7 @@ impl Kb {
 
     /// The stored top-level knowledge and schemata, as one document named `store:knowledge`.
     pub fn knowledge(&self) -> Result<Doc, LoadError> {
-        let k = self.storage.scan_prefix(b"k/")?;
-        let s = self.storage.scan_prefix(b"s/")?;
-        let text = knowledge_text(k.iter().map(|(key, _)| &key[..]), s.iter().map(|(_, v)| &v[..]))?;
+        let text = knowledge_text(&self.storage.scan_prefix(b"k/")?, &self.storage.scan_prefix(b"c/")?, &self.storage.scan_prefix(b"s/")?)?;
         Ok(Doc::parse("store:knowledge", &text)?)
     }
 
@@ -212,20 +221,32 @@ impl Kb {
 
         let mut report = LoadReport::default();
         let mut batch = Batch::default();
-        let stored_clauses: std::collections::BTreeSet<String> = stored.clauses().map(|c| c.to_string()).collect();
-        let mut new_clauses = std::collections::BTreeSet::new();
+        let mut seen: std::collections::HashSet<String> = stored.clauses().map(|c| c.to_string()).collect();
+        let mut next_chunk = self.storage.scan_prefix(b"c/")?.last().map_or(0, |(k, _)| chunk_seq(k).map_or(0, |n| n + 1));
         for d in docs {
+            let mut chunk = String::new();
             for c in d.clauses() {
                 let text = c.to_string();
-                if stored_clauses.contains(&text) || !new_clauses.insert(text.clone()) {
+                if seen.contains(&text) {
                     report.knowledge_unchanged += 1;
                     continue;
                 }
                 report.knowledge_added += 1;
                 reread_clause(d, c, &text)?;
-                batch.put(format!("k/{text}"), serde_json::json!({ "file": d.file }).to_string());
+                chunk.push_str(&text);
+                chunk.push('\n');
+                seen.insert(text);
+                if chunk.len() >= CHUNK_BYTES {
+                    batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: d.file.clone(), text: std::mem::take(&mut chunk) })?);
+                    next_chunk += 1;
+                }
+            }
+            if !chunk.is_empty() {
+                batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: d.file.clone(), text: chunk })?);
+                next_chunk += 1;
             }
         }
+        drop(seen);
 
         // Schemata: read (validated) against each other and the stored ones.
         let stored_schemata = read_schemata(&[&stored])?;
@@ -329,22 +350,20 @@ impl Kb {
 
     /// The knowledge document [`Kb::knowledge`] would read once `batch` is written.
     fn knowledge_after(&self, batch: &Batch) -> Result<Doc, LoadError> {
-        let mut k: BTreeMap<Vec<u8>, ()> = self.storage.scan_prefix(b"k/")?.into_iter().map(|(key, _)| (key, ())).collect();
-        let mut s: BTreeMap<Vec<u8>, Vec<u8>> = self.storage.scan_prefix(b"s/")?.into_iter().collect();
-        for (key, v) in &batch.ops {
-            if key.starts_with(b"k/") {
-                match v {
-                    Some(_) => k.insert(key.clone(), ()),
-                    None => k.remove(key),
-                };
-            } else if key.starts_with(b"s/") {
-                match v {
-                    Some(v) => s.insert(key.clone(), v.clone()),
-                    None => s.remove(key),
-                };
+        let after = |prefix: &[u8]| -> Result<Vec<(Vec<u8>, Vec<u8>)>, StoreError> {
+            let mut m: BTreeMap<Vec<u8>, Vec<u8>> = self.storage.scan_prefix(prefix)?.into_iter().collect();
+            for (key, v) in &batch.ops {
+                if key.starts_with(prefix) {
+                    match v {
+                        Some(v) => m.insert(key.clone(), v.clone()),
+                        None => m.remove(key),
+                    };
+                }
             }
-        }
-        Ok(Doc::parse("store:knowledge", &knowledge_text(k.keys().map(|key| &key[..]), s.values().map(|v| &v[..]))?)?)
+            Ok(m.into_iter().collect())
+        };
+        let text = knowledge_text(&after(b"k/")?, &after(b"c/")?, &after(b"s/")?)?;
+        Ok(Doc::parse("store:knowledge", &text)?)
     }
 
     /// Write a prepared load in one atomic batch and flush.
@@ -435,14 +454,34 @@ impl Kb {
     }
 }
 
-/// The knowledge text: each `k/` key's clause on its line, then each schema record's text.
-fn knowledge_text<'a>(k_keys: impl Iterator<Item = &'a [u8]>, s_values: impl Iterator<Item = &'a [u8]>) -> Result<String, StoreError> {
+/// The key of knowledge chunk `seq`.
+fn chunk_key(seq: u64) -> String {
+    format!("c/{seq:016x}")
+}
+
+/// The number of a knowledge chunk's key.
+pub(crate) fn chunk_seq(key: &[u8]) -> Option<u64> {
+    let hex = std::str::from_utf8(key.strip_prefix(b"c/")?).ok()?;
+    if hex.len() != 16 {
+        return None;
+    }
+    u64::from_str_radix(hex, 16).ok()
+}
+
+/// The knowledge text: each `k/` key's clause on its line, each chunk's clauses, then each
+/// schema record's text.
+fn knowledge_text(k: &[(Vec<u8>, Vec<u8>)], c: &[(Vec<u8>, Vec<u8>)], s: &[(Vec<u8>, Vec<u8>)]) -> Result<String, StoreError> {
     let mut text = String::new();
-    for key in k_keys {
+    for (key, _) in k {
         text.push_str(&String::from_utf8_lossy(&key[2..]));
         text.push('\n');
     }
-    for v in s_values {
+    for (_, v) in c {
+        let rec: ChunkRecord = serde_json::from_slice(v)
+            .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a knowledge chunk is unreadable: {e}") })?;
+        text.push_str(&rec.text);
+    }
+    for (_, v) in s {
         let rec: EpisodeRecord = serde_json::from_slice(v)
             .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })?;
         text.push_str(&rec.text);

@@ -138,6 +138,11 @@ fn knowledge_culprits(records: &[(Vec<u8>, Vec<u8>)]) -> Vec<String> {
         let key = String::from_utf8_lossy(k).into_owned();
         let piece = if let Some(c) = key.strip_prefix("k/") {
             format!("{c}\n")
+        } else if key.starts_with("c/") {
+            match serde_json::from_slice::<crate::kb::ChunkRecord>(v) {
+                Ok(r) => r.text,
+                Err(_) => continue,
+            }
         } else if key.starts_with("s/") {
             match serde_json::from_slice::<EpisodeRecord>(v) {
                 Ok(r) => r.text,
@@ -157,7 +162,7 @@ fn knowledge_culprits(records: &[(Vec<u8>, Vec<u8>)]) -> Vec<String> {
     }
     if culprits.is_empty() {
         // nothing alone is to blame: drop the last knowledge record
-        if let Some((k, _)) = records.iter().rev().find(|(k, _)| k.starts_with(b"k/") || k.starts_with(b"s/")) {
+        if let Some((k, _)) = records.iter().rev().find(|(k, _)| k.starts_with(b"k/") || k.starts_with(b"c/") || k.starts_with(b"s/")) {
             culprits.push(String::from_utf8_lossy(k).into_owned());
         }
     }
@@ -176,6 +181,18 @@ fn check_one(key: &str, v: &[u8]) -> Result<(), String> {
     if let Some(c) = key.strip_prefix("k/") {
         let d = Doc::parse(&format!("store:{key}"), c).map_err(|e| e.to_string())?;
         return if d.module.items.len() == 1 && d.clauses().count() == 1 { Ok(()) } else { Err("a knowledge key must hold one clause".into()) };
+    }
+    if key.starts_with("c/") {
+        if crate::kb::chunk_seq(key.as_bytes()).is_none() {
+            return Err("a knowledge chunk key is c/ and 16 hex digits".into());
+        }
+        let rec: crate::kb::ChunkRecord = serde_json::from_slice(v).map_err(|e| format!("the knowledge chunk is not JSON of a chunk: {e}"))?;
+        let d = Doc::parse(&format!("store:{key}"), &rec.text).map_err(|e| e.to_string())?;
+        return if d.clauses().count() == d.module.items.len() && !d.module.items.is_empty() {
+            Ok(())
+        } else {
+            Err("a knowledge chunk must hold clauses only".into())
+        };
     }
     if let Some(name) = key.strip_prefix("s/") {
         let rec = record("schema")?;
