@@ -242,3 +242,117 @@ fn suggestions_carry_bindings_and_cancelled_ones_never_activate() {
     assert!(x.timeline.iter().any(|e| e.event == "cancelled" && e.command == 4 && e.schema == "Stack" && e.bindings.contains(&("p".into(), "A".into()))));
     assert!(x.trace_text().lines().count() > x.timeline.len());
 }
+
+// ---- property: needed means needed, over random noisy versions of the paper's episode ----
+
+use proptest::prelude::*;
+
+/// The paper's episode with noise: at each point where the gripper is open and empty before
+/// an approach (`noise`: a wander of the empty gripper, a turn of it, or a close on nothing
+/// and an open), and a wiggle there and back after each lift of a held piece (`wiggle`).
+fn noisy_episode(noise: &[(u8, i32, i32)], wiggle: Option<(u8, u32)>) -> String {
+    let text = std::fs::read_to_string(root().join("facts/paper/fig4.robbie")).unwrap();
+    let mut out = String::new();
+    let mut cmds: Vec<String> = Vec::new();
+    let mut prev: Option<String> = None;
+    let mut slot = 0usize;
+    for line in text.lines() {
+        let t = line.trim_start();
+        let Some(rest) = t.strip_prefix("command(") else {
+            if t.starts_with('}') {
+                for (k, c) in cmds.iter().enumerate() {
+                    out.push_str(&format!("    command({}, {c}).\n", k + 1));
+                }
+            }
+            out.push_str(&line.replace("episode fig4 {", "episode noisy {"));
+            out.push('\n');
+            continue;
+        };
+        let body = rest.split_once(", ").unwrap().1;
+        let cmd = body[..body.rfind(").").unwrap()].to_string();
+        let ready = prev.as_deref().is_none_or(|p| p == "open") && cmd.starts_with("move_to");
+        if ready {
+            if let Some(&(kind, x, y)) = noise.get(slot) {
+                let wander = format!("move_to(pose([{x}, {y}, 300], rot(x, 180)))");
+                match kind % 4 {
+                    0 => cmds.push(wander),
+                    1 => cmds.push(format!("rotate(z, {})", 10 + x.rem_euclid(60))),
+                    2 => cmds.extend([wander, "close".into(), "open".into()]),
+                    _ => {}
+                }
+            }
+            slot += 1;
+        }
+        cmds.push(cmd.clone());
+        if let (Some((dir, d)), true) = (wiggle, cmd.starts_with("translate([0, 0, 1]")) {
+            let axis = ["[1, 0, 0]", "[-1, 0, 0]", "[0, 1, 0]", "[0, -1, 0]"][dir as usize % 4];
+            let back = ["[-1, 0, 0]", "[1, 0, 0]", "[0, -1, 0]", "[0, 1, 0]"][dir as usize % 4];
+            cmds.push(format!("translate({axis}, {d})"));
+            cmds.push(format!("translate({back}, {d})"));
+        }
+        prev = Some(cmd.split('(').next().unwrap_or("").to_string());
+    }
+    out
+}
+
+/// Whether the goal holds after the episode's commands without those in `drop`.
+fn goal_without(kb: &Kb, drop: &[u32]) -> bool {
+    let ep = kb.episode("noisy").unwrap().unwrap();
+    let lib = library(kb);
+    let cmds: Vec<robbie::Command> =
+        ep.commands.iter().enumerate().filter(|(i, _)| !drop.contains(&(*i as u32 + 1))).map(|(_, c)| c.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map_or(&trace.initial, |s| &s.facts);
+    robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, last, ep.goal.as_ref().unwrap()).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 5, ..ProptestConfig::default() })]
+
+    #[test]
+    fn needed_means_needed_over_random_noisy_episodes(
+        noise in prop::collection::vec((0..4u8, -100..100i32, -100..100i32), 4),
+        wiggle in prop::option::of((0..4u8, 5..30u32)),
+    ) {
+        let kb = memory_store(&[]);
+        let text = noisy_episode(&noise, wiggle);
+        kb.load(&[Doc::parse("noisy.robbie", &text).unwrap()], false).unwrap();
+        let ep = kb.episode("noisy").unwrap().unwrap();
+        let x = explain(&ep, &library(&kb), ExplainConfig::default()).unwrap();
+        prop_assert!(x.achieved, "{}", x.to_text());
+        let n = x.commands.len() as u32;
+        // one answer: why and explain agree on every command
+        for t in 1..=n {
+            prop_assert_eq!(x.why_command(t).unwrap().needed, x.needed.contains(&t), "command {}", t);
+        }
+        let idle: Vec<&Vec<u32>> = x.redundant.iter().filter(|r| r.replacement.is_none()).map(|r| &r.commands).collect();
+        let merged: Vec<u32> = x.redundant.iter().filter(|r| r.replacement.is_some()).flat_map(|r| r.commands.clone()).collect();
+        // deleting a stretch that changes nothing, as a whole, still reaches the goal
+        for run in &idle {
+            prop_assert!(goal_without(&kb, run), "without {:?}:\n{}", run, x.to_text());
+        }
+        // and so does deleting them all (one alone may be half of a pair that changes
+        // nothing, a close on nothing and the open after it)
+        prop_assert!(goal_without(&kb, &x.not_needed), "without {:?}:\n{}", x.not_needed, x.to_text());
+        // deleting a needed command breaks the goal, unless it is reported redundant (or
+        // comes after the goal first held)
+        let held = x.goal_first_held.unwrap_or(n);
+        let schemata = |x: &Explanation| -> Vec<String> {
+            let mut v: Vec<String> = x.network.instances.iter().map(|i| i.schema.0.clone()).collect();
+            v.sort();
+            v
+        };
+        for &t in x.needed.iter().filter(|t| !merged.contains(t) && **t <= held) {
+            if goal_without(&kb, &[t]) {
+                // the goal survives (a drop can insert a shaft too): then a step of the
+                // explanation must be gone
+                let mut ep2 = ep.clone();
+                ep2.commands.remove(t as usize - 1);
+                ep2.command_text.remove(t as usize - 1);
+                let y = explain(&ep2, &library(&kb), ExplainConfig::default()).unwrap();
+                prop_assert!(!y.achieved || schemata(&y) != schemata(&x), "without needed {}, nothing breaks:\n{}", t, x.to_text());
+            }
+        }
+    }
+}

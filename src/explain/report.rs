@@ -178,6 +178,18 @@ impl Explanation {
                 chain: vec![WhyStep { text: format!("the goal {} is not reached, so no command is needed for it", self.goal) }],
             });
         }
+        // one answer: the explanation's needed set decides, and the chain says why
+        if !self.needed.contains(&t) {
+            let mut chain = vec![WhyStep { text: format!("it did: {}", self.effect_of(t)) }];
+            if let Some(r) = self.redundant.iter().find(|r| r.replacement.is_none() && r.commands.contains(&t)) {
+                chain.push(WhyStep { text: format!("commands {} are redundant, replaced by nothing: {}", list(&r.commands), r.why) });
+            } else {
+                chain.push(WhyStep {
+                    text: format!("no schema instance of the explanation of {} covers it, and none of what it made true is used, so it does not matter for the goal", self.goal),
+                });
+            }
+            return Some(Why { subject, needed: false, chain });
+        }
         // the innermost instance covering t
         let inner = net
             .instances
