@@ -24,10 +24,11 @@ const CLEAR: &str = "clear";
 pub fn fluents(emu: &Emulator, world: &World) -> Vec<Term> {
     let facts = emu.state_facts(0);
     let mut out: Vec<Term> = facts.iter().map(untimed_term).collect();
+    let covered: std::collections::HashSet<String> =
+        facts.iter().filter(|a| a.pred == ON).filter_map(|a| a.args.get(2).map(|s| s.to_string())).collect();
     for id in world.piece_ids() {
         let name = world.name(id);
-        let covered = facts.iter().any(|a| a.pred == ON && a.args.get(2).is_some_and(|s| s.to_string() == name));
-        if !covered {
+        if !covered.contains(name) {
             out.push(Term::app(CLEAR, vec![Term::sym(name)]));
         }
     }

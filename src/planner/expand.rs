@@ -50,6 +50,14 @@ pub struct State {
     pub emu: Emulator,
     pub out: Vec<PlannedCommand>,
     pub skipped: Vec<String>,
+    /// The fluents of `emu`, computed once per state (reset when commands run).
+    pub fluents: std::cell::OnceCell<Vec<Term>>,
+}
+
+impl State {
+    pub fn new(emu: Emulator) -> State {
+        State { emu, out: Vec::new(), skipped: Vec::new(), fluents: std::cell::OnceCell::new() }
+    }
 }
 
 /// What the expansion reads: the world, the library, the generators' limits, the budget.
@@ -75,7 +83,7 @@ impl Ctx<'_> {
     }
 
     fn holds(&self, st: &State, f: &Term) -> bool {
-        fluents(&st.emu, self.world).iter().any(|g| match_term(f, g, &mut HashMap::new()))
+        st.fluents.get_or_init(|| fluents(&st.emu, self.world)).iter().any(|g| match_term(f, g, &mut HashMap::new()))
     }
 
     /// Make `f` true from `st` (`how`: the schema a learned subgoal names, or `any`).
@@ -167,7 +175,7 @@ impl Ctx<'_> {
     fn complete(&self, s: &Schema, env: Env, st: &State) -> Vec<Env> {
         let mut conds: Vec<(Term, bool)> = s.when.iter().map(|a| (Term::app(a.pred.clone(), a.args.clone()), true)).collect();
         conds.extend(s.pre.iter().map(|p| (p.clone(), false)));
-        let now = fluents(&st.emu, self.world);
+        let now = st.fluents.get_or_init(|| fluents(&st.emu, self.world)).clone();
         let mut out = vec![env];
         for (c, is_static) in conds {
             let mut next = Vec::new();
@@ -280,6 +288,7 @@ impl Ctx<'_> {
 /// Run the commands on the node's emulator (the insertion may stop at contact) and record them.
 fn emit(st: &mut State, cmds: Vec<Command>, reason: &str) -> Result<(), Fail> {
     let stop_ok = cmds.iter().position(|c| matches!(c, Command::Translate { .. }));
+    st.fluents = std::cell::OnceCell::new();
     run_commands(&mut st.emu, &cmds, stop_ok).map_err(|e| Fail::Refused(e.to_string()))?;
     for c in cmds {
         st.out.push(PlannedCommand { text: command_text(&c), command: c, reason: reason.to_string() });

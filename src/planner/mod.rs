@@ -244,7 +244,7 @@ fn plan_binding(ctx: &Ctx, model: &Model, rules: &[Clause], start: Option<State>
     let env: Env = b.iter().map(|(r, v)| (r.clone(), Term::sym(v.clone()))).collect();
     let mut st = match start {
         Some(st) => st,
-        None => State { emu: Emulator::new(ctx.world).map_err(|e| Fail::Refused(e.to_string()))?, out: Vec::new(), skipped: Vec::new() },
+        None => State::new(Emulator::new(ctx.world).map_err(|e| Fail::Refused(e.to_string()))?),
     };
     ctx.carry_out(&mut st, s, &env, &format!("{}", expand::instance(s, &env)), &mut Vec::new())?;
     let state = st.emu.state_facts(st.out.len() as u32);
