@@ -106,7 +106,9 @@ pub struct PreparedLoad {
     batch: Batch,
     pub report: LoadReport,
     pub episodes: Vec<(Episode, Doc)>,
-    /// The stored knowledge as it will read back after the commit.
+    /// The stored knowledge as it will read back after the commit (read back whole, then kept
+    /// without its facts but one of each predicate and arity: its rules and blocks, all a
+    /// check of the program needs).
     pub knowledge: Doc,
 }
 
@@ -339,12 +341,28 @@ impl Kb {
         if !batch.is_empty() {
             batch.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
         }
+        // what the re-read below needs is the batch; the stored knowledge need not stay alive
+        drop(globals);
+        drop(stored_schemata);
+        drop(stored);
         // The knowledge as it will be read back after the commit, read now with the same reader.
         let knowledge = self.knowledge_after(&batch).map_err(|e| match e {
             LoadError::Facts(f) => LoadError::Facts(LangError::meaning(Default::default(), format!("the stored knowledge would not read back: {f}")).in_file(&docs[0].file, &docs[0].text)),
             other => other,
         })?;
         read_schemata(&[&knowledge])?;
+        // keep its rules and blocks (and one fact of each predicate and arity), not every fact
+        let mut seen = std::collections::HashSet::new();
+        let items = knowledge
+            .module
+            .items
+            .into_iter()
+            .filter(|i| match i {
+                Item::Clause(c) if c.body.is_empty() => seen.insert((c.head.pred.clone(), c.head.args.len())),
+                _ => true,
+            })
+            .collect();
+        let knowledge = Doc { file: knowledge.file, text: knowledge.text, module: Module { items } };
         Ok(PreparedLoad { batch, report, episodes, knowledge })
     }
 
