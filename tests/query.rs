@@ -123,3 +123,25 @@ fn a_terminating_count_within_the_budget_answers() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     assert!(run.stdout.contains("?- n(1000).  # 1 answer(s)"), "{}", run.stdout);
 }
+
+#[test]
+fn a_query_without_answers_says_why_not_in_the_written_order() {
+    let dir = scratch();
+    let file = dir.path().join("why_not.robbie");
+    std::fs::write(
+        &file,
+        "episode(fig4).\nstacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).\n?- stacked(B, A).\n?- piece(?p), stacked(?p, B).\n",
+    )
+    .unwrap();
+    let f = file.display().to_string();
+    check(
+        &[&f, "--why-not"],
+        &[
+            "?- stacked(B, A).  # 0 answer(s) on episode fig4",
+            "why not: no binding satisfies `stacked(B, A)`",
+            "by `stacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).`: fails at `on(19, B, A)`",
+            "?- piece(?p), stacked(?p, B).  # 0 answer(s) on episode fig4",
+            "why not: no binding satisfies `stacked(?p, B)` after the literals before it",
+        ],
+    );
+}

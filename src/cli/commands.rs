@@ -20,9 +20,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
-        Cmd::Query { file, episode, why, json, dot, max_facts, max_seconds } => {
+        Cmd::Query { file, episode, why, json, dot, why_not, max_facts, max_seconds } => {
             let budget = (max_facts, (max_seconds.clamp(0.0, 1e9) * 1000.0) as u64);
-            super::query::run(store, &file, episode.as_deref(), why, json, dot, budget)
+            super::query::run(store, &file, episode.as_deref(), (why, why_not), json, dot, budget)
         }
         Cmd::Learn { target, episode, json } => super::learn::run_learn(store, &target, episode.as_deref(), json),
         Cmd::Schemas { action, json } => {

@@ -138,6 +138,11 @@ pub enum Cmd {
         /// Print each answer's proof as a Graphviz digraph.
         #[arg(long, conflicts_with_all = ["json", "why"])]
         dot: bool,
+        /// For a query with no answers, say why not: its first literal, in the written order,
+        /// that no answer satisfies, and for a ground atom the closest failing condition of
+        /// each rule that could derive it.
+        #[arg(long = "why-not", conflicts_with_all = ["json", "dot"])]
+        why_not: bool,
         /// Budget: facts the rules may derive before evaluation stops with an error.
         #[arg(long, value_name = "N", default_value_t = robbie::MAX_DERIVED)]
         max_facts: usize,

@@ -14,7 +14,8 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
 }
 
 /// `budget`: derived facts and milliseconds the rules may take.
-pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bool, dot: bool, budget: (usize, u64)) -> Result<(), CliError> {
+/// `(why, why_not)`: print the answers' proofs; explain a query without answers.
+pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bool, bool), json: bool, dot: bool, budget: (usize, u64)) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let kb = robbie.kb();
     let doc = read_doc(file)?;
@@ -76,6 +77,11 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
             out.push(serde_json::json!({ "query": q.to_string(), "answers": rows }));
         } else {
             println!("{q}  # {} answer(s){}", answers.len(), name.as_ref().map(|n| format!(" on episode {n}")).unwrap_or_default());
+            if why_not && answers.is_empty() {
+                for line in why_not_lines(&mut engine, q) {
+                    println!("  {line}");
+                }
+            }
             for a in &answers {
                 println!("  {}", a.to_text());
                 if why {
@@ -92,4 +98,33 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, why: bool, json: bo
         super::json::print(serde_json::json!({ "episode": name, "queries": out, "warnings": warnings }));
     }
     Ok(())
+}
+
+/// Why a query has no answers: the first literal, in the written order, after which no
+/// binding is left; for a ground atom there, the closest failing condition of each rule.
+fn why_not_lines(engine: &mut robbie::Engine, q: &robbie::lang::ast::Query) -> Vec<String> {
+    let mut out = Vec::new();
+    for k in 1..=q.body.len() {
+        let prefix = robbie::lang::ast::Query { body: q.body[..k].to_vec(), span: q.span };
+        if engine.query(&prefix).map(|a| !a.is_empty()).unwrap_or(false) {
+            continue;
+        }
+        let lit = &q.body[k - 1];
+        out.push(format!("why not: no binding satisfies `{lit}`{}", if k > 1 { " after the literals before it" } else { "" }));
+        if let robbie::lang::ast::Literal::Pos(a) = lit {
+            if let Ok(w) = engine.why_not(a) {
+                for c in &w.candidates {
+                    match &c.literal_text {
+                        Some(l) => out.push(format!("  by `{}`: fails at `{l}`", c.rule_text)),
+                        None => out.push(format!("  by `{}`: holds", c.rule_text)),
+                    }
+                }
+                if w.candidates.is_empty() {
+                    out.push(format!("  no rule derives `{}`", a.pred));
+                }
+            }
+        }
+        break;
+    }
+    out
 }
