@@ -298,6 +298,30 @@ fn the_storyboard_steps_in_headless_chromium_without_errors() {
     assert_eq!(line("right"), "frame-19", "the Right arrow steps forward");
     assert_eq!(line("prev"), "frame-18", "Prev steps back");
     assert!(report.ends_with("end"), "{report}");
+    // a deep link opens the state after command 7, and only it
+    let (deep, stderr) = run_with_timeout(
+        std::process::Command::new(&chromium).args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            &format!("--user-data-dir={}", profile.display()),
+            "--dump-dom",
+            &format!("file://{}#step=7", page.display()),
+        ]),
+        Duration::from_secs(120),
+    );
+    let shown: Vec<&str> = deep
+        .split("<figure ")
+        .skip(1)
+        .filter(|f| !f[..f.find('>').unwrap_or(0)].contains("hidden"))
+        .filter_map(|f| f.split(r#"id=""#).nth(1).and_then(|s| s.split('"').next()))
+        .collect();
+    assert_eq!(shown, vec!["frame-7"], "#step=7 shows the state after command 7; stderr:\n{stderr}");
+    assert!(deep.contains("after command 7 (8 of 20)"), "the counter follows the link");
     assert!(!stderr.contains("Uncaught"), "console errors:\n{stderr}");
 }
 
@@ -316,4 +340,90 @@ fn the_cli_storyboard_shows_why_each_command_is_there_when_the_episode_can_be_ex
     let r = robbie_at(&dir.path().join("store"), &["render", &pin, "--storyboard", "--step", "1", "-o", &dir.path().join("x.html").display().to_string()]);
     assert_ne!(r.code, 0);
     assert!(r.stderr.contains("--step does not apply to a storyboard"), "{}", r.stderr);
+}
+
+/// The numbers of an SVG path's `d` (M, L and C points), as points.
+fn path_points(d: &str) -> Vec<[f64; 2]> {
+    d.split(|c: char| c.is_ascii_alphabetic() || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .filter_map(|t| {
+            let (x, y) = t.split_once(',')?;
+            Some([x.parse().ok()?, y.parse().ok()?])
+        })
+        .collect()
+}
+
+/// Every point of every piece's outline (`<path d>` inside `<g class="piece">`).
+fn piece_points(svg: &str) -> Vec<[f64; 2]> {
+    let mut out = Vec::new();
+    for g in svg.split(r#"<g class="piece""#).skip(1) {
+        let g = &g[..g.find("</g>").unwrap()];
+        for d in g.split(r#" d=""#).skip(1) {
+            out.extend(path_points(&d[..d.find('"').unwrap()]));
+        }
+    }
+    out
+}
+
+/// Each label's box, from its `data-box`.
+fn label_boxes(svg: &str) -> Vec<(String, [f64; 4])> {
+    svg.split(r#"data-box=""#)
+        .skip(1)
+        .map(|t| {
+            let nums: Vec<f64> = t[..t.find('"').unwrap()].split(' ').map(|n| n.parse().unwrap()).collect();
+            let name = t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()].to_string();
+            (name, [nums[0], nums[1], nums[2], nums[3]])
+        })
+        .collect()
+}
+
+fn view_box(svg: &str) -> [f64; 4] {
+    let t = &svg[svg.find(r#"viewBox=""#).unwrap() + 9..];
+    let v: Vec<f64> = t[..t.find('"').unwrap()].split(' ').map(|n| n.parse().unwrap()).collect();
+    [v[0], v[1], v[2], v[3]]
+}
+
+#[test]
+fn labels_sit_off_every_outline_apart_and_the_pieces_fill_the_picture() {
+    let dir = scratch();
+    let fig4 = repo_file("facts/paper/fig4.robbie");
+    let axle = repo_file("facts/examples/axle.robbie");
+    for (file, step, view) in [(&fig4, "0", "iso"), (&fig4, "9", "iso"), (&fig4, "19", "front"), (&fig4, "19", "top"), (&axle, "0", "iso"), (&axle, "6", "side")] {
+        let svg = render_svg(dir.path(), &[file, "--step", step, "--view", view]);
+        let what = format!("{file} step {step} {view}");
+        let boxes = label_boxes(&svg);
+        assert!(!boxes.is_empty(), "{what}: no labels");
+        let points = piece_points(&svg);
+        for (name, b) in &boxes {
+            assert!(
+                !points.iter().any(|p| p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]),
+                "{what}: label {name} lies on an outline"
+            );
+        }
+        for (i, (n, a)) in boxes.iter().enumerate() {
+            for (m, b) in &boxes[i + 1..] {
+                assert!(a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1], "{what}: labels {n} and {m} overlap");
+            }
+        }
+        // the pieces span at least half the picture: its width in the iso view (the demo's), its
+        // longer side in the others (a scene deep along y is tall from the top)
+        let vb = view_box(&svg);
+        let extent = |k: usize| points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[k]), hi.max(p[k])));
+        let ((x0, x1), (y0, y1)) = (extent(0), extent(1));
+        let share = if view == "iso" { (x1 - x0) / vb[2] } else { ((x1 - x0) / vb[2]).max((y1 - y0) / vb[3]) };
+        assert!(share >= 0.5, "{what}: the pieces span {:.0}% of the picture", 100.0 * share);
+        assert!(svg.contains(r#"<g class="scale""#) && svg.contains(r#"<g class="triad""#), "{what}: no scale bar or triad");
+    }
+}
+
+#[test]
+fn the_held_piece_is_highlighted() {
+    let dir = scratch();
+    let fig4 = repo_file("facts/paper/fig4.robbie");
+    // after command 9 the gripper holds D (it closed on it at 8 and lifted it)
+    let svg = render_svg(dir.path(), &[&fig4, "--step", "9"]);
+    let held: Vec<&str> = svg.split(r#"<g class="piece""#).skip(1).filter(|g| g[..g.find("</g>").unwrap()].contains(r##"class="edges" stroke="#c05000""##)).collect();
+    assert_eq!(held.len(), 1, "exactly one piece highlighted");
+    let start = render_svg(dir.path(), &[&fig4, "--step", "0"]);
+    assert!(!start.contains("#c05000"), "nothing is held at the start");
 }

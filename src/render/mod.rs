@@ -132,6 +132,8 @@ pub struct PieceDrawing {
     pub features: Vec<Stroke>,
     /// A visible point of the piece for its name, if any of it is visible.
     pub label: Option<Point2>,
+    /// The gripper holds it (drawn highlighted).
+    pub held: bool,
 }
 
 /// An axis-aligned rectangle of the drawing plane.
@@ -219,7 +221,7 @@ pub fn draw(world: &World, state: &ArmState, view: View) -> Drawing {
     let mut bounds = Bounds::empty();
     let mut pieces: Vec<PieceDrawing> = world
         .piece_ids()
-        .map(|id| PieceDrawing { id, name: world.name(id).to_string(), edges: Vec::new(), features: Vec::new(), label: None })
+        .map(|id| PieceDrawing { id, name: world.name(id).to_string(), edges: Vec::new(), features: Vec::new(), label: None, held: state.holding == Some(id) })
         .collect();
     let mut areas = vec![Bounds::empty(); pieces.len()];
     for edge in edges::edges(&cells, &cam) {

@@ -4,15 +4,15 @@
 
 use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Transform};
 
-use super::svg::{scales, viewport};
+use super::svg::layout;
 use super::{Drawing, RenderError, Stroke, SvgConfig};
 
 /// The PNG file of a drawing, laid out as [`super::svg`] lays it out; `font` is the bytes of a
 /// TrueType font for the labels.
 pub fn png(d: &Drawing, cfg: &SvgConfig, font: &[u8]) -> Result<Vec<u8>, RenderError> {
     let face = ttf_parser::Face::parse(font, 0).map_err(|e| RenderError::Font(e.to_string()))?;
-    let vp = viewport(d, cfg);
-    let (line, font_mm) = scales(&vp);
+    let lay = layout(d, cfg);
+    let (vp, line, font_mm) = (lay.vp, lay.line, lay.font);
     let k = cfg.width_px / vp.width();
     let w = cfg.width_px.round().max(1.0) as u32;
     let h = (vp.height() * k).round().max(1.0) as u32;
@@ -48,20 +48,39 @@ pub fn png(d: &Drawing, cfg: &SvgConfig, font: &[u8]) -> Result<Vec<u8>, RenderE
     };
     layer(&d.table, (0x8a, 0x8a, 0x8a));
     for p in &d.pieces {
-        layer(&p.edges, (0, 0, 0));
+        layer(&p.edges, if p.held { (0xc0, 0x50, 0x00) } else { (0, 0, 0) });
         layer(&p.features, (0xa0, 0x30, 0x10));
     }
     layer(&d.gripper, (0x20, 0x60, 0xc0));
+    // leader lines, the scale bar and the triad, as the SVG has them
+    let leaders: Vec<Stroke> = lay.labels.iter().map(|l| Stroke::Line(l.anchor, [l.at[0] - 0.3 * font_mm, l.at[1]])).collect();
+    layer(&leaders, (0x60, 0x60, 0x60));
+    let ([bx, by], len) = lay.bar;
+    let tick = 0.3 * font_mm;
+    layer(
+        &[Stroke::Line([bx, by], [bx + len, by]), Stroke::Line([bx, by - tick], [bx, by + tick]), Stroke::Line([bx + len, by - tick], [bx + len, by + tick])],
+        (0, 0, 0),
+    );
+    let (o, tips) = &lay.triad;
+    let axes: Vec<Stroke> = tips.iter().map(|(_, t)| Stroke::Line(*o, *t)).collect();
+    layer(&axes, (0x40, 0x40, 0x40));
     let size = (font_mm * k) as f32;
-    for p in &d.pieces {
-        let Some(at) = p.label else { continue };
-        let (cx, cy) = to_px(&at);
-        if let Some(path) = text_path(&face, &p.name, size, cx, cy + 0.35 * size) {
-            let mut halo = Paint::default();
-            halo.set_color_rgba8(255, 255, 255, 255);
-            halo.anti_alias = true;
-            let stroke = tiny_skia::Stroke { width: size / 6.0, line_join: LineJoin::Round, ..Default::default() };
-            pm.stroke_path(&path, &halo, &stroke, Transform::identity(), None);
+    let mut texts: Vec<(String, f32, f32, f32, bool)> = Vec::new();
+    for l in &lay.labels {
+        let (x, y) = to_px(&l.at);
+        texts.push((l.name.clone(), x, y, size, false));
+    }
+    let (sx, sy) = to_px(&[bx + len / 2.0, by - 0.6 * font_mm]);
+    texts.push((format!("{} mm", crate::markup::num(len, 3)), sx, sy - 0.35 * size * 0.8, size * 0.8, true));
+    for (name, t) in tips {
+        let dx = t[0] - o[0];
+        let dy = t[1] - o[1];
+        let n = (dx * dx + dy * dy).sqrt().max(1e-9);
+        let (x, y) = to_px(&[t[0] + 0.8 * font_mm * dx / n, t[1] + 0.8 * font_mm * dy / n]);
+        texts.push((name.to_string(), x, y, size * 0.8, true));
+    }
+    for (text, x, y, size, centred) in texts {
+        if let Some(path) = text_path(&face, &text, size, x, y + 0.35 * size, centred) {
             let mut ink = Paint::default();
             ink.set_color_rgba8(0, 0, 0, 255);
             ink.anti_alias = true;
@@ -71,12 +90,13 @@ pub fn png(d: &Drawing, cfg: &SvgConfig, font: &[u8]) -> Result<Vec<u8>, RenderE
     pm.encode_png().map_err(|e| RenderError::Raster(e.to_string()))
 }
 
-/// The outline of `text` set in `face` at `size` pixels, centred on `cx` with its baseline at `y`.
-fn text_path(face: &ttf_parser::Face<'_>, text: &str, size: f32, cx: f32, y: f32) -> Option<tiny_skia::Path> {
+/// The outline of `text` set in `face` at `size` pixels, starting at `x` (centred on it when
+/// `centred`) with its baseline at `y`.
+fn text_path(face: &ttf_parser::Face<'_>, text: &str, size: f32, x: f32, y: f32, centred: bool) -> Option<tiny_skia::Path> {
     let scale = size / f32::from(face.units_per_em().max(1));
     let glyphs: Vec<_> = text.chars().filter_map(|c| face.glyph_index(c).or_else(|| face.glyph_index('?'))).collect();
     let advance: f32 = glyphs.iter().map(|g| f32::from(face.glyph_hor_advance(*g).unwrap_or(0)) * scale).sum();
-    let mut out = Outline { pb: PathBuilder::new(), x: cx - advance / 2.0, y, scale };
+    let mut out = Outline { pb: PathBuilder::new(), x: if centred { x - advance / 2.0 } else { x }, y, scale };
     for g in glyphs {
         face.outline_glyph(g, &mut out);
         out.x += f32::from(face.glyph_hor_advance(g).unwrap_or(0)) * scale;

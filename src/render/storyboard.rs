@@ -5,7 +5,8 @@
 //! Self-contained: the SVGs, style and script are inline and a Content-Security-Policy forbids
 //! every fetch, so the file opens without a network. Opened with the `#selftest` hash, the
 //! page steps through itself (buttons, then the arrow keys) and writes what it saw and any
-//! script errors into `<pre id="selftest">`, for a headless browser test.
+//! script errors into `<pre id="selftest">`, for a headless browser test. `#step=N` opens the
+//! state after command N (stepping keeps the address's hash up to date, so it can be shared).
 
 use std::fmt::Write;
 
@@ -23,6 +24,17 @@ pub struct StoryFrame {
     pub outcome: Option<String>,
     /// Why the command is there (from the explanation, when there is one).
     pub reason: Option<String>,
+    /// The gripper after it: `open`, `closed, holding P` or `closed on nothing`.
+    pub gripper: String,
+}
+
+/// The gripper's state as the caption says it.
+fn gripper_text(ep: &Episode, s: &super::ArmState) -> String {
+    match (s.open, s.holding) {
+        (true, _) => "open".into(),
+        (false, Some(p)) => format!("closed, holding {}", ep.world.name(p)),
+        (false, None) => "closed on nothing".into(),
+    }
 }
 
 /// The storyboard of an episode seen from `view`. `reasons[i]` (optional, may be shorter
@@ -36,14 +48,15 @@ pub fn storyboard(ep: &Episode, reasons: &[Option<String>], view: View) -> Resul
     drawings.extend(steps.iter().map(|(s, _)| draw(&ep.world, s, view)));
     let frame = drawings.iter().fold(Bounds::empty(), |b, d| b.union(&d.framed(super::Framing::Subject)));
     let cfg = SvgConfig { frame: Some(frame), width_px: 720.0, ..SvgConfig::default() };
-    let mut frames = vec![StoryFrame { svg: svg(&drawings[0], &cfg), command: None, outcome: None, reason: None }];
-    for (i, ((_, report), d)) in steps.iter().zip(&drawings[1..]).enumerate() {
+    let mut frames = vec![StoryFrame { svg: svg(&drawings[0], &cfg), command: None, outcome: None, reason: None, gripper: gripper_text(ep, &start) }];
+    for (i, ((state, report), d)) in steps.iter().zip(&drawings[1..]).enumerate() {
         let text = ep.command_text.get(i).cloned().unwrap_or_default();
         frames.push(StoryFrame {
             svg: svg(d, &cfg),
             command: Some(format!("{}. {text}", i + 1)),
             outcome: Some(report.to_string()),
             reason: reasons.get(i).cloned().flatten(),
+            gripper: gripper_text(ep, state),
         });
     }
     Ok(html(&format!("episode {}", ep.name), &frames))
@@ -94,6 +107,7 @@ figcaption span {{ display: block; }}
         if let Some(o) = &f.outcome {
             let _ = write!(s, r#"<span class="outcome">outcome: {}</span>"#, escape(o));
         }
+        let _ = write!(s, r#"<span class="gripper">gripper: {}</span>"#, escape(&f.gripper));
         if let Some(r) = &f.reason {
             let _ = write!(s, r#"<span class="reason">why: {}</span>"#, escape(r));
         }
@@ -118,12 +132,14 @@ const SCRIPT: &str = r##"</main>
   var next = document.getElementById("next");
   var counter = document.getElementById("counter");
   var current = 0;
+  var selftest = window.location.hash === "#selftest";
   function show(i) {
     current = Math.max(0, Math.min(frames.length - 1, i));
     for (var k = 0; k < frames.length; k++) { frames[k].hidden = k !== current; }
     counter.textContent = (current === 0 ? "start" : "after command " + current) + " (" + (current + 1) + " of " + frames.length + ")";
     prev.disabled = current === 0;
     next.disabled = current === frames.length - 1;
+    if (!selftest) { try { history.replaceState(null, "", "#step=" + current); } catch (e) { /* a page without history */ } }
   }
   function shown() {
     var ids = [];
@@ -136,8 +152,10 @@ const SCRIPT: &str = r##"</main>
     if (e.key === "ArrowLeft") { show(current - 1); e.preventDefault(); }
     else if (e.key === "ArrowRight") { show(current + 1); e.preventDefault(); }
   });
-  show(0);
-  if (window.location.hash === "#selftest") {
+  // a deep link: #step=N opens the state after command N
+  var deep = /^#step=(\d+)$/.exec(window.location.hash);
+  show(deep ? parseInt(deep[1], 10) : 0);
+  if (selftest) {
     var seen = [shown()];
     for (var i = 1; i < frames.length; i++) { next.click(); seen.push(shown()); }
     document.dispatchEvent(new KeyboardEvent("keydown", { key: "ArrowLeft" }));
