@@ -75,12 +75,38 @@ impl Tok {
     }
 }
 
-/// Tokens of `src`, each with its span; the last is `Eof`. Lines end at LF, CRLF or a lone
-/// CR; a byte-order mark at the start is skipped.
-pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
-    let bytes = src.as_bytes();
-    let mut out = Vec::new();
-    let mut i = if src.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 };
+/// The first lexical error of `src` (lines end at LF, CRLF or a lone CR; a byte-order mark at
+/// the start is skipped), without keeping the tokens.
+pub fn check(src: &str) -> Result<(), LangError> {
+    let mut lexer = Lexer::new(src);
+    while lexer.next_tok()?.0 != Tok::Eof {}
+    Ok(())
+}
+
+/// Tokens of a source text one at a time (the parser keeps only a few), `Eof` at the end
+/// and after it.
+pub struct Lexer<'a> {
+    src: &'a str,
+    i: usize,
+}
+
+impl<'a> Lexer<'a> {
+    pub fn new(src: &'a str) -> Lexer<'a> {
+        Lexer { src, i: if src.starts_with('\u{feff}') { '\u{feff}'.len_utf8() } else { 0 } }
+    }
+
+    pub fn next_tok(&mut self) -> Result<(Tok, Span), LangError> {
+        let (src, bytes) = (self.src, self.src.as_bytes());
+        let mut i = self.i;
+        let r = next_token(src, bytes, &mut i);
+        self.i = i;
+        r
+    }
+}
+
+/// The token at or after `*i` (skipping blanks and comments), `*i` moved past it.
+fn next_token(src: &str, bytes: &[u8], pos: &mut usize) -> Result<(Tok, Span), LangError> {
+    let mut i = *pos;
     while i < bytes.len() {
         let c = bytes[i];
         let start = i;
@@ -113,11 +139,11 @@ pub fn lex(src: &str) -> Result<Vec<(Tok, Span)>, LangError> {
                 ));
             }
         };
-        out.push((tok, Span::new(start, end)));
-        i = end;
+        *pos = end;
+        return Ok((tok, Span::new(start, end)));
     }
-    out.push((Tok::Eof, Span::new(src.len(), src.len())));
-    Ok(out)
+    *pos = i;
+    Ok((Tok::Eof, Span::new(src.len(), src.len())))
 }
 
 /// The one-character token `c`.

@@ -16,12 +16,12 @@
 
 use super::ast::*;
 use super::error::{Expected, LangError};
-use super::lexer::{lex, Tok};
+use super::lexer::{Lexer, Tok};
+use std::collections::VecDeque;
 
 /// Parse a whole source text. Errors are not yet located in a file (see `lang::parse`).
 pub fn parse_module(src: &str) -> Result<Module, LangError> {
-    let toks = lex(src)?;
-    let mut p = Parser { toks, pos: 0, depth: 0 };
+    let mut p = Parser::new(src)?;
     let mut items = Vec::new();
     while !p.at(&Tok::Eof) {
         items.push(p.item()?);
@@ -31,15 +31,19 @@ pub fn parse_module(src: &str) -> Result<Module, LangError> {
 
 /// Parse a single term (used for command-line arguments such as `--goal`).
 pub fn parse_term(src: &str) -> Result<Term, LangError> {
-    let toks = lex(src)?;
-    let mut p = Parser { toks, pos: 0, depth: 0 };
+    let mut p = Parser::new(src)?;
     let t = p.expr()?;
     p.expect(&Tok::Eof, "the end of the term")?;
     Ok(t)
 }
 
-struct Parser {
-    toks: Vec<(Tok, Span)>,
+/// Tokens come from the lexer as the parser moves on; it keeps a window of a few (back to
+/// three before `pos`, up to one after), so parsing a large file never holds all its tokens.
+struct Parser<'a> {
+    lexer: Lexer<'a>,
+    /// Tokens `base..base + toks.len()`; the last is `Eof` once the lexer reached the end.
+    toks: VecDeque<(Tok, Span)>,
+    base: usize,
     pos: usize,
     /// Nesting of terms being parsed; bounded so that no input can overflow the stack.
     depth: usize,
@@ -60,25 +64,52 @@ pub fn term_height(t: &Term) -> usize {
     }
 }
 
-impl Parser {
+impl<'a> Parser<'a> {
+    /// A parser of `src`; a lexical error anywhere in it is reported first, as before any parse.
+    fn new(src: &'a str) -> Result<Parser<'a>, LangError> {
+        super::lexer::check(src)?;
+        let mut p = Parser { lexer: Lexer::new(src), toks: VecDeque::new(), base: 0, pos: 0, depth: 0 };
+        p.fill()?;
+        Ok(p)
+    }
+    /// Keep the window: tokens from `pos - 3` to `pos + 1` (or the end).
+    fn fill(&mut self) -> Result<(), LangError> {
+        while self.base + self.toks.len() <= self.pos + 1 && self.toks.back().is_none_or(|t| t.0 != Tok::Eof) {
+            let t = self.lexer.next_tok()?;
+            self.toks.push_back(t);
+        }
+        while self.base + 3 < self.pos && self.toks.len() > 2 {
+            self.toks.pop_front();
+            self.base += 1;
+        }
+        Ok(())
+    }
+    fn tok(&self, at: usize) -> &(Tok, Span) {
+        let i = at.saturating_sub(self.base).min(self.toks.len() - 1);
+        &self.toks[i]
+    }
     fn peek(&self) -> &Tok {
-        &self.toks[self.pos.min(self.toks.len() - 1)].0
+        &self.tok(self.pos).0
     }
     fn peek2(&self) -> &Tok {
-        &self.toks[(self.pos + 1).min(self.toks.len() - 1)].0
+        &self.tok(self.pos + 1).0
     }
     fn span(&self) -> Span {
-        self.toks[self.pos.min(self.toks.len() - 1)].1
+        self.tok(self.pos).1
     }
     fn prev_span(&self) -> Span {
-        self.toks[self.pos.saturating_sub(1).min(self.toks.len() - 1)].1
+        self.tok(self.pos.saturating_sub(1)).1
     }
     fn at(&self, t: &Tok) -> bool {
         self.peek() == t
     }
     fn bump(&mut self) -> (Tok, Span) {
-        let t = self.toks[self.pos.min(self.toks.len() - 1)].clone();
+        let t = self.tok(self.pos).clone();
         self.pos += 1;
+        // the text was lexed whole in `new`, so the lexer cannot fail here
+        if self.fill().is_err() {
+            self.toks.push_back((Tok::Eof, t.1));
+        }
         t
     }
     fn eat(&mut self, t: &Tok) -> bool {
