@@ -17,7 +17,7 @@
 //! such a fluent true), since another world may not offer them.
 
 use crate::explain::{Explanation, InstanceId, Source};
-use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
+use crate::lang::ast::{Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Module, Span, Term};
 use crate::lang::term::{atom_term, literal_vars, match_term, rename, rename_apart, rename_literal, term_atom, var, vars_of, Unifier};
 use crate::rules::Proof;
 use crate::schema::{Schema, SchemaKind};
@@ -76,6 +76,8 @@ struct Ebg<'a> {
     current: Vec<usize>,
     /// Fluents an achiever needed that were true from the start: (achiever, fluent).
     given: Vec<(InstanceId, Term)>,
+    /// Generalized variable -> the constant it stood for in training (goal and achiever roles).
+    training: Vec<(Term, String)>,
 }
 
 /// Generalize an explanation into a learned schema named `Make<Concept>`.
@@ -96,8 +98,12 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         achievers: Vec::new(),
         current: Vec::new(),
         given: Vec::new(),
+        training: Vec::new(),
     };
     let goal_vars: Vec<Term> = args.iter().map(|_| g.var("goal")).collect();
+    for (v, a) in goal_vars.iter().zip(args.iter()) {
+        g.training.push((v.clone(), a.to_string()));
+    }
     let goal = Term::app(concept.clone(), goal_vars.clone());
     g.node(proof, &goal, true);
     g.finish(&concept, &goal)
@@ -221,6 +227,11 @@ impl<'a> Ebg<'a> {
             Some(k) => k,
             None => {
                 let roles: HashMap<String, Term> = schema.roles.iter().map(|r| (r.clone(), self.var(r))).collect();
+                for (r, v) in &inst.bindings {
+                    if let Some(t) = roles.get(r) {
+                        self.training.push((t.clone(), v.clone()));
+                    }
+                }
                 let (t0, t1) = (self.var("t"), self.var("t"));
                 let mut head_args = if schema.kind == SchemaKind::Task { vec![t0.clone(), t1.clone()] } else { Vec::new() };
                 head_args.extend(schema.roles.iter().map(|r| roles[r].clone()));
@@ -273,7 +284,8 @@ impl<'a> Ebg<'a> {
         let mains: Vec<usize> = (0..self.achievers.len()).filter(|&i| self.achievers[i].for_joint).collect();
         let time = self.time_vars();
         let roles = self.roles(&goal, &mains, &time);
-        let kept = self.operational(&roles, &time);
+        let mut kept = self.operational(&roles, &time);
+        self.distinct(&roles, &mut kept);
         let names = self.canonical_names(concept, &goal, &roles, &kept);
         let named = Named { names: &names, ebg: &self };
         let role_names: Vec<String> = roles.iter().map(|v| names.get(v).cloned().unwrap_or_else(|| v.clone())).collect();
@@ -375,6 +387,38 @@ impl<'a> Ebg<'a> {
             }
         }
         kept
+    }
+
+    /// Distinctness: `?x != ?y` for every two piece roles that stood for different pieces in
+    /// training (unless the conditions already say so), so no piece is tried for two roles;
+    /// each placed right after the first condition that binds both.
+    fn distinct(&self, roles: &[String], kept: &mut Vec<Literal>) {
+        let kinds = var_kinds(kept);
+        let value = |r: &str| -> Option<&str> {
+            self.training.iter().find(|(t, _)| matches!(self.resolve(t), Term::Var(v, _) if v == r)).map(|(_, c)| c.as_str())
+        };
+        let pieces: Vec<&String> = roles.iter().filter(|r| kinds.get(*r) == Some(&'p')).collect();
+        for (i, x) in pieces.iter().enumerate() {
+            for y in &pieces[i + 1..] {
+                let (Some(vx), Some(vy)) = (value(x), value(y)) else { continue };
+                if vx == vy {
+                    continue;
+                }
+                let said = kept.iter().any(|l| match l {
+                    Literal::Cmp { op: CmpOp::Ne, left: Term::Var(a, _), right: Term::Var(b, _), .. } => (a == *x && b == *y) || (a == *y && b == *x),
+                    _ => false,
+                });
+                if !said {
+                    // right after the first condition that binds both, so a refusal names it first
+                    let bound = |v: &str| kept.iter().position(|l| literal_vars(l).iter().any(|u| u == v));
+                    let at = match (bound(x), bound(y)) {
+                        (Some(i), Some(j)) => i.max(j) + 1,
+                        _ => kept.len(),
+                    };
+                    kept.insert(at, Literal::Cmp { op: CmpOp::Ne, left: var(x), right: var(y), span: Span::default() });
+                }
+            }
+        }
     }
 
     /// Canonical variable names: the goal definition's own, then `p1`, `f1`, `n1`, `x1`, ... by

@@ -32,6 +32,11 @@ fn the_papers_episode_teaches_a_wheel_and_peg_schema() {
     for c in ["shaft_fit(?p1, ?f1, ?c, ?f2, loose)", "shaft_fit(?p1, ?f1, ?a, ?f3, snug)", "?n1 >= ?n2 + ?n3", "shaft_stop(?p1, ?f1, ?n4)", "?n4 > ?n5", "graspable(?p1)"] {
         assert!(l.constraints.iter().any(|x| x == c), "{c} missing from {:#?}", l.constraints);
     }
+    // the roles that stood for different pieces in training are said to be distinct, once each
+    for pair in [["?a", "?c"], ["?a", "?p1"], ["?c", "?p1"]] {
+        let n = l.constraints.iter().filter(|x| **x == format!("{} != {}", pair[0], pair[1]) || **x == format!("{} != {}", pair[1], pair[0])).count();
+        assert_eq!(n, 1, "{pair:?} in {:#?}", l.constraints);
+    }
     insta::assert_snapshot!("fig4_learned_schema", l.text);
 }
 

@@ -113,6 +113,18 @@ fn a_world_whose_only_peg_does_not_fit_is_refused_with_the_reason() {
     assert!(p.commands.is_empty());
 }
 
+/// The learned rule says the peg is neither the base nor the wheel (they were different pieces
+/// in training): a world whose only fitting shaft is a stud on the base itself is refused
+/// naming that distinctness condition, for the base and the wheel alike.
+#[test]
+fn a_piece_bound_to_one_role_is_never_tried_for_another() {
+    let (kb, ep, lib) = setup("facts/worlds/self-peg.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("no piece can be ?p1") && why.contains("Plinth fails Plinth != Plinth"), "{why}");
+    assert!(p.commands.is_empty());
+}
+
 #[test]
 fn without_a_learned_schema_the_planner_refuses() {
     let (_, ep, lib) = setup("facts/paper/fig5.robbie");

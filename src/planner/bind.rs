@@ -95,9 +95,7 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
     msg.push_str(&format!("; no piece can be ?{open}:"));
     for id in world.piece_ids() {
         let p = world.name(id);
-        if fixed.values().any(|v| v.to_string() == p) {
-            continue;
-        }
+        // a piece the goal already binds is listed too: the distinctness condition names why
         let mut b = fixed.clone();
         b.insert(open.clone(), Term::sym(p));
         let lits: Vec<Literal> = body.iter().map(|l| substitute_literal(l, &b)).collect();
