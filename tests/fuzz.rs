@@ -5,21 +5,9 @@
 
 use robbie::lang::{parse, print};
 use robbie::{Doc, Kb};
+use crate::support::Rng;
 use std::path::Path;
 use std::time::{Duration, Instant};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 /// Fragments worth inserting: the language's punctuation and the shapes that once broke it.
 const PIECES: &[&[u8]] = &[
@@ -50,32 +38,32 @@ fn corpus() -> Vec<Vec<u8>> {
 
 fn mutate(rng: &mut Rng, base: &[u8], other: &[u8]) -> Vec<u8> {
     let mut b = base.to_vec();
-    for _ in 0..1 + rng.below(4) {
-        let at = rng.below(b.len() + 1);
-        match rng.below(6) {
+    for _ in 0..1 + rng.index(4) {
+        let at = rng.index(b.len() + 1);
+        match rng.index(6) {
             0 if !b.is_empty() => {
                 let i = at.min(b.len() - 1);
-                b[i] ^= 1 << rng.below(8);
+                b[i] ^= 1 << rng.index(8);
             }
             1 => {
-                let p = PIECES[rng.below(PIECES.len())];
-                let times = if rng.below(8) == 0 { 1 + rng.below(400) } else { 1 };
+                let p = PIECES[rng.index(PIECES.len())];
+                let times = if rng.index(8) == 0 { 1 + rng.index(400) } else { 1 };
                 for _ in 0..times {
                     b.splice(at..at, p.iter().copied());
                 }
             }
             2 if !b.is_empty() => {
-                let end = (at + rng.below(40)).min(b.len());
+                let end = (at + rng.index(40)).min(b.len());
                 b.drain(at.min(end)..end);
             }
             3 if !other.is_empty() => {
-                let s = rng.below(other.len());
-                let e = (s + rng.below(200)).min(other.len());
+                let s = rng.index(other.len());
+                let e = (s + rng.index(200)).min(other.len());
                 b.splice(at..at, other[s..e].iter().copied());
             }
             4 if !b.is_empty() => {
-                let s = rng.below(b.len());
-                let e = (s + rng.below(60)).min(b.len());
+                let s = rng.index(b.len());
+                let e = (s + rng.index(60)).min(b.len());
                 let piece = b[s..e].to_vec();
                 b.splice(at..at, piece);
             }
@@ -126,8 +114,8 @@ fn mutated_facts_files_never_panic_and_what_loads_reads_back() {
     let mut runs = 0;
     let mut accepted = 0;
     while Instant::now() < deadline {
-        let base = &files[rng.below(files.len())];
-        let other = &files[rng.below(files.len())];
+        let base = &files[rng.index(files.len())];
+        let other = &files[rng.index(files.len())];
         let input = mutate(&mut rng, base, other);
         match std::panic::catch_unwind(|| exercise(&input)) {
             Ok(stored) => accepted += stored as usize,

@@ -123,3 +123,25 @@ pub fn episode_name(rel: &str) -> String {
     let text = std::fs::read_to_string(root().join(rel)).unwrap();
     robbie::Doc::parse(rel, &text).unwrap().episodes().next().expect("an episode").name.clone()
 }
+
+/// A small deterministic generator (xorshift), so a failing run can be repeated by its seed.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    /// A number below `n` (0 when `n` is 0).
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next() % n.max(1)
+    }
+
+    /// An index below `n` (0 when `n` is 0).
+    pub fn index(&mut self, n: usize) -> usize {
+        self.below(n as u64) as usize
+    }
+}

@@ -5,16 +5,9 @@
 use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::{Emulator, Hit};
-use crate::solid::{aabb_prim, fit_shaft_hole, gripper_parts, hull_points_prim, overlap_aabb_aabb, Aabb, Fit, GripperPart, Holes, Obstacle};
+use crate::solid::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP, aabb_prim, fit_shaft_hole, gripper_parts, hull_points_prim, overlap_aabb_aabb, Aabb, Fit, GripperPart, Holes, Obstacle};
 use crate::world::{PieceId, Pose};
 
-/// Coarse step of guarded sweeps (mm of travel of the farthest point), before bisection.
-const SWEEP_STEP: f64 = 1.0;
-/// Most coarse steps of one sweep or turn.
-const SWEEP_MAX_STEPS: f64 = 4096.0;
-/// Bisection resolution (mm) and most halvings.
-const BISECT_RES: f64 = 1e-9;
-const BISECT_MAX: usize = 64;
 
 /// How a piece came to be carried.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -228,31 +221,13 @@ impl Emulator {
             let m = at(s);
             pairs.iter().copied().find(|(b, o)| self.hits(mv, *b, *o, &m, Holes::Honoured))
         };
-        let step = SWEEP_STEP.max(distance / SWEEP_MAX_STEPS);
-        let mut lo = 0.0;
-        while lo < distance {
-            let s = (lo + step).min(distance);
-            if let Some(mut first) = hit(s) {
-                let mut hi = s;
-                for _ in 0..BISECT_MAX {
-                    if hi - lo <= BISECT_RES {
-                        break;
-                    }
-                    let mid = (lo + hi) / 2.0;
-                    match hit(mid) {
-                        Some(h) => {
-                            hi = mid;
-                            first = h;
-                        }
-                        None => lo = mid,
-                    }
-                }
-                let travelled = (lo - self.model.tolerances().contact.max(0.0)).max(0.0);
-                return (travelled, Some(self.hit_of(mv, first.0, first.1)));
+        match first_contact(distance, hit) {
+            Some((free, first)) => {
+                let travelled = (free - self.model.tolerances().contact.max(0.0)).max(0.0);
+                (travelled, Some(self.hit_of(mv, first.0, first.1)))
             }
-            lo = s;
+            None => (distance, None),
         }
-        (distance, None)
     }
 
     /// Check a turn of the movers by `angle` (radians) about `axis` through the hotspot, in

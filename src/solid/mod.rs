@@ -43,6 +43,7 @@ use crate::world::{PieceId, Pose, Tolerances, World};
 pub use gripper::{gripper_parts, hull_points_prim, aabb_prim, overlap_aabb_aabb, Aabb, GripperPart, Jaws};
 pub use query::{coaxial_axis_axis, facing_frame, fit_shaft_hole};
 pub(crate) use prim::clip_line;
+pub(crate) use query::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP};
 
 /// An error in a piece's solid: the piece and what is wrong with it.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -15,12 +15,44 @@ const GRID_FACE: usize = 24;
 /// Slack of the sampled depth comparisons (mm).
 const EPS: f64 = 1e-9;
 /// Coarse step of guarded sweeps (mm), before bisection.
-const SWEEP_STEP: f64 = 1.0;
+pub(crate) const SWEEP_STEP: f64 = 1.0;
 /// Most coarse steps of one sweep (longer sweeps take longer steps).
-const SWEEP_MAX_STEPS: f64 = 4096.0;
+pub(crate) const SWEEP_MAX_STEPS: f64 = 4096.0;
 /// Bisection stops at this resolution (mm) or after `BISECT_MAX` halvings.
 const BISECT_RES: f64 = 1e-9;
 const BISECT_MAX: usize = 64;
+
+/// The first contact of a guarded straight move of up to `distance`: coarse steps of
+/// `SWEEP_STEP` (longer when more than `SWEEP_MAX_STEPS` would be needed), then bisection of
+/// the first step at which `hit(s)` names a blocker. Returns the last free distance and the
+/// blocker, or `None` when the whole move is free. Shared by the solid model's sweep of one
+/// piece and the emulator's sweep of the gripper with its load.
+pub(crate) fn first_contact<T>(distance: f64, hit: impl Fn(f64) -> Option<T>) -> Option<(f64, T)> {
+    let step = SWEEP_STEP.max(distance / SWEEP_MAX_STEPS);
+    let mut lo = 0.0;
+    while lo < distance {
+        let s = (lo + step).min(distance);
+        if let Some(mut blocker) = hit(s) {
+            let mut hi = s;
+            for _ in 0..BISECT_MAX {
+                if hi - lo <= BISECT_RES {
+                    break;
+                }
+                let mid = (lo + hi) / 2.0;
+                match hit(mid) {
+                    Some(b) => {
+                        hi = mid;
+                        blocker = b;
+                    }
+                    None => lo = mid,
+                }
+            }
+            return Some((lo, blocker));
+        }
+        lo = s;
+    }
+    None
+}
 
 /// Whether a frame's Z axis faces up, down or sideways (within `align_angle_deg` of world ±Z).
 pub fn facing_frame(frame: &Pose, tol: &Tolerances) -> Facing {
@@ -215,31 +247,10 @@ impl Model {
                     .is_some_and(|qp| self.interpenetrate_piece_piece(p, &pose, *q, qp, Holes::Honoured)),
             })
         };
-        let step = SWEEP_STEP.max(distance / SWEEP_MAX_STEPS);
-        let mut lo = 0.0;
-        while lo < distance {
-            let s = (lo + step).min(distance);
-            if let Some(mut blocker) = hit(s) {
-                let mut hi = s;
-                for _ in 0..BISECT_MAX {
-                    if hi - lo <= BISECT_RES {
-                        break;
-                    }
-                    let mid = (lo + hi) / 2.0;
-                    match hit(mid) {
-                        Some(b) => {
-                            hi = mid;
-                            blocker = b;
-                        }
-                        None => lo = mid,
-                    }
-                }
-                let travelled = (lo - self.tol_contact()).max(0.0);
-                return Sweep { travelled, blocker: Some(blocker) };
-            }
-            lo = s;
+        match first_contact(distance, hit) {
+            Some((free, blocker)) => Sweep { travelled: (free - self.tol_contact()).max(0.0), blocker: Some(blocker) },
+            None => Sweep { travelled: distance, blocker: None },
         }
-        Sweep { travelled: distance, blocker: None }
     }
 
     /// Which way each flat surface and each feature of piece `p` at `pose` faces: a surface by
