@@ -356,3 +356,46 @@ proptest! {
         }
     }
 }
+
+/// Explain the one episode of a missed-goal fixture and check the named failure.
+fn check_failure(rel: &str, command: u32, event: &[&str], pieces: &[&str]) {
+    let x = explain_file(rel);
+    assert!(!x.achieved, "{}", x.to_text());
+    let f = x.failure.clone().unwrap_or_else(|| panic!("{rel}: no failing command named\n{}", x.to_text()));
+    assert_eq!(f.command, command, "{rel}: {f:?}");
+    assert_eq!(f.text, x.commands[command as usize - 1]);
+    for e in event {
+        assert!(f.event.contains(e), "{rel}: {e:?} not in {:?}", f.event);
+    }
+    assert_eq!(f.pieces, pieces, "{rel}");
+    let text = x.to_text();
+    assert!(text.contains(&format!("failing command: {command} {}: {}", f.text, f.event)), "{text}");
+    // the unmet condition in words: the relation's documentation with the pieces put in
+    assert!(!x.unmet_in_words.is_empty(), "{text}");
+    assert!(x.unmet_in_words.iter().all(|w| !w.contains("fl(")), "{:?}", x.unmet_in_words);
+    assert!(text.contains("in words: "), "{text}");
+}
+
+#[test]
+fn a_press_beside_the_hole_names_the_translate_that_stopped_at_contact() {
+    check_failure("tests/fixtures/failures/offset.robbie", 4, &["stopped at contact with piece Base", "of 40.000 mm"], &["Base", "Pin"]);
+    let x = explain_file("tests/fixtures/failures/offset.robbie");
+    assert!(x.unmet_in_words.iter().any(|w| w.contains("of Pin lies coaxially in hole of Base")), "{:?}", x.unmet_in_words);
+}
+
+#[test]
+fn a_grasp_of_nothing_names_the_close_on_nothing() {
+    check_failure("tests/fixtures/failures/empty.robbie", 2, &["closed on nothing", "no piece at the hotspot"], &[]);
+}
+
+#[test]
+fn the_headless_peg_names_the_insertion_that_stopped_at_the_wheel_not_the_release() {
+    // the open after it lets D settle 5 mm into the socket: what letting go does, not a failure
+    check_failure("facts/examples/headless.robbie", 18, &["stopped at contact", "with piece C", "of 50.000 mm"], &["C", "D"]);
+}
+
+#[test]
+fn a_reached_goal_names_no_failure() {
+    let x = explain_file("facts/paper/fig4.robbie");
+    assert!(x.failure.is_none() && x.unmet_in_words.is_empty());
+}

@@ -79,6 +79,10 @@ pub struct Explanation {
     pub achieved: bool,
     /// When not achieved: the closest unmet condition.
     pub unmet: Option<String>,
+    /// When not achieved: the command whose emulator event explains the miss, if any.
+    pub failure: Option<Failure>,
+    /// When not achieved: the unmet state conditions in words (from the relations' table).
+    pub unmet_in_words: Vec<String>,
     pub network: Network,
     /// Command texts, index 0 = command 1.
     pub commands: Vec<String>,
@@ -139,6 +143,8 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         goal: goal.to_string(),
         achieved: false,
         unmet: None,
+        failure: None,
+        unmet_in_words: Vec::new(),
         network: Network::default(),
         commands: ep.command_text.clone(),
         needed: Vec::new(),
@@ -155,7 +161,9 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         goal_proof: None,
     };
     let Some(proof) = engine.lookup(&goal).and_then(|id| engine.proof(id)) else {
-        x.unmet = Some(closest_unmet(&mut engine, &goal, 0));
+        let unmet = closest_unmet(&mut engine, &goal, 0, &mut x.unmet_in_words);
+        x.failure = failing_command(ep, &trace, &goal, &unmet);
+        x.unmet = Some(unmet);
         x.trace = Some(trace);
         return Ok(x);
     };
@@ -289,8 +297,61 @@ fn first_held(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &
     Ok(first)
 }
 
+/// The command named as the cause of a missed goal, with the emulator's event for it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Failure {
+    pub command: u32,
+    /// The command as written.
+    pub text: String,
+    /// The emulator's event, in words ("stopped at contact with piece C after 12 of 50 mm").
+    pub event: String,
+    /// The pieces of the goal's unmet condition that the event concerns.
+    pub pieces: Vec<String>,
+}
+
+/// The last command whose emulator event (a stop at contact, a refusal, a close on nothing, a
+/// fall, but not the released piece settling) concerns a piece of the goal's unmet condition (the piece held, the blocker, the
+/// fallen piece); failing that, the last command with any such event. `None` when every
+/// command did what it asked.
+fn failing_command(ep: &Episode, trace: &Trace, goal: &Atom, unmet: &str) -> Option<Failure> {
+    let words: BTreeSet<&str> = unmet.split(|c: char| !c.is_alphanumeric() && c != '_').filter(|w| !w.is_empty()).collect();
+    let goal_text = goal.to_string();
+    let goal_words: BTreeSet<&str> = goal_text.split(|c: char| !c.is_alphanumeric() && c != '_').filter(|w| !w.is_empty()).collect();
+    let mut any: Option<Failure> = None;
+    for (i, step) in trace.steps.iter().enumerate().rev() {
+        let r = &step.report;
+        let before = if i == 0 { ep.world.start.holding.map(|p| ep.world.name(p).to_string()) } else { trace.steps[i - 1].gripper.holding.clone() };
+        // the piece a command lets go of settling is what letting go does, not a failure
+        let released = |name: &str| before.as_deref() == Some(name) && step.gripper.holding.is_none();
+        if matches!(r.outcome, crate::emulator::Outcome::Done) && r.fallen.iter().all(|f| released(&f.name)) {
+            continue;
+        }
+        let mut involved: BTreeSet<String> = BTreeSet::new();
+        involved.extend(before);
+        involved.extend(step.gripper.holding.clone());
+        if let crate::emulator::Outcome::StoppedAtContact { blocker: crate::emulator::Blocker::Piece { name, .. }, .. } = &r.outcome {
+            involved.insert(name.clone());
+        }
+        involved.extend(r.fallen.iter().map(|f| f.name.clone()));
+        let pieces: Vec<String> = involved.into_iter().filter(|p| words.contains(p.as_str()) || goal_words.contains(p.as_str())).collect();
+        let f = Failure {
+            command: i as u32 + 1,
+            text: ep.command_text.get(i).cloned().unwrap_or_default(),
+            event: r.to_string(),
+            pieces: pieces.clone(),
+        };
+        if !pieces.is_empty() {
+            return Some(f);
+        }
+        if any.is_none() {
+            any = Some(f);
+        }
+    }
+    any
+}
+
 /// Descend the why-not reports from `atom` to the deepest literal that fails.
-fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
+fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize, words: &mut Vec<String>) -> String {
     let Ok(w) = engine.why_not(atom) else { return format!("{atom} does not hold") };
     if w.holds {
         return format!("{atom} holds");
@@ -318,7 +379,7 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
         if let Some(Literal::Pos(inner)) = c.literal.clone() {
             let pred = inner.pred.clone();
             if pred.chars().next().is_some_and(|ch| ch.is_uppercase()) && inner.args.iter().all(|a| !matches!(a, Term::Var(..))) {
-                let deeper = closest_unmet(engine, &inner, depth + 1);
+                let deeper = closest_unmet(engine, &inner, depth + 1, words);
                 return if held.is_empty() { deeper } else { format!("{} hold, but {deeper}", held.join(" and ")) };
             }
             // every positive literal of the rule that has no match under the binding
@@ -338,6 +399,7 @@ fn closest_unmet(engine: &mut Engine, atom: &Atom, depth: usize) -> String {
             if failing.is_empty() {
                 failing.push((lit.clone(), inner));
             }
+            words.extend(failing.iter().filter_map(|(_, a)| crate::vocab::relations::in_words(a)));
             let texts: Vec<&str> = failing.iter().map(|(t, _)| t.as_str()).collect();
             let mut msg = format!("{atom} needs {}, which {}", texts.join(" and "), if texts.len() > 1 { "do not hold" } else { "does not hold" });
             if !held.is_empty() {

@@ -44,7 +44,13 @@ impl Explanation {
         let mut s = String::new();
         let _ = writeln!(s, "episode {}: goal {} {}", self.episode, self.goal, if self.achieved { "is reached" } else { "is NOT reached" });
         if let Some(u) = &self.unmet {
+            if let Some(f) = &self.failure {
+                let _ = writeln!(s, "failing command: {} {}: {}", f.command, f.text, f.event);
+            }
             let _ = writeln!(s, "closest unmet condition: {u}");
+            for w in &self.unmet_in_words {
+                let _ = writeln!(s, "  in words: {w}");
+            }
             return s;
         }
         let net = &self.network;
@@ -115,6 +121,8 @@ impl Explanation {
             "goal": self.goal,
             "achieved": self.achieved,
             "unmet": self.unmet,
+            "failure": self.failure,
+            "unmet_in_words": self.unmet_in_words,
             "needed": self.needed,
             "not_needed": self.not_needed,
             "pieces": self.pieces,

@@ -215,6 +215,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_state_condition_is_said_in_the_words_of_its_relation() {
+        let atom = |t: &str| match crate::lang::parse_term(t, "test") {
+            Ok(crate::lang::ast::Term::Compound(pred, args, span)) => crate::lang::ast::Atom { pred, args, span },
+            other => panic!("{t}: {other:?}"),
+        };
+        // the parenthesised notes of the documentation are left out
+        assert_eq!(in_words(&atom("fl(7, on(Knob, table))")).as_deref(), Some("not so: unheld Knob rests on table after command 7"));
+        let w = in_words(&atom("holds(3, inserted(Rod, ?s, Cup, rim, ?d))")).unwrap();
+        assert!(w.starts_with("for no shaft, depth: ") && w.contains("shaft of Rod lies coaxially in rim of Cup") && w.ends_with("after command 3"), "{w}");
+        assert_eq!(in_words(&atom("fl(2, wobbly(X))")), None);
+    }
+
+    #[test]
     fn every_relation_is_documented_by_its_signature() {
         for r in RELATIONS {
             let sig = r.doc.split(':').next().unwrap_or("");
@@ -237,4 +250,62 @@ mod tests {
         assert_eq!(rule_step_args(ON), 0);
         assert_eq!(rule_step_args(PIECE), 0);
     }
+}
+
+/// A state condition in words, from its relation's documentation: `fl(5, inserted(P, ?s, B,
+/// ?h, ?d))` (or `holds(..)`, or the state fact itself) is "shaft of P lies coaxially in hole of
+/// B over an axial length `depth` after command 5", each bound argument put in place of its
+/// name, the unbound ones left as the names and listed first ("for no shaft, hole, depth: ..").
+/// `None` for a condition that is not a documented state relation.
+pub fn in_words(atom: &crate::lang::ast::Atom) -> Option<String> {
+    use crate::lang::ast::Term;
+    let (name, args): (&str, Vec<&Term>) = if (atom.pred == FL || atom.pred == HOLDS) && atom.args.len() == 2 {
+        match &atom.args[1] {
+            Term::Compound(f, xs, _) => (f.as_str(), std::iter::once(&atom.args[0]).chain(xs.iter()).collect()),
+            Term::Sym(f, _) => (f.as_str(), vec![&atom.args[0]]),
+            _ => return None,
+        }
+    } else {
+        (atom.pred.as_str(), atom.args.iter().collect())
+    };
+    let rel = RELATIONS.iter().find(|r| r.name == name && r.kind == State && r.args.len() == args.len())?;
+    let (sig, text) = rel.doc.split_once("): ")?;
+    // the parenthesised notes (units, what a word may be) name no argument of this fact
+    let mut text_kept = String::new();
+    let mut depth = 0usize;
+    for c in text.chars() {
+        match c {
+            '(' => depth += 1,
+            ')' if depth > 0 => depth -= 1,
+            _ if depth == 0 => text_kept.push(c),
+            _ => {}
+        }
+    }
+    let text = text_kept.split_whitespace().collect::<Vec<_>>().join(" ").replace(" ;", ";").replace(" ,", ",");
+    let params: Vec<&str> = sig.split_once('(')?.1.split(", ").collect();
+    if params.len() != args.len() {
+        return None;
+    }
+    let mut free = Vec::new();
+    let words: Vec<String> = text
+        .split_inclusive(|c: char| !(c.is_alphanumeric() || c == '_' || c == '|'))
+        .map(|piece| {
+            let cut = piece.find(|c: char| !(c.is_alphanumeric() || c == '_' || c == '|')).unwrap_or(piece.len());
+            let (word, rest) = piece.split_at(cut);
+            match params.iter().position(|p| *p == word) {
+                Some(k) => match args[k] {
+                    Term::Var(..) => format!("{word}{rest}"),
+                    t => format!("{}{rest}", if k == 0 { format!("command {t}").replace("command command", "command") } else { t.to_string() }),
+                },
+                None => piece.to_string(),
+            }
+        })
+        .collect();
+    for (k, a) in args.iter().enumerate() {
+        if matches!(a, Term::Var(..)) {
+            free.push(params[k].trim_matches('`'));
+        }
+    }
+    let said = words.concat().replace("command command", "command");
+    Some(if free.is_empty() { format!("not so: {said}") } else { format!("for no {}: {said}", free.join(", ")) })
 }
