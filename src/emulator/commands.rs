@@ -2,7 +2,7 @@
 
 use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use super::motion::{Movers, Ride, TurnStop};
+use super::motion::{approach_up, Movers, Ride, TurnStop};
 use super::{Emulator, Fall, Outcome};
 use crate::solid::{gripper_parts, GripperPart, Holes, Jaws, Obstacle};
 use crate::world::{Command, PieceId, Pose, Primitive};
@@ -27,11 +27,6 @@ fn finite_dir(d: &Unit<Vector3<f64>>) -> bool {
 
 fn refused(reason: impl Into<String>) -> Outcome {
     Outcome::Refused { reason: reason.into() }
-}
-
-/// Whether the hotspot's approach (its Z axis) points up: the gripper would come from below.
-pub fn approach_up(hotspot: &Pose) -> bool {
-    (hotspot.rotation * Vector3::z()).z > 1e-9
 }
 
 /// Whether a rotation turns world +Z (tilts what rests on something).

@@ -59,7 +59,7 @@ use crate::lang::ast::Atom;
 use crate::solid::{Jaws, Model, Obstacle, SolidError};
 use crate::world::{Command, GripperSpec, PieceId, Pose, World};
 
-pub use commands::approach_up;
+pub use motion::approach_up;
 pub use facts::{pose_from_term, pose_term, PoseTermError};
 pub use stability::{check_start, StartError, Unstable};
 

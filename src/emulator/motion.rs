@@ -9,6 +9,11 @@ use crate::solid::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP, aabb_prim, fit_sh
 use crate::world::{PieceId, Pose};
 
 
+/// Whether the hotspot's approach (its Z axis) points up: the gripper would come from below.
+pub fn approach_up(hotspot: &Pose) -> bool {
+    (hotspot.rotation * Vector3::z()).z > 1e-9
+}
+
 /// How a piece came to be carried.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Ride {
@@ -246,7 +251,7 @@ impl Emulator {
         for k in 1..=n {
             let a = angle * k as f64 / n as f64;
             let m = Pose::rotation_wrt_point(UnitQuaternion::from_axis_angle(axis, a), pivot);
-            if super::commands::approach_up(&(m * self.hotspot)) {
+            if approach_up(&(m * self.hotspot)) {
                 return Err(TurnStop::Up { deg: a.to_degrees() });
             }
             let boxes: Vec<(Body, Aabb)> = mv.bodies().into_iter().filter_map(|b| Some((b, self.body_box(mv, b, &m)?))).collect();
