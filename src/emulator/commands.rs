@@ -243,6 +243,10 @@ impl Emulator {
             }
         }
         if !holds {
+            // The piece is not held: the fingers stay where they met it, backed off by the
+            // contact tolerance, so that a later motion sees the piece as an obstacle rather
+            // than as a contact it may already be in.
+            self.jaws = Jaws { x0: jaws.x0 - tol, x1: jaws.x1 + tol };
             if !worst.is_finite() {
                 return Outcome::ClosedOnNothing { reason: format!("the fingers find no contact faces on piece {name}") };
             }
@@ -256,6 +260,7 @@ impl Emulator {
         let need = self.gripper.min_contact;
         let (a0, a1) = (self.pad_contact(p, jaws.x0, 1.0), self.pad_contact(p, jaws.x1, -1.0));
         if a0.min(a1) < need {
+            self.jaws = Jaws { x0: jaws.x0 - tol, x1: jaws.x1 + tol };
             return Outcome::ClosedOnNothing {
                 reason: format!("the pads touch piece {name} over only {:.1} mm, less than {need:.1} mm", a0.min(a1)),
             };

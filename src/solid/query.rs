@@ -18,17 +18,22 @@ const EPS: f64 = 1e-9;
 pub(crate) const SWEEP_STEP: f64 = 1.0;
 /// Most coarse steps of one sweep (longer sweeps take longer steps).
 pub(crate) const SWEEP_MAX_STEPS: f64 = 4096.0;
+/// Fewest coarse steps of one sweep: a short move that grazes an edge (a finger resting
+/// against a piece's rim, lifted by a millimetre) is looked at along the way, not only at
+/// its end.
+const SWEEP_MIN_STEPS: f64 = 24.0;
 /// Bisection stops at this resolution (mm) or after `BISECT_MAX` halvings.
 const BISECT_RES: f64 = 1e-9;
 const BISECT_MAX: usize = 64;
 
 /// The first contact of a guarded straight move of up to `distance`: coarse steps of
-/// `SWEEP_STEP` (longer when more than `SWEEP_MAX_STEPS` would be needed), then bisection of
+/// `SWEEP_STEP` (shorter when fewer than `SWEEP_MIN_STEPS` would be taken, longer when more
+/// than `SWEEP_MAX_STEPS` would be needed), then bisection of
 /// the first step at which `hit(s)` names a blocker. Returns the last free distance and the
 /// blocker, or `None` when the whole move is free. Shared by the solid model's sweep of one
 /// piece and the emulator's sweep of the gripper with its load.
 pub(crate) fn first_contact<T>(distance: f64, hit: impl Fn(f64) -> Option<T>) -> Option<(f64, T)> {
-    let step = SWEEP_STEP.max(distance / SWEEP_MAX_STEPS);
+    let step = SWEEP_STEP.min(distance / SWEEP_MIN_STEPS).max(distance / SWEEP_MAX_STEPS);
     let mut lo = 0.0;
     while lo < distance {
         let s = (lo + step).min(distance);
