@@ -2,6 +2,8 @@
 //! (`emulator/old.rs`, a copy of the old path), in one run: the paper's training episode
 //! (4 pieces, 19 commands) and a 14-command assembly among 100 pieces.
 
+#[path = "common/clutter.rs"]
+mod clutter;
 #[path = "emulator/old.rs"]
 mod old;
 
@@ -11,30 +13,7 @@ use robbie::{Command, Doc, Emulator, Kb, Outcome, World};
 /// The paper's pieces with the wheel under a crate and `n - 5` clutter blocks on a grid
 /// behind them (as the planning benchmark's world), and a 14-command assembly in it.
 fn clutter(n: usize) -> String {
-    let mut s = String::from(
-        "episode clutter {\n piece(A, base_block).\n piece(C, wheel).\n piece(D, peg).\n piece(Crate, block(50, 50, 20)).\n\
-         place(A, pose([0, 0, 20])).\n place(C, pose([-200, -200, 10])).\n place(Crate, pose([-200, -200, 30])).\n place(D, pose([200, -200, 0])).\n",
-    );
-    let mut k = 0;
-    'outer: for gy in 0..8 {
-        for gx in 0..8 {
-            if k + 4 >= n {
-                break 'outer;
-            }
-            let (x, y) = (-270.0 + gx as f64 * 75.0, 60.0 + gy as f64 * 30.0);
-            if y > 280.0 {
-                continue;
-            }
-            s.push_str(&format!(" piece(Box{k}, block(20, 20, 20)).\n place(Box{k}, pose([{x}, {y}, 10])).\n"));
-            k += 1;
-        }
-    }
-    let mut j = 0;
-    while k + 4 < n {
-        s.push_str(&format!(" piece(Box{k}, block(16, 16, 10)).\n place(Box{k}, pose([{}, {}, 25])).\n", -270.0 + (j % 8) as f64 * 75.0, 60.0 + (j / 8) as f64 * 30.0));
-        k += 1;
-        j += 1;
-    }
+    let mut s = format!("episode clutter {{\n{}", clutter::clutter_pieces(n));
     for (i, c) in [
         "move_to(pose([-200, -200, 30], rot(x, 180)))",
         "close",

@@ -4,36 +4,12 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use robbie::{exhaustive_plan, generalize, plan, Budget, Doc, ExplainConfig, Kb, Library, StopReason};
 use std::time::{Duration, Instant};
 
+#[path = "common/clutter.rs"]
+mod clutter;
+
 /// Figure 5's pieces with the wheel under a crate, plus `n - 4` clutter blocks on a grid.
 fn world(n: usize) -> String {
-    let mut s = String::from(
-        "episode clutter {\n piece(A, base_block).\n piece(C, wheel).\n piece(D, peg).\n piece(Crate, block(50, 50, 20)).\n\
-         place(A, pose([0, 0, 20])).\n place(C, pose([-200, -200, 10])).\n place(Crate, pose([-200, -200, 30])).\n place(D, pose([200, -200, 0])).\n\
-         goal(WheelAndPegAssembly(A, C)).\n",
-    );
-    let mut k = 0;
-    'outer: for gy in 0..8 {
-        for gx in 0..8 {
-            if k + 4 >= n {
-                break 'outer;
-            }
-            let (x, y) = (-270.0 + gx as f64 * 75.0, 60.0 + gy as f64 * 30.0);
-            if y > 280.0 {
-                continue;
-            }
-            s.push_str(&format!(" piece(Box{k}, block(20, 20, 20)).\n place(Box{k}, pose([{x}, {y}, 10])).\n"));
-            k += 1;
-        }
-    }
-    // more clutter stacked on the first boxes when the grid is full
-    let mut j = 0;
-    while k + 4 < n {
-        s.push_str(&format!(" piece(Box{k}, block(16, 16, 10)).\n place(Box{k}, pose([{}, {}, 25])).\n", -270.0 + (j % 8) as f64 * 75.0, 60.0 + (j / 8) as f64 * 30.0));
-        k += 1;
-        j += 1;
-    }
-    s.push_str("}\n");
-    s
+    format!("episode clutter {{\n{} goal(WheelAndPegAssembly(A, C)).\n}}\n", clutter::clutter_pieces(n))
 }
 
 fn setup(n: usize) -> (Kb, robbie::Episode, Library) {

@@ -88,11 +88,7 @@ impl Operators<'_> {
         if let Some(done) = self.pick_ready(emu, p)? {
             return Ok(done);
         }
-        let name = self.name(emu, p)?;
-        let g = match at {
-            Some(g) => g,
-            None => self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?,
-        };
+        let (name, g) = self.named_grasp_point(emu, p, at)?;
         let mut first_err = None;
         for yaw in self.closing_yaws(emu, p, &g, prefer)? {
             match self.try_grasp(emu, p, grasp_from_above(&g, yaw)) {
@@ -105,6 +101,16 @@ impl Operators<'_> {
         Err(first_err.unwrap_or(PlanFailure::NotAchieved { fluent: format!("holding({name})") }))
     }
 
+    /// The piece's name and where to grasp it: `at`, or [`Operators::grasp_point`].
+    fn named_grasp_point(&self, emu: &Emulator, p: PieceId, at: Option<Point3<f64>>) -> Result<(String, Point3<f64>), PlanFailure> {
+        let name = self.name(emu, p)?;
+        let g = match at {
+            Some(g) => g,
+            None => self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?,
+        };
+        Ok((name, g))
+    }
+
     /// Grasp `p` from the side: the approach horizontal along `k` (either way), closing along
     /// the horizontal `k x z`, the hotspot at the grasp point `at` (default
     /// [`Operators::grasp_point`]). Verified like [`Operators::pick`].
@@ -112,11 +118,7 @@ impl Operators<'_> {
         if let Some(done) = self.pick_ready(emu, p)? {
             return Ok(done);
         }
-        let name = self.name(emu, p)?;
-        let g = match at {
-            Some(g) => g,
-            None => self.grasp_point(emu, p).ok_or_else(|| PlanFailure::NoGraspPoint { piece: name.clone() })?,
-        };
+        let (name, g) = self.named_grasp_point(emu, p, at)?;
         let k = Vector3::new(k.x, k.y, 0.0);
         if k.norm() < WIDTH_TIE {
             return Err(PlanFailure::NoGraspPoint { piece: name });
