@@ -116,6 +116,33 @@ fn a_new_store_is_announced_and_only_a_writer_makes_one() {
 }
 
 #[test]
+fn a_command_that_fails_leaves_no_new_store_behind() {
+    // a file that parses but means nothing (an unknown shape) is refused only against the
+    // stored knowledge: the store it would have made must not outlive the refusal
+    let dir = scratch();
+    let bad = dir.path().join("unknown-shape.robbie");
+    std::fs::write(&bad, "episode e {\n piece(A, no_such_shape).\n place(A, pose([0, 0, 0])).\n}\n").unwrap();
+    let bad = bad.display().to_string();
+    for store in [dir.path().join("store"), dir.path().join("deeper/still/store")] {
+        for args in [vec!["load", bad.as_str()], vec!["learn", bad.as_str()]] {
+            let run = robbie_raw(&store, &args);
+            assert_eq!(run.code, 3, "robbie {}: {}", args.join(" "), run.stderr);
+            assert!(run.stderr.contains("no_such_shape"), "{}", run.stderr);
+            assert!(!run.stderr.contains("new store"), "a failed command announced a store: {}", run.stderr);
+            assert!(!store.exists(), "robbie {} left {} behind", args.join(" "), store.display());
+        }
+    }
+    let left: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(left, vec!["unknown-shape.robbie".to_string()], "no scratch store is left either");
+    // the same store path then takes a good load, and says it is new
+    let store = dir.path().join("deeper/still/store");
+    let good = robbie_raw(&store, &["load", "facts/paper/fig4.robbie"]);
+    assert_eq!(good.code, 0, "{}", good.stderr);
+    assert!(good.stderr.contains("note: new store at"), "{}", good.stderr);
+    assert_eq!(robbie_raw(&store, &["facts", "--episode", "fig4"]).code, 0);
+}
+
+#[test]
 fn completions_man_page_and_stdout_as_dash() {
     let dir = scratch();
     let store = dir.path().join("store");

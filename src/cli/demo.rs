@@ -1,6 +1,5 @@
 //! `robbie demo`: the whole story on the default store: load the paper's example, simulate and explain the training episode, learn a schema, plan figures 5 and 6 with it, draw it all.
 
-use super::input::open;
 use super::simulate::{diff, untimed};
 use super::CliError;
 use robbie::lang::ast::{Atom, Term};
@@ -23,7 +22,11 @@ type Picture = (String, Episode, Vec<Option<String>>);
 
 pub fn run(store: &Path, out: &Path, json: bool) -> Result<(), CliError> {
     TO_STDERR.store(json, Ordering::Relaxed);
-    let robbie = open(store)?;
+    // a new store is made only when the demo succeeds
+    super::input::with_writer(store, |robbie| demo_in(robbie, store, out, json))
+}
+
+fn demo_in(robbie: &Robbie, store: &Path, out: &Path, json: bool) -> Result<(), CliError> {
     let names = load_paper(&robbie, store)?;
     let training = names.first().ok_or_else(|| anyhow::anyhow!("the embedded example holds no episode"))?;
     let ep = robbie.episode(training)?.ok_or_else(|| anyhow::anyhow!("episode {training} is not in the store"))?;

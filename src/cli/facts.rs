@@ -1,6 +1,6 @@
 //! `robbie load` and `robbie facts`: load facts files into the store, all or nothing; list what is stored.
 
-use super::input::{did_you_mean, open, open_reader, read_doc};
+use super::input::{did_you_mean, open_reader, read_doc, with_writer};
 use super::CliError;
 use std::path::{Path, PathBuf};
 
@@ -10,9 +10,12 @@ pub fn run_load(store: &Path, files: &[PathBuf], replace: bool, json: bool) -> R
     if let Some(empty) = docs.iter().find(|d| d.module.items.is_empty()) {
         return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.file, &empty.text).into());
     }
-    let robbie = open(store)?;
-    let report = super::progress::during(format!("loading {} file(s)", docs.len()), || robbie.load(&docs, replace))?;
-    robbie.kb().flush()?;
+    // a new store is made only when the load succeeds
+    let report = with_writer(store, |robbie| {
+        let report = super::progress::during(format!("loading {} file(s)", docs.len()), || robbie.load(&docs, replace))?;
+        robbie.kb().flush()?;
+        Ok(report)
+    })?;
     if json {
         super::json::print(serde_json::json!({
             "store": store.display().to_string(),

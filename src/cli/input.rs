@@ -44,16 +44,58 @@ pub fn open_reader(dir: &Path) -> Result<Robbie, CliError> {
 }
 
 /// Open the store to write, waiting up to `--wait` for another process; a new one is seeded
-/// with the built-in domain knowledge and schema library.
+/// with the built-in domain knowledge and schema library, and announced.
 pub fn open(dir: &Path) -> Result<Robbie, CliError> {
     let robbie = Robbie::open_wait(dir, wait())?;
     if robbie.seeded() {
-        eprintln!(
-            "note: new store at {}, seeded with the built-in domain knowledge and schema library (facts/domain.robbie, facts/schemata/)",
-            dir.display()
-        );
+        announce(dir);
     }
     Ok(robbie)
+}
+
+fn announce(dir: &Path) {
+    eprintln!("note: new store at {}, seeded with the built-in domain knowledge and schema library (facts/domain.robbie, facts/schemata/)", dir.display());
+}
+
+/// Run `f` on the store in `dir` opened to write. An absent store is made in a scratch
+/// directory beside `dir` and moved into place only when `f` succeeds, so a command that
+/// fails leaves no new store behind (and announces none); a new store is announced once it
+/// is in place.
+pub fn with_writer<T>(dir: &Path, f: impl FnOnce(&Robbie) -> Result<T, CliError>) -> Result<T, CliError> {
+    // a store, a file, or a directory with other things in it: opened where it is (the open
+    // says what is wrong with it)
+    let empty = |d: &Path| d.read_dir().is_ok_and(|mut r| r.next().is_none());
+    if store_exists(dir) || dir.exists() && !empty(dir) {
+        return f(&open(dir)?);
+    }
+    let name = dir.file_name().map_or_else(|| "store".into(), |n| n.to_string_lossy().into_owned());
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    // the scratch store sits in the nearest directory that exists; the missing ones between
+    // are made only on success
+    let base = parent.ancestors().find(|a| a.is_dir()).filter(|a| !a.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let scratch = base.join(format!(".{name}.new-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&scratch);
+    let result = Robbie::open_wait(&scratch, wait()).map_err(CliError::from).and_then(|robbie| {
+        let out = f(&robbie);
+        drop(robbie);
+        out
+    });
+    match result {
+        Ok(v) => {
+            // an empty directory at `dir` (made by hand) is replaced; anything else is kept
+            let _ = std::fs::remove_dir(dir);
+            if let Err(e) = std::fs::create_dir_all(parent).and_then(|()| std::fs::rename(&scratch, dir)) {
+                let _ = std::fs::remove_dir_all(&scratch);
+                return Err(CliError::Store(robbie::StoreError::Io { dir: dir.display().to_string(), detail: format!("cannot move the new store into place: {e}") }));
+            }
+            announce(dir);
+            Ok(v)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&scratch);
+            Err(e)
+        }
+    }
 }
 
 /// A facts file (`-`: standard input, named `<stdin>`), parsed; text that is not UTF-8 is a

@@ -1,11 +1,16 @@
 //! `robbie learn` and `robbie schemas`: generalize an explained episode into a stored schema; list and show the library.
 
-use super::input::{open, open_reader, read_doc, resolve_episode};
+use super::input::{open_reader, read_doc, resolve_episode, with_writer};
+use robbie::Robbie;
 use super::CliError;
 use std::path::Path;
 
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
-    let robbie = open(store)?;
+    // a new store is made only when learning succeeds
+    with_writer(store, |robbie| learn_in(robbie, target, which, json))
+}
+
+fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
     // a file is loaded first: its goal's definition (and its pieces' shapes) must outlive it
     if Path::new(target).exists() || target == "-" {
         let doc = read_doc(Path::new(target))?;
