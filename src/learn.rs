@@ -17,7 +17,7 @@
 //! such a fluent true), since another world may not offer them.
 
 use crate::explain::{Explanation, InstanceId, Source};
-use crate::lang::ast::{Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Module, Span, Term};
+use crate::lang::ast::{ArithOp, Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Module, Span, Term};
 use crate::lang::term::{atom_term, literal_vars, match_term, rename, rename_apart, rename_literal, term_atom, var, vars_of, Unifier};
 use crate::rules::Proof;
 use crate::schema::{Schema, SchemaKind};
@@ -60,6 +60,8 @@ struct Achiever {
     provides: Vec<Term>,
     /// Some fluent it provides is used by a joint.
     for_joint: bool,
+    /// Its rule's variable -> the variable it was renamed apart to when it was regressed.
+    clause_vars: HashMap<String, Term>,
 }
 
 struct Ebg<'a> {
@@ -78,6 +80,10 @@ struct Ebg<'a> {
     given: Vec<(InstanceId, Term)>,
     /// Generalized variable -> the constant it stood for in training (goal and achiever roles).
     training: Vec<(Term, String)>,
+    /// Values an achiever's effect computes from its own conditions (a travel of
+    /// `?l - ?dq - ?dr`): the consumer's variable and the expression, substituted into the
+    /// operational conditions (the fluent patterns keep the variable).
+    values: Vec<(Term, Term)>,
 }
 
 /// Generalize an explanation into a learned schema named `Make<Concept>`.
@@ -99,6 +105,7 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         current: Vec::new(),
         given: Vec::new(),
         training: Vec::new(),
+        values: Vec::new(),
     };
     let goal_vars: Vec<Term> = args.iter().map(|_| g.var("goal")).collect();
     for (v, a) in goal_vars.iter().zip(args.iter()) {
@@ -123,11 +130,12 @@ impl<'a> Ebg<'a> {
         self.subst.unify(a, b)
     }
 
-    /// The clause of a proof node, its variables renamed apart.
-    fn clause_of(&mut self, p: &Proof) -> Option<Clause> {
+    /// The clause of a proof node, its variables renamed apart, and the suffix they got.
+    fn clause_of(&mut self, p: &Proof) -> Option<(Clause, String)> {
         let c = p.clause.as_ref()?;
         self.fresh += 1;
-        Some(rename_apart(c, &format!("r{}", self.fresh)))
+        let suffix = format!("r{}", self.fresh);
+        Some((rename_apart(c, &suffix), suffix))
     }
 
     fn mark_time(&mut self, a: &Atom) {
@@ -149,8 +157,9 @@ impl<'a> Ebg<'a> {
         relations::is_static(pred) || self.lib.is_knowledge_fact(pred)
     }
 
-    /// Regress proof node `p`, which proves `target` (generalized).
-    fn node(&mut self, p: &Proof, target: &Term, under_joint: bool) {
+    /// Regress proof node `p`, which proves `target` (generalized); the suffix its rule's
+    /// variables were renamed apart with.
+    fn node(&mut self, p: &Proof, target: &Term, under_joint: bool) -> Option<String> {
         let pred = p.head.pred.clone();
         if p.rule.is_none() {
             if self.is_static(&pred) {
@@ -158,11 +167,11 @@ impl<'a> Ebg<'a> {
                     self.constraints.push(Literal::Pos(a));
                 }
             }
-            return;
+            return None;
         }
-        let Some(clause) = self.clause_of(p) else { return };
+        let (clause, suffix) = self.clause_of(p)?;
         if !self.unify(&atom_term(&clause.head), target) {
-            return;
+            return None;
         }
         self.mark_time(&clause.head);
         let joint_here = under_joint || self.lib.schema(&pred).is_some_and(|s| s.kind == SchemaKind::Joint);
@@ -188,6 +197,7 @@ impl<'a> Ebg<'a> {
                 self.constraints.push(l.clone());
             }
         }
+        Some(suffix)
     }
 
     /// A fluent use: if another instance made it true, regress that achiever.
@@ -248,12 +258,18 @@ impl<'a> Ebg<'a> {
                     roles,
                     provides: Vec::new(),
                     for_joint: false,
+                    clause_vars: HashMap::new(),
                 });
                 let k = self.achievers.len() - 1;
                 if let Some(p) = inst.proof.clone() {
                     self.scope.push(inst.interval.unwrap_or((0, u32::MAX)));
                     self.current.push(k);
-                    self.node(&p, &head, false);
+                    if let (Some(suffix), Some(c)) = (self.node(&p, &head, false), p.clause.as_ref()) {
+                        let mut vs = Vec::new();
+                        vars_of(&atom_term(&c.head), &mut vs);
+                        vs.extend(c.body.iter().flat_map(literal_vars));
+                        self.achievers[k].clause_vars = vs.into_iter().map(|v| (v.clone(), var(&format!("{v}__{suffix}")))).collect();
+                    }
                     self.current.pop();
                     self.scope.pop();
                 }
@@ -267,14 +283,36 @@ impl<'a> Ebg<'a> {
             match_term(e, ground, &mut b)
         });
         if let Some(e) = effect.cloned() {
-            let roles = self.achievers[k].roles.clone();
+            let (roles, clause) = (self.achievers[k].roles.clone(), self.achievers[k].clause_vars.clone());
             self.fresh += 1;
             let n = self.fresh;
-            let renamed = rename(&e, &mut |v| roles.get(v).cloned().unwrap_or_else(|| var(&format!("{v}__e{n}"))));
+            // the achiever's rule variables stay its own (a value computed from its
+            // conditions refers to them); the effect's other variables are fresh
+            let renamed = rename(&e, &mut |v| roles.get(v).or_else(|| clause.get(v)).cloned().unwrap_or_else(|| var(&format!("{v}__e{n}"))));
+            let renamed = self.computed_values(&renamed);
             self.unify(&renamed, pattern);
         }
         self.achievers[k].provides.push(pattern.clone());
         self.achievers[k].for_joint |= by_joint;
+    }
+
+    /// `effect` with each number and arithmetic expression among its arguments replaced by a
+    /// fresh variable, remembered with its value: the fluent pattern stays general, and the
+    /// value becomes a condition where the consumer compares it.
+    fn computed_values(&mut self, effect: &Term) -> Term {
+        let Term::Compound(f, args, sp) = effect else { return effect.clone() };
+        let args = args
+            .iter()
+            .map(|a| match a {
+                Term::Num(..) | Term::Arith(..) => {
+                    let v = self.var("value");
+                    self.values.push((v.clone(), a.clone()));
+                    v
+                }
+                other => other.clone(),
+            })
+            .collect();
+        Term::Compound(f.clone(), args, *sp)
     }
 
     /// The learned schema: roles, operational conditions, canonical names, then the block.
@@ -351,11 +389,32 @@ impl<'a> Ebg<'a> {
     /// the static facts give them), nothing about time.
     fn operational(&self, roles: &[String], time: &BTreeSet<String>) -> Vec<Literal> {
         let mut allowed: BTreeSet<String> = roles.iter().cloned().collect();
-        let lits: Vec<Literal> = self.constraints.iter().map(|l| rename_literal(l, &mut |v| self.resolve(&var(v)))).collect();
+        // the values effects computed, in the consumers' variables
+        let values: HashMap<String, Term> = self
+            .values
+            .iter()
+            .filter_map(|(v, e)| match self.resolve(v) {
+                Term::Var(name, _) => Some((name, self.resolve(e))),
+                _ => None,
+            })
+            .collect();
+        let lits: Vec<Literal> = self
+            .constraints
+            .iter()
+            .map(|l| simplify_literal(&rename_literal(l, &mut |v| match self.resolve(&var(v)) {
+                Term::Var(name, _) => values.get(&name).cloned().unwrap_or_else(|| var(&name)),
+                other => other,
+            })))
+            .collect();
         loop {
             let before = allowed.len();
             for l in &lits {
                 if let Literal::Pos(a) = l {
+                    // a domain parameter (`revolute_max_travel(?m)`) brings in its values
+                    if self.lib.is_knowledge_fact(&a.pred) && a.args.iter().all(|t| matches!(t, Term::Var(..) | Term::Num(..))) {
+                        allowed.extend(literal_vars(l));
+                        continue;
+                    }
                     if self.is_static(&a.pred) {
                         let vs = literal_vars(l);
                         // a static fact whose first argument is allowed brings in its values
@@ -384,6 +443,15 @@ impl<'a> Ebg<'a> {
             };
             if ok && useful && !kept.contains(&l) {
                 kept.push(l);
+            }
+        }
+        // a domain parameter just before the first condition that compares with it
+        let params: Vec<usize> = (0..kept.len()).filter(|&i| matches!(&kept[i], Literal::Pos(a) if self.lib.is_knowledge_fact(&a.pred))).collect();
+        for i in params.into_iter().rev() {
+            let vs = literal_vars(&kept[i]);
+            if let Some(j) = (i + 1..kept.len()).find(|&j| literal_vars(&kept[j]).iter().any(|v| vs.contains(v))) {
+                let l = kept.remove(i);
+                kept.insert(j - 1, l);
             }
         }
         kept
@@ -434,7 +502,17 @@ impl<'a> Ebg<'a> {
                 }
             }
         }
-        let kinds = var_kinds(kept);
+        let mut kinds = var_kinds(kept);
+        // a domain parameter's values are numbers
+        for l in kept {
+            if let Literal::Pos(a) = l {
+                if self.lib.is_knowledge_fact(&a.pred) {
+                    for v in literal_vars(l) {
+                        kinds.entry(v).or_insert('n');
+                    }
+                }
+            }
+        }
         let mut counters: HashMap<char, u32> = HashMap::new();
         let mut order: Vec<String> = roles.to_vec();
         for a in &self.achievers {
@@ -664,6 +742,29 @@ impl<'a> Ebg<'a> {
             .find(|c| c.head.pred == concept && c.kind != ClauseKind::Fact)
             .map(|c| c.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect())
             .unwrap_or_default()
+    }
+}
+
+/// `l` with `e + 0`, `e - 0` and `0 + e` written `e` (a travel's low end of 0, say).
+fn simplify_literal(l: &Literal) -> Literal {
+    fn simplify(t: &Term) -> Term {
+        match t {
+            Term::Arith(op, a, b, sp) => {
+                let (a, b) = (simplify(a), simplify(b));
+                let zero = |t: &Term| matches!(t, Term::Num(x, _) if *x == 0.0);
+                match op {
+                    ArithOp::Add | ArithOp::Sub if zero(&b) => a,
+                    ArithOp::Add if zero(&a) => b,
+                    _ => Term::Arith(*op, Box::new(a), Box::new(b), *sp),
+                }
+            }
+            Term::Compound(f, args, sp) => Term::Compound(f.clone(), args.iter().map(simplify).collect(), *sp),
+            other => other.clone(),
+        }
+    }
+    match l {
+        Literal::Cmp { op, left, right, span } => Literal::Cmp { op: *op, left: simplify(left), right: simplify(right), span: *span },
+        other => other.clone(),
     }
 }
 

@@ -125,6 +125,35 @@ fn a_piece_bound_to_one_role_is_never_tried_for_another() {
     assert!(p.commands.is_empty());
 }
 
+/// The learned rule carries the revolute joint's travel bound, predicted from the pieces
+/// (the shaft's length less the two holes' depths, at most `revolute_max_travel`): a pin too
+/// long for the disc's travel is refused at binding, naming that condition with its values,
+/// never planned and failed at the goal check.
+#[test]
+fn a_peg_too_long_for_the_travel_is_refused_naming_the_travel_condition() {
+    let (kb, ep, lib) = setup("facts/worlds/long-pin.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    // 52 mm of stem, the disc's 14 mm eye and the anvil's 16 mm pit: 22 mm of travel
+    assert!(why.contains("no piece can be ?p1") && why.contains("Spike fails (52 - 14) - 16 <= 10"), "{why}");
+    assert!(p.commands.is_empty() && p.nodes == 0, "{p:#?}");
+    // with a stub that fits as well, the stub is the only binding tried, and it verifies
+    let p = check("facts/worlds/long-and-stub.robbie", 9, 0);
+    assert!(p.bindings.contains(&("p1".to_string(), "Stub".to_string())), "{:?}", p.bindings);
+    assert_eq!(p.nodes, 1, "the long pin is not even tried");
+    // the travel the emulator measures at the end is the one InsertThrough's effect predicts
+    let (_, ep, _) = setup("facts/worlds/long-and-stub.robbie");
+    let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    let last = &trace.steps.last().unwrap().facts;
+    let travel = last.iter().find(|a| a.pred == "travel" && a.args[1].to_string() == "Disc" && a.args[3].to_string() == "Stub").unwrap_or_else(|| panic!("{last:?}"));
+    let num = |i: usize| match &travel.args[i] {
+        robbie::lang::ast::Term::Num(x, _) => *x,
+        t => panic!("{t}"),
+    };
+    assert!(num(5).abs() < 0.1 && (num(7) - (36.0 - 16.0 - 14.0)).abs() < 0.1, "{travel}");
+}
+
 #[test]
 fn without_a_learned_schema_the_planner_refuses() {
     let (_, ep, lib) = setup("facts/paper/fig5.robbie");

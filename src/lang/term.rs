@@ -40,9 +40,13 @@ pub fn term_atom(t: &Term) -> Option<Atom> {
     }
 }
 
-/// Does ground `g` match `pattern` (variables bind consistently, extending `b`)?
+/// Does ground `g` match `pattern` (variables bind consistently, extending `b`)? An
+/// arithmetic expression in the pattern (a schema effect's value computed from its
+/// conditions, such as a travel of `?l - ?dq - ?dr`) matches any number: its variables are
+/// not the pattern's to bind.
 pub fn match_term(pattern: &Term, g: &Term, b: &mut HashMap<String, Term>) -> bool {
     match (pattern, g) {
+        (Term::Arith(..), Term::Num(..)) => true,
         (Term::Var(v, _), _) => match b.get(v) {
             Some(bound) => bound == g,
             None => {
@@ -225,6 +229,16 @@ mod tests {
     fn substitute_reaches_arithmetic() {
         let b: HashMap<String, Term> = [("x".to_string(), t("2"))].into_iter().collect();
         assert_eq!(substitute(&t("f(?x + 1, ?y)"), &b).to_string(), "f(2 + 1, ?y)");
+    }
+
+    #[test]
+    fn an_arithmetic_pattern_matches_any_number_and_nothing_else() {
+        let mut b = HashMap::new();
+        assert!(match_term(&t("travel(?q, 0, ?l - ?d)"), &t("travel(C, 0, 5)"), &mut b));
+        assert_eq!(b.get("q"), Some(&t("C")));
+        assert!(!b.contains_key("l") && !b.contains_key("d"));
+        assert!(!match_term(&t("travel(?q, 0, ?l - ?d)"), &t("travel(C, 0, hard)"), &mut HashMap::new()));
+        assert!(!match_term(&t("travel(?q, 0, ?l - ?d)"), &t("travel(C, 1, 5)"), &mut HashMap::new()));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use crate::lang::ast::{Atom, Clause, Literal, Query, Span, Term};
 use crate::lang::term::{substitute, substitute_literal};
-use crate::vocab::{base, relations};
+use crate::vocab::{base, relations, Library};
 use crate::rules::{Config, Engine};
 use crate::schema::Schema;
 use crate::solid::Model;
@@ -12,10 +12,19 @@ use std::collections::HashMap;
 /// Role (without `?`) -> value, in the schema's role order.
 pub type Binding = Vec<(String, String)>;
 
-/// An engine holding the world's static facts (an error names the fact the engine refused).
-fn static_engine(world: &World, model: &Model) -> Result<Engine, String> {
+/// An engine holding the world's static facts and the domain parameters `body` names
+/// (`revolute_max_travel(10)`); an error names the fact the engine refused.
+fn static_engine(world: &World, model: &Model, lib: &Library, body: &[Literal]) -> Result<Engine, String> {
     let mut e = Engine::new(Config { provenance: false, ..Config::default() });
-    e.add_facts(&base::static_facts(world, model)).map_err(|err| format!("the world's static facts do not load into the rules: {err}"))?;
+    let mut facts = base::static_facts(world, model);
+    for l in body {
+        if let Literal::Pos(a) = l {
+            if lib.is_knowledge_fact(&a.pred) {
+                facts.extend(lib.clauses().iter().filter(|c| c.head.pred == a.pred && c.body.is_empty()).map(|c| c.head.clone()));
+            }
+        }
+    }
+    e.add_facts(&facts).map_err(|err| format!("the world's static facts do not load into the rules: {err}"))?;
     e.evaluate();
     Ok(e)
 }
@@ -37,7 +46,7 @@ pub fn goal_binding(schema: &Schema, goal: &Atom) -> Option<HashMap<String, Term
 
 /// Every binding of the schema's roles under which its `applicable` conditions hold, the
 /// goal's pieces fixed; or the reason there is none.
-pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model) -> Result<Vec<Binding>, String> {
+pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model, lib: &Library) -> Result<Vec<Binding>, String> {
     let Some(fixed) = goal_binding(schema, goal) else {
         return Err(format!("schema {} does not achieve {goal}", schema.id));
     };
@@ -49,7 +58,7 @@ pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model) -> R
         }
     }
     let body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.iter().map(|l| substitute_literal(l, &fixed)).collect()).unwrap_or_default();
-    let mut engine = static_engine(world, model)?;
+    let mut engine = static_engine(world, model, lib, &body)?;
     let roles: Vec<Term> = schema.roles.iter().map(|r| fixed.get(r).cloned().unwrap_or_else(|| Term::Var(r.clone(), Span::default()))).collect();
     let q = Query { body: body.clone(), span: Span::default() };
     let answers = if body.is_empty() { Vec::new() } else { engine.query(&q).map_err(|e| e.to_string())? };

@@ -166,7 +166,7 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
         if let Err(why) = check_hows(s, lib) {
             return (refuse(why, nodes), None);
         }
-        let bs = match bindings(s, goal, world, &model) {
+        let bs = match bindings(s, goal, world, &model, lib) {
             Ok(bs) => bs,
             Err(why) => {
                 reasons.push(why);
