@@ -10,6 +10,7 @@
 use crate::explain::{explain, graph, ExplainConfig, ExplainError, Explanation};
 use crate::kb::{episode_of, knowledge_srcs, Kb, LoadError, LoadReport, StoredSchema};
 use crate::knowledge::{check_doc, Doc, Episode};
+use crate::load_doc::LoadDoc;
 use crate::lang::ast::Atom;
 use crate::lang::LangError;
 use crate::learn::{generalize, LearnError, Learned};
@@ -55,8 +56,13 @@ impl Kb {
 
 /// Validate `docs` (facts and solid models) and write them in one batch, or write nothing.
 pub fn load_checked(kb: &Kb, docs: &[Doc], replace: bool) -> Result<LoadReport, RobbieError> {
-    let prepared = kb.prepare_load(docs, replace)?;
-    crate::checks::check_rules(&prepared.knowledge, docs)?;
+    load_files_checked(kb, &docs.iter().map(LoadDoc::from_doc).collect::<Vec<_>>(), replace)
+}
+
+/// [`load_checked`] of files read for a load ([`LoadDoc`]: a large file is never held whole).
+pub fn load_files_checked(kb: &Kb, files: &[LoadDoc], replace: bool) -> Result<LoadReport, RobbieError> {
+    let prepared = kb.prepare_files(files, replace)?;
+    crate::checks::check_rules(&prepared.knowledge, &files.iter().map(|f| &f.doc).collect::<Vec<_>>())?;
     for (ep, doc) in &prepared.episodes {
         crate::checks::check_solids(ep, doc)?;
     }
@@ -101,7 +107,7 @@ impl Robbie {
     }
 
     fn with(kb: Kb) -> Result<Robbie, RobbieError> {
-        let empty = kb.knowledge()?.module.items.is_empty() && kb.episode_names()?.is_empty();
+        let empty = kb.holds_nothing()?;
         if empty {
             let mut docs = vec![Doc::parse(crate::embedded_files::DOMAIN.0, crate::embedded_files::DOMAIN.1)?];
             for (file, text) in crate::embedded_files::SCHEMATA {
@@ -125,6 +131,13 @@ impl Robbie {
     /// Load facts files, checked (facts and solid models), all or nothing.
     pub fn load(&self, docs: &[Doc], replace: bool) -> Result<LoadReport, RobbieError> {
         let report = load_checked(&self.kb, docs, replace)?;
+        self.kb.flush()?;
+        Ok(report)
+    }
+
+    /// [`Robbie::load`] of files read for a load ([`LoadDoc::parse`]).
+    pub fn load_files(&self, files: &[LoadDoc], replace: bool) -> Result<LoadReport, RobbieError> {
+        let report = load_files_checked(&self.kb, files, replace)?;
         self.kb.flush()?;
         Ok(report)
     }

@@ -48,7 +48,7 @@ fn fact_span(ep: &Episode, doc: &Doc, pred: &str, piece: &str) -> crate::lang::a
 /// The rules of the knowledge as it will be stored must make one valid program (safe,
 /// stratifiable), as `query` and `explain` will build it; an error points at the incoming
 /// clause it concerns (a negation on the cycle, when the program cannot be stratified).
-pub fn check_rules(knowledge: &Doc, incoming: &[Doc]) -> Result<(), LangError> {
+pub fn check_rules(knowledge: &Doc, incoming: &[&Doc]) -> Result<(), LangError> {
     // Facts cannot make a program unsafe or unstratifiable; one fact of each predicate and
     // arity still shows an arity clash. So the engine is built from the rules and those.
     let mut seen = std::collections::HashSet::new();

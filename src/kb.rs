@@ -11,12 +11,14 @@
 //! and writes one atomic batch; a failed load writes nothing.
 
 use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src};
+use crate::load_doc::{Forms, LoadDoc};
 use crate::lang::ast::{Item, Module};
 use crate::lang::LangError;
 use crate::schema::{read_schemata, Schema};
 use crate::storage::{Batch, MemStorage, SledStorage, Storage, StoreError};
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 const FORMAT_KEY: &[u8] = b"format";
 const FORMAT: &[u8] = b"robbie-store 1";
@@ -175,6 +177,17 @@ impl Kb {
         Ok(Doc::parse("store:knowledge", &text)?)
     }
 
+    /// Whether the store holds no knowledge, schema or episode (a new store, to be seeded);
+    /// asked without reading the knowledge.
+    pub fn holds_nothing(&self) -> Result<bool, StoreError> {
+        for prefix in [b"k/", b"c/", b"s/", b"e/"] {
+            if !self.storage.scan_prefix(prefix)?.is_empty() {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
     /// Names of the stored schemata, sorted, with the file each came from.
     pub fn schema_records(&self) -> Result<Vec<EpisodeRecord>, StoreError> {
         self.storage
@@ -212,48 +225,55 @@ impl Kb {
 
     /// Validate `docs` together with what is stored; nothing is written yet.
     pub fn prepare_load(&self, docs: &[Doc], replace: bool) -> Result<PreparedLoad, LoadError> {
-        for d in docs {
+        self.prepare_files(&docs.iter().map(LoadDoc::from_doc).collect::<Vec<_>>(), replace)
+    }
+
+    /// [`Kb::prepare_load`] of files read for a load: what is stored is read lean too, so a
+    /// large file of facts, or a store holding one, is never held as a whole tree.
+    pub fn prepare_files(&self, files: &[LoadDoc], replace: bool) -> Result<PreparedLoad, LoadError> {
+        let docs: Vec<&Doc> = files.iter().map(|f| &f.doc).collect();
+        for d in &docs {
             check_doc(d)?;
         }
-        let stored = self.knowledge()?;
-        let mut all_docs: Vec<&Doc> = vec![&stored];
-        all_docs.extend(docs.iter());
+        let stored = self.knowledge_lean()?;
+        let mut all_docs: Vec<&Doc> = vec![&stored.doc];
+        all_docs.extend(docs.iter().copied());
         let globals = knowledge_srcs(&all_docs);
         check_shapes(&globals)?;
+        for f in files {
+            f.check_forms()?;
+        }
 
         let mut report = LoadReport::default();
         let mut batch = Batch::default();
-        let mut seen: std::collections::HashSet<String> = stored.clauses().map(|c| c.to_string()).collect();
+        // the clauses' stored forms, borrowed: stored ones, then each new one once
+        let mut seen: std::collections::HashSet<&str> = stored.forms().collect();
         let mut next_chunk = self.storage.scan_prefix(b"c/")?.last().map_or(0, |(k, _)| chunk_seq(k).map_or(0, |n| n + 1));
-        for d in docs {
+        for f in files {
             let mut chunk = String::new();
-            for c in d.clauses() {
-                let text = c.to_string();
-                if seen.contains(&text) {
+            for form in f.forms() {
+                if !seen.insert(form) {
                     report.knowledge_unchanged += 1;
                     continue;
                 }
                 report.knowledge_added += 1;
-                reread_clause(d, c, &text)?;
-                chunk.push_str(&text);
-                chunk.push('\n');
-                seen.insert(text);
+                chunk.push_str(form);
                 if chunk.len() >= CHUNK_BYTES {
-                    batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: d.file.clone(), text: std::mem::take(&mut chunk) })?);
+                    batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: f.doc.file.clone(), text: std::mem::take(&mut chunk) })?);
                     next_chunk += 1;
                 }
             }
             if !chunk.is_empty() {
-                batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: d.file.clone(), text: chunk })?);
+                batch.put(chunk_key(next_chunk), record_bytes(&ChunkRecord { file: f.doc.file.clone(), text: chunk })?);
                 next_chunk += 1;
             }
         }
         drop(seen);
 
         // Schemata: read (validated) against each other and the stored ones.
-        let stored_schemata = read_schemata(&[&stored])?;
-        read_schemata(&docs.iter().collect::<Vec<_>>())?;
-        for d in docs {
+        let stored_schemata = read_schemata(&[&stored.doc])?;
+        read_schemata(&docs)?;
+        for d in &docs {
             for b in d.schema_blocks() {
                 let text = crate::lang::print(&Module { items: vec![Item::Block(b.clone())] });
                 match stored_schemata.iter().find(|s| s.id.0 == b.name) {
@@ -285,7 +305,7 @@ impl Kb {
 
         // Episodes: new ones by name, then every stored one that is not replaced.
         let mut incoming: BTreeMap<String, (&Doc, &crate::lang::ast::Block)> = BTreeMap::new();
-        for d in docs {
+        for d in docs.iter().copied() {
             for b in d.episodes() {
                 if let Some((first, fb)) = incoming.get(&b.name) {
                     if *fb == b {
@@ -351,37 +371,35 @@ impl Kb {
             other => other,
         })?;
         read_schemata(&[&knowledge])?;
-        // keep its rules and blocks (and one fact of each predicate and arity), not every fact
-        let mut seen = std::collections::HashSet::new();
-        let items = knowledge
-            .module
-            .items
-            .into_iter()
-            .filter(|i| match i {
-                Item::Clause(c) if c.body.is_empty() => seen.insert((c.head.pred.clone(), c.head.args.len())),
-                _ => true,
-            })
-            .collect();
-        let knowledge = Doc { file: knowledge.file, text: knowledge.text, module: Module { items } };
         Ok(PreparedLoad { batch, report, episodes, knowledge })
     }
 
-    /// The knowledge document [`Kb::knowledge`] would read once `batch` is written.
+    /// The stored knowledge read lean (see [`LoadDoc`]), with every clause's stored form.
+    fn knowledge_lean(&self) -> Result<LoadDoc, LoadError> {
+        let text = knowledge_text(&self.storage.scan_prefix(b"k/")?, &self.storage.scan_prefix(b"c/")?, &self.storage.scan_prefix(b"s/")?)?;
+        Ok(LoadDoc::read("store:knowledge", Arc::from(text), Forms::Unchecked)?)
+    }
+
+    /// The knowledge document [`Kb::knowledge`] would read once `batch` is written, read as it
+    /// reads it (the same parse of the same text) but lean: its rules and blocks, and one fact
+    /// of each predicate and arity, all a check of the program needs (see [`LoadDoc`]).
     fn knowledge_after(&self, batch: &Batch) -> Result<Doc, LoadError> {
-        let after = |prefix: &[u8]| -> Result<Vec<(Vec<u8>, Vec<u8>)>, StoreError> {
-            let mut m: BTreeMap<Vec<u8>, Vec<u8>> = self.storage.scan_prefix(prefix)?.into_iter().collect();
+        // stored records and the batch's, borrowed (a large load's chunks are not copied)
+        fn after<'a>(prefix: &[u8], stored: &'a [(Vec<u8>, Vec<u8>)], batch: &'a Batch) -> Vec<(&'a [u8], &'a [u8])> {
+            let mut m: BTreeMap<&[u8], &[u8]> = stored.iter().map(|(k, v)| (k.as_slice(), v.as_slice())).collect();
             for (key, v) in &batch.ops {
                 if key.starts_with(prefix) {
                     match v {
-                        Some(v) => m.insert(key.clone(), v.clone()),
-                        None => m.remove(key),
+                        Some(v) => m.insert(key.as_slice(), v.as_slice()),
+                        None => m.remove(key.as_slice()),
                     };
                 }
             }
-            Ok(m.into_iter().collect())
-        };
-        let text = knowledge_text(&after(b"k/")?, &after(b"c/")?, &after(b"s/")?)?;
-        Ok(Doc::parse("store:knowledge", &text)?)
+            m.into_iter().collect()
+        }
+        let (k, c, s) = (self.storage.scan_prefix(b"k/")?, self.storage.scan_prefix(b"c/")?, self.storage.scan_prefix(b"s/")?);
+        let text = knowledge_text(&after(b"k/", &k, batch), &after(b"c/", &c, batch), &after(b"s/", &s, batch))?;
+        Ok(LoadDoc::read("store:knowledge", Arc::from(text), Forms::Skipped)?.doc)
     }
 
     /// Write a prepared load in one atomic batch and flush.
@@ -488,32 +506,24 @@ pub(crate) fn chunk_seq(key: &[u8]) -> Option<u64> {
 
 /// The knowledge text: each `k/` key's clause on its line, each chunk's clauses, then each
 /// schema record's text.
-fn knowledge_text(k: &[(Vec<u8>, Vec<u8>)], c: &[(Vec<u8>, Vec<u8>)], s: &[(Vec<u8>, Vec<u8>)]) -> Result<String, StoreError> {
+fn knowledge_text<K: AsRef<[u8]>, V: AsRef<[u8]>>(k: &[(K, V)], c: &[(K, V)], s: &[(K, V)]) -> Result<String, StoreError> {
     let mut text = String::new();
     for (key, _) in k {
+        let key = key.as_ref();
         text.push_str(&String::from_utf8_lossy(&key[2..]));
         text.push('\n');
     }
     for (_, v) in c {
-        let rec: ChunkRecord = serde_json::from_slice(v)
+        let rec: ChunkRecord = serde_json::from_slice(v.as_ref())
             .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a knowledge chunk is unreadable: {e}") })?;
         text.push_str(&rec.text);
     }
     for (_, v) in s {
-        let rec: EpisodeRecord = serde_json::from_slice(v)
+        let rec: EpisodeRecord = serde_json::from_slice(v.as_ref())
             .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a schema record is unreadable: {e}") })?;
         text.push_str(&rec.text);
     }
     Ok(text)
-}
-
-/// `text`, the stored form of clause `c` of `d`, must parse back to `c`.
-fn reread_clause(d: &Doc, c: &crate::lang::ast::Clause, text: &str) -> Result<(), LangError> {
-    match crate::lang::parse(text, &d.file) {
-        Ok(m) if m.items.len() == 1 && matches!(&m.items[0], Item::Clause(back) if back == c) => Ok(()),
-        Ok(_) => Err(d.error(c.span, format!("this clause would be stored as `{text}`, which reads back as something else"))),
-        Err(e) => Err(d.error(c.span, format!("this clause would be stored in a form that does not read back: {}", e.message))),
-    }
 }
 
 /// `text`, the stored form of block `b` of `d`, must parse back to `b`.

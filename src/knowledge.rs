@@ -140,6 +140,13 @@ const EPISODE_PREDICATES: &[&str] = &[
     "table",
 ];
 
+/// Whether a reader of top-level knowledge ([`read_episode`], [`check_shapes`]) looks at the
+/// top-level facts of `pred`: the domain parameters and `shape`. The other top-level facts are
+/// knowledge for the rules only.
+pub fn read_at_top_level(pred: &str) -> bool {
+    pred == "shape" || EPISODE_PREDICATES.contains(&pred)
+}
+
 /// Checks that do not need an episode: every block is an episode, top-level clauses with a
 /// known predicate are well formed, shapes are unique and valid.
 pub fn check_doc(doc: &Doc) -> Result<(), LangError> {

@@ -21,6 +21,7 @@ mod plan;
 mod planner;
 mod knowledge;
 mod learn;
+mod load_doc;
 mod markup;
 mod render;
 mod rules;
@@ -38,6 +39,7 @@ pub mod embedded {
 }
 
 pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad, StoredSchema};
+pub use load_doc::LoadDoc;
 pub use knowledge::{check_doc, read_episode, read_pose, Doc, Episode, Src, MAX_LENGTH};
 pub use lang::{LangError, LangErrorKind};
 pub use storage::{Batch, Manifest, MemStorage, SledStorage, Storage, StoreError};
@@ -47,7 +49,7 @@ pub use world::{
 };
 pub use checks::{check_rules, check_solids};
 pub use suggest::did_you_mean;
-pub use api::{library, load_checked, Robbie, RobbieError};
+pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
 pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
 pub use vocab::Library;

@@ -88,7 +88,7 @@ fn exercise(bytes: &[u8]) -> bool {
     let Ok(doc) = Doc::parse("fuzz.robbie", text) else { return false };
     let kb = Kb::in_memory();
     let Ok(prepared) = kb.prepare_load(std::slice::from_ref(&doc), true) else { return false };
-    if robbie::check_rules(&prepared.knowledge, std::slice::from_ref(&doc)).is_err() {
+    if robbie::check_rules(&prepared.knowledge, &[&doc]).is_err() {
         return false;
     }
     if prepared.episodes.iter().any(|(ep, d)| robbie::check_solids(ep, d).is_err()) {

@@ -231,3 +231,26 @@ fn two_thousand_episodes_in_one_file_load_in_seconds_not_minutes() {
     assert!(run.stdout.contains("e1999"), "{}", &run.stdout[..200.min(run.stdout.len())]);
     assert!(started.elapsed() < std::time::Duration::from_secs(20), "took {:?}", started.elapsed());
 }
+
+#[test]
+fn a_file_read_lean_for_a_load_stores_what_the_whole_file_would() {
+    // a load keeps of a file's tree only what its readers look into; the facts it drops must
+    // still be stored, once each and in order, and the kept ones (shapes) still read
+    let mut text = String::from("shape(cube, block(20, 20, 20)).\nbig(?x) :- size(?x, ?n), ?n > 500.\n");
+    for i in 0..3000 {
+        text.push_str(&format!("size(k{i}, {}).\n", i % 1000));
+    }
+    text.push_str("size(k7, 7).\nepisode lean { piece(P, cube). place(P, pose([0, 0, 10])). command(1, open). }\n");
+    let lean = robbie::LoadDoc::parse("lean.robbie", &text).unwrap();
+    assert!(lean.doc.clauses().count() < 10, "the lean tree keeps {} clauses", lean.doc.clauses().count());
+    assert_eq!(lean.forms().count(), 3003);
+    let (a, b) = (robbie::Robbie::in_memory().unwrap(), robbie::Robbie::in_memory().unwrap());
+    let ra = a.load_files(&[lean], false).unwrap();
+    let rb = b.load(&[robbie::Doc::parse("lean.robbie", &text).unwrap()], false).unwrap();
+    assert_eq!(ra, rb);
+    assert_eq!((ra.knowledge_added, ra.knowledge_unchanged, ra.episodes_added.clone()), (3002, 1, vec!["lean".to_string()]));
+    let shown = |r: &robbie::Robbie| robbie::lang::print(&r.kb().knowledge().unwrap().module);
+    assert_eq!(shown(&a), shown(&b));
+    assert!(shown(&a).contains("size(k2999, 999)."));
+    assert_eq!(a.episode("lean").unwrap(), b.episode("lean").unwrap());
+}

@@ -1,21 +1,22 @@
 //! `robbie load` and `robbie facts`: load facts files into the store, all or nothing; list what is stored.
 
-use super::input::{did_you_mean, open_reader, read_doc, with_writer};
+use super::input::{did_you_mean, open_reader, read_load_doc, with_writer};
 use super::CliError;
 use std::path::{Path, PathBuf};
 
 pub fn run_load(store: &Path, files: &[PathBuf], replace: bool, json: bool) -> Result<(), CliError> {
     // read every file before the store is opened (or made): a bad file leaves no store behind
-    let docs = files.iter().map(|f| read_doc(f)).collect::<Result<Vec<_>, _>>()?;
-    if let Some(empty) = docs.iter().find(|d| d.module.items.is_empty()) {
-        return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.file, &empty.text).into());
+    let files = files.iter().map(|f| read_load_doc(f)).collect::<Result<Vec<_>, _>>()?;
+    if let Some(empty) = files.iter().find(|f| f.is_empty()) {
+        return Err(robbie::LangError::meaning(Default::default(), "nothing to load: the file holds no facts, rules or blocks").in_file(&empty.doc.file, &empty.doc.text).into());
     }
     // a new store is made only when the load succeeds
     let report = with_writer(store, |robbie| {
-        let report = super::progress::during(format!("loading {} file(s)", docs.len()), || robbie.load(&docs, replace))?;
+        let report = super::progress::during(format!("loading {} file(s)", files.len()), || robbie.load_files(&files, replace))?;
         robbie.kb().flush()?;
         Ok(report)
     })?;
+    let docs: Vec<&robbie::Doc> = files.iter().map(|f| &f.doc).collect();
     if json {
         super::json::print(serde_json::json!({
             "store": store.display().to_string(),

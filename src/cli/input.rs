@@ -9,7 +9,7 @@
 
 use super::CliError;
 use anyhow::{anyhow, Context};
-use robbie::{Doc, Episode, Robbie};
+use robbie::{Doc, Episode, LoadDoc, Robbie};
 use std::path::Path;
 use std::sync::OnceLock;
 use std::time::Duration;
@@ -101,6 +101,18 @@ pub fn with_writer<T>(dir: &Path, f: impl FnOnce(&Robbie) -> Result<T, CliError>
 /// A facts file (`-`: standard input, named `<stdin>`), parsed; text that is not UTF-8 is a
 /// located error.
 pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
+    let (file, text) = read_text(path)?;
+    Ok(Doc::parse(&file, &text)?)
+}
+
+/// [`read_doc`] for a load: the file read lean ([`LoadDoc`]), so a large one is never held whole.
+pub fn read_load_doc(path: &Path) -> Result<LoadDoc, CliError> {
+    let (file, text) = read_text(path)?;
+    Ok(LoadDoc::parse(&file, &text)?)
+}
+
+/// The file's name as errors show it, and its text (UTF-8, else a located error).
+fn read_text(path: &Path) -> Result<(String, String), CliError> {
     let (bytes, file) = if path.as_os_str() == "-" {
         // read once: a command may parse its input twice (learn loads, then resolves)
         static STDIN: OnceLock<Vec<u8>> = OnceLock::new();
@@ -123,7 +135,7 @@ pub fn read_doc(path: &Path) -> Result<Doc, CliError> {
             return Err(robbie::LangError::syntax(span, robbie::lang::Expected::Text("UTF-8 text".into()), format!("the byte 0x{byte:02x}")).in_file(&file, &shown).into());
         }
     };
-    Ok(Doc::parse(&file, &text)?)
+    Ok((file, text))
 }
 
 /// A facts file (its one episode, or `--episode`), or else a stored episode's name; with

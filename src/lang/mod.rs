@@ -21,6 +21,12 @@ pub fn parse(src: &str, file: &str) -> Result<ast::Module, LangError> {
     parser::parse_module(src).map_err(|e| e.in_file(file, src))
 }
 
+/// [`parse`], item by item: each top-level item goes to `f` as soon as it is parsed (a caller
+/// that keeps few of them never holds the whole tree); the errors are `parse`'s.
+pub fn parse_each(src: &str, file: &str, f: impl FnMut(ast::Item)) -> Result<(), LangError> {
+    parser::parse_items(src, f).map_err(|e| e.in_file(file, src))
+}
+
 /// Parse a single term, such as a goal given on the command line.
 pub fn parse_term(src: &str, what: &str) -> Result<ast::Term, LangError> {
     parser::parse_term(src).map_err(|e| e.in_file(what, src))

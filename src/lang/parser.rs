@@ -21,12 +21,20 @@ use std::collections::VecDeque;
 
 /// Parse a whole source text. Errors are not yet located in a file (see `lang::parse`).
 pub fn parse_module(src: &str) -> Result<Module, LangError> {
-    let mut p = Parser::new(src)?;
     let mut items = Vec::new();
-    while !p.at(&Tok::Eof) {
-        items.push(p.item()?);
-    }
+    parse_items(src, |i| items.push(i))?;
     Ok(Module { items })
+}
+
+/// Parse a whole source text, handing each top-level item to `f` as soon as it is parsed, so
+/// a caller that keeps few of them never holds the whole tree. The errors are
+/// [`parse_module`]'s.
+pub fn parse_items(src: &str, mut f: impl FnMut(Item)) -> Result<(), LangError> {
+    let mut p = Parser::new(src)?;
+    while !p.at(&Tok::Eof) {
+        f(p.item()?);
+    }
+    Ok(())
 }
 
 /// Parse a single term (used for command-line arguments such as `--goal`).
