@@ -1,4 +1,4 @@
-//! Drawings of explanation networks: golden SVGs of two assemblies, needed commands marked, no overlapping boxes, and `robbie explain --svg`.
+//! Drawings of explanation networks: golden SVGs of two assemblies, needed commands marked, no overlapping boxes, width bounded by depth, no edge through a box, fewer crossings than the drawing in rows, and `robbie explain --svg`.
 
 use crate::explain::explain_file;
 use crate::support::*;
@@ -53,7 +53,7 @@ fn command_numbers(svg: &str, class: &str) -> Vec<u32> {
 fn shapes(svg: &str) -> Vec<(f64, f64, f64, f64)> {
     let mut out: Vec<(f64, f64, f64, f64)> = elements(svg, "rect")
         .into_iter()
-        .filter(|r| attr(r, "class") != Some("background"))
+        .filter(|r| !matches!(attr(r, "class"), Some("background" | "card")))
         .map(|r| (num(r, "x"), num(r, "y"), num(r, "x") + num(r, "width"), num(r, "y") + num(r, "height")))
         .collect();
     for e in elements(svg, "ellipse") {
@@ -79,12 +79,16 @@ fn golden_explanation_svgs_of_the_papers_episode_and_the_axle() {
         }
         assert_eq!(groups(&svg, "command needed").len() + groups(&svg, "command not-needed").len(), x.commands.len());
         assert_eq!(groups(&svg, "goal").len(), 1);
-        for el in elements(&svg, "rect").into_iter().chain(elements(&svg, "line")) {
-            for a in ["x", "y", "x1", "y1", "width", "height"] {
+        for el in elements(&svg, "rect").into_iter().chain(elements(&svg, "ellipse")) {
+            for a in ["x", "y", "cx", "cy", "width", "height"] {
                 if let Some(v) = attr(el, a) {
                     assert!(v.split('.').nth(1).is_none_or(|d| d.len() == 1), "{file}: {a}={v} in {el}");
                 }
             }
+        }
+        for p in elements(&svg, "path").into_iter().filter(|p| attr(p, "class").is_some()) {
+            let d = attr(p, "d").unwrap();
+            assert!(d.split(' ').all(|v| v.split('.').nth(1).is_none_or(|d| d.len() == 1)), "{file}: {d}");
         }
         golden(name, &svg);
     }
@@ -98,21 +102,23 @@ fn the_drawing_shows_achievers_parts_and_givens() {
     // static fit of D's shaft in A's socket is given from the start
     assert!(svg.contains(">clear(C)</text>"), "no clear(C) label");
     assert!(svg.contains(">facing(A, socket, up)</text>"));
-    let parts = elements(&svg, "line").into_iter().filter(|l| attr(l, "class") == Some("part-of")).count();
+    let parts = elements(&svg, "path").into_iter().filter(|l| attr(l, "class") == Some("part-of")).count();
     let expected: usize = x.network.instances.iter().map(|i| i.parts.len()).sum();
     assert_eq!(parts, expected);
     let givens: Vec<&str> = groups(&svg, "given");
     assert!(givens.iter().any(|g| g.contains("fit(D, shaft, A, socket, snug)</title>")), "{givens:#?}");
     assert!(givens.iter().any(|g| g.contains("<title>given: clear(A)</title>")));
-    // the goal is the top box, the commands the bottom row
-    let goal_y = num(elements(groups(&svg, "goal")[0], "rect")[0], "y");
-    for r in elements(&svg, "rect").into_iter().filter(|r| attr(r, "class") != Some("background")) {
-        assert!(num(r, "y") >= goal_y);
+    // the goal is the rightmost box, the commands the first column, in order down it
+    let goal_x = num(elements(groups(&svg, "goal")[0], "rect")[0], "x");
+    for r in shapes(&svg) {
+        assert!(r.0 <= goal_x);
     }
-    let command_top = groups(&svg, "command needed").iter().map(|g| num(elements(g, "rect")[0], "y")).fold(f64::INFINITY, f64::min);
+    let commands: Vec<(f64, f64, f64)> = groups(&svg, "command needed").iter().map(|g| elements(g, "rect")[0]).map(|r| (num(r, "x"), num(r, "x") + num(r, "width"), num(r, "y"))).collect();
+    assert!(commands.windows(2).all(|w| w[0].2 < w[1].2), "the commands go down in order");
+    let command_right = commands.iter().map(|c| c.1).fold(0.0, f64::max);
     for g in groups(&svg, "instance task").into_iter().chain(groups(&svg, "instance joint")) {
         let r = elements(g, "rect")[0];
-        assert!(num(r, "y") + num(r, "height") < command_top, "an instance reaches into the command row");
+        assert!(num(r, "x") > command_right, "an instance reaches into the command column");
     }
 }
 
@@ -136,7 +142,7 @@ fn needed_commands_are_marked_and_the_others_are_not() {
         assert!(elements(g, "text").iter().all(|t| attr(t, "font-weight").is_none() && attr(t, "fill") == Some("#888")), "{g}");
     }
     // only needed commands are covered by an instance: every covering line is solid
-    let covers: Vec<&str> = elements(&svg, "line").into_iter().filter(|l| attr(l, "class") == Some("covers")).collect();
+    let covers: Vec<&str> = elements(&svg, "path").into_iter().filter(|l| attr(l, "class") == Some("covers")).collect();
     assert!(covers.len() >= x.needed.len());
     assert!(covers.iter().all(|l| attr(l, "stroke") == Some("#555") && attr(l, "stroke-dasharray").is_none()));
 }
@@ -216,3 +222,152 @@ fn explain_svg_writes_the_drawing_and_refuses_other_files() {
     let names: BTreeSet<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(names, BTreeSet::from(["fig4-explanation.svg".to_string()]));
 }
+
+/// Every edge of an explanation drawing (each `<line>` and `<path>` of its edges group) as a
+/// polyline, cubic curves cut into 16 pieces.
+fn edge_polylines(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    let start = svg.find(r#"<g class="edges""#).expect("an edges group");
+    let group = &svg[start..start + svg[start..].find("</g>").unwrap()];
+    let mut out = Vec::new();
+    for l in elements(group, "line") {
+        out.push(vec![(num(l, "x1"), num(l, "y1")), (num(l, "x2"), num(l, "y2"))]);
+    }
+    for p in elements(group, "path") {
+        let tokens: Vec<&str> = attr(p, "d").unwrap().split(' ').collect();
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        let mut k = 0;
+        let at = |k: usize| -> (f64, f64) { (tokens[k].parse().unwrap(), tokens[k + 1].parse().unwrap()) };
+        while k < tokens.len() {
+            match tokens[k] {
+                "M" | "L" => {
+                    pts.push(at(k + 1));
+                    k += 3;
+                }
+                "C" => {
+                    let (p0, c1, c2, p3) = (*pts.last().unwrap(), at(k + 1), at(k + 3), at(k + 5));
+                    for j in 1..=16 {
+                        let t = j as f64 / 16.0;
+                        let u = 1.0 - t;
+                        let b = |a: f64, b: f64, c: f64, d: f64| u * u * u * a + 3.0 * u * u * t * b + 3.0 * u * t * t * c + t * t * t * d;
+                        pts.push((b(p0.0, c1.0, c2.0, p3.0), b(p0.1, c1.1, c2.1, p3.1)));
+                    }
+                    k += 7;
+                }
+                other => panic!("unexpected path token {other} in {p}"),
+            }
+        }
+        out.push(pts);
+    }
+    out
+}
+
+/// Whether segments a-b and c-d cross at a point inside both (touching ends do not count).
+fn segments_cross(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
+    let cross = |o: (f64, f64), p: (f64, f64), q: (f64, f64)| (p.0 - o.0) * (q.1 - o.1) - (p.1 - o.1) * (q.0 - o.0);
+    let (d1, d2, d3, d4) = (cross(c, d, a), cross(c, d, b), cross(a, b, c), cross(a, b, d));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// How many times two different edges of a drawing cross.
+fn edge_crossings(svg: &str) -> usize {
+    let edges = edge_polylines(svg);
+    let mut n = 0;
+    for (i, e) in edges.iter().enumerate() {
+        for f in &edges[i + 1..] {
+            for s in e.windows(2) {
+                n += f.windows(2).filter(|t| segments_cross(s[0], s[1], t[0], t[1])).count();
+            }
+        }
+    }
+    n
+}
+
+/// Whether segment a-b passes through the inside of rectangle r (left, top, right, bottom).
+fn segment_enters(a: (f64, f64), b: (f64, f64), r: (f64, f64, f64, f64)) -> bool {
+    // Liang-Barsky clipping against the open rectangle
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    for (p, q) in [(-dx, a.0 - r.0), (dx, r.2 - a.0), (-dy, a.1 - r.1), (dy, r.3 - a.1)] {
+        if p == 0.0 {
+            if q <= 0.0 {
+                return false;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    t1 - t0 > 1e-9
+}
+
+/// A plan of more than 50 commands (the planner's plan for a wheel under a stack of eleven
+/// plates), its explanation drawn.
+fn long_plan_svg() -> (usize, String) {
+    let x = explain_file("tests/fixtures/stacked-plan.robbie");
+    (x.commands.len(), explanation_svg(&x))
+}
+
+#[test]
+fn the_drawing_is_as_wide_as_the_explanation_is_deep_not_as_the_episode_is_long() {
+    let (n, long) = long_plan_svg();
+    assert!(n > 50, "the long plan has {n} commands");
+    let width = |svg: &str| num(elements(svg, "svg")[0], "width");
+    let height = |svg: &str| num(elements(svg, "svg")[0], "height");
+    // a column is at most about 40 characters of bold text wide, and there is one per level of
+    // the explanation (commands, three levels of tasks, two of joints, the goal) and a gap
+    // between: 2,200 px, where the drawing in rows was 3,336 px for figure 4 and 8,567 px for
+    // this plan
+    for file in ["facts/paper/fig4.robbie", "facts/paper/fig4-noisy.robbie", "facts/examples/axle.robbie"] {
+        let svg = explanation_svg(&explain_file(file));
+        assert!(width(&svg) <= 2200.0, "{file}: {} px wide", width(&svg));
+    }
+    assert!(width(&long) <= 2200.0, "the long plan: {} px wide", width(&long));
+    let fig4 = explanation_svg(&explain_file("facts/paper/fig4.robbie"));
+    assert!(width(&long) <= width(&fig4) + 1.0, "the long plan is wider ({}) than figure 4 ({})", width(&long), width(&fig4));
+    // the length goes down the page instead: every command has its own line of the first column
+    assert!(height(&long) >= n as f64 * 26.0, "the long plan is only {} px tall", height(&long));
+}
+
+#[test]
+fn no_edge_passes_through_a_box_or_a_pill_and_edges_cross_less_than_in_rows() {
+    let (_, long) = long_plan_svg();
+    // crossings of the earlier drawing in rows (commands along the bottom, 3,336 px wide for
+    // figure 4), counted by `edge_crossings` on its goldens at 503dcc3: figure 4 crossed 92
+    // times (74 edges, 12 of them the short given -> user lines this drawing replaces by the
+    // card), the axle 59 times (51 edges)
+    let before = [("facts/paper/fig4.robbie", 92), ("facts/examples/axle.robbie", 59)];
+    for (file, rows) in before {
+        let svg = explanation_svg(&explain_file(file));
+        let n = edge_crossings(&svg);
+        assert!(n <= rows, "{file}: {n} crossings, the drawing in rows had {rows}");
+    }
+    for (what, svg) in [("fig4", explanation_svg(&explain_file("facts/paper/fig4.robbie"))), ("fig4-noisy", explanation_svg(&explain_file("facts/paper/fig4-noisy.robbie"))), ("axle", explanation_svg(&explain_file("facts/examples/axle.robbie"))), ("long plan", long)] {
+        let boxes = shapes(&svg);
+        let edges = edge_polylines(&svg);
+        assert!(edges.len() > 20, "{what}: only {} edges", edges.len());
+        for e in &edges {
+            for s in e.windows(2) {
+                for b in &boxes {
+                    // a box's own edges end on its side: look inside it, half a pixel in
+                    let inner = (b.0 + 0.5, b.1 + 0.5, b.2 - 0.5, b.3 - 0.5);
+                    assert!(!segment_enters(s[0], s[1], inner), "{what}: an edge runs from {:?} to {:?} through the box {b:?}", s[0], s[1]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_crossing_counter_counts_crossings() {
+    // the helpers the layout tests rest on: two crossing lines, two that touch, a box entered
+    let svg = r#"<g class="edges"><line x1="0" y1="0" x2="10" y2="10"/><line x1="0" y1="10" x2="10" y2="0"/><path d="M 10 10 L 20 10"/></g>"#;
+    assert_eq!(edge_crossings(svg), 1);
+    assert!(segment_enters((0.0, 5.0), (10.0, 5.0), (4.0, 4.0, 6.0, 6.0)));
+    assert!(!segment_enters((0.0, 0.0), (10.0, 0.0), (4.0, 4.0, 6.0, 6.0)));
+    assert!(!segment_enters((0.0, 5.0), (4.0, 5.0), (4.0, 4.0, 6.0, 6.0)), "ending on a side is not entering");
+}
+
