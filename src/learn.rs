@@ -322,6 +322,7 @@ impl<'a> Ebg<'a> {
         let mains: Vec<usize> = (0..self.achievers.len()).filter(|&i| self.achievers[i].for_joint).collect();
         let time = self.time_vars();
         let roles = self.roles(&goal, &mains, &time);
+        self.merge_sizes();
         let mut kept = self.operational(&roles, &time);
         self.distinct(&roles, &mut kept);
         let names = self.canonical_names(concept, &goal, &roles, &kept);
@@ -385,6 +386,36 @@ impl<'a> Ebg<'a> {
         roles
     }
 
+    /// A feature has one size: two conditions giving the same feature's size (`shaft_length(?p,
+    /// ?s, ?n1)` from a learned unit's rule and `shaft_length(?p, ?s, ?n4)` from the
+    /// insertion's) name one number, so the comparisons on it are one condition, not two.
+    fn merge_sizes(&mut self) {
+        let sized = |a: &Atom| {
+            relations::relation(&a.pred).is_some_and(|r| {
+                r.kind == RelKind::Static && r.args.last() == Some(&Arg::Number) && r.args[..r.args.len() - 1].iter().all(|k| matches!(k, Arg::Piece | Arg::Feature))
+            })
+        };
+        let atoms: Vec<Atom> = self
+            .constraints
+            .iter()
+            .filter_map(|l| match l {
+                Literal::Pos(a) if sized(a) => Some(Atom::new(a.pred.clone(), a.args.iter().map(|t| self.resolve(t)).collect())),
+                _ => None,
+            })
+            .collect();
+        for (i, a) in atoms.iter().enumerate() {
+            for b in &atoms[i + 1..] {
+                let n = a.args.len();
+                if a.pred == b.pred && n == b.args.len() && a.args[..n - 1] == b.args[..n - 1] {
+                    let (x, y) = (self.resolve(&a.args[n - 1]), self.resolve(&b.args[n - 1]));
+                    if matches!((&x, &y), (Term::Var(..), Term::Var(..))) {
+                        self.unify(&y, &x);
+                    }
+                }
+            }
+        }
+    }
+
     /// The operational conditions: static facts and comparisons over the roles (and the numbers
     /// the static facts give them), nothing about time.
     fn operational(&self, roles: &[String], time: &BTreeSet<String>) -> Vec<Literal> {
@@ -445,7 +476,10 @@ impl<'a> Ebg<'a> {
                 kept.push(l);
             }
         }
-        // a domain parameter just before the first condition that compares with it
+        // a domain parameter only where a condition compares with it, just before the first
+        let is_param = |l: &Literal| matches!(l, Literal::Pos(a) if self.lib.is_knowledge_fact(&a.pred));
+        let all = kept.clone();
+        kept.retain(|l| !is_param(l) || literal_vars(l).iter().any(|v| all.iter().any(|o| !is_param(o) && literal_vars(o).contains(v))));
         let params: Vec<usize> = (0..kept.len()).filter(|&i| matches!(&kept[i], Literal::Pos(a) if self.lib.is_knowledge_fact(&a.pred))).collect();
         for i in params.into_iter().rev() {
             let vs = literal_vars(&kept[i]);

@@ -146,3 +146,62 @@ fn a_demonstration_with_rotate_and_translates_is_explained_and_learned_alike() {
     assert!(l.steps.iter().any(|s| s.contains("OrientFeatureUp(?a, ?f3)")), "{:#?}", l.steps);
     assert!(l.steps.last().unwrap().contains("InsertMove (translate)"));
 }
+
+/// Number (BAGGER's generalization to N, as the paper's library builds on learned units): a
+/// demonstration that builds two wheel-and-peg assemblies is explained with the schema learned
+/// from the paper's episode twice, and teaches a schema whose two steps are that unit with
+/// distinct roles; that schema plans a fresh two-assembly world of other names and sizes, the
+/// plan replays to the goal, and it is no longer than the two assemblies planned one after
+/// the other with the unit.
+#[test]
+fn a_two_assembly_demonstration_teaches_a_schema_of_learned_units_that_plans_a_fresh_world() {
+    use robbie::lang::ast::Atom;
+    let kb = memory_store(&["facts/paper/fig4.robbie", "facts/examples/twin-rotors.robbie", "facts/worlds/twin-fresh.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    let unit = generalize(&x, &lib).unwrap();
+    kb.store_learned(&unit).unwrap();
+    let lib = library(&kb);
+    let demo = kb.episode("twin_rotors").unwrap().unwrap();
+    let x = robbie::explain(&demo, &lib, robbie::ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    let units = x.network.instances.iter().filter(|i| i.schema.0 == unit.schema.id.0).count();
+    assert_eq!(units, 2, "{}", x.to_text());
+    let twin = generalize(&x, &lib).unwrap();
+    assert_eq!(twin.schema.id.0, "MakeTwinRotors");
+    // two steps, both the learned unit, with no role in common
+    assert_eq!(twin.schema.steps.len(), 2, "{}", twin.text);
+    assert!(twin.schema.steps.iter().all(|s| s.pred == unit.schema.id.0), "{}", twin.text);
+    let roles_of = |a: &Atom| -> std::collections::BTreeSet<String> { a.args.iter().map(|t| t.to_string()).collect() };
+    assert!(roles_of(&twin.schema.steps[0]).is_disjoint(&roles_of(&twin.schema.steps[1])), "{}", twin.text);
+    // the two pegs are said to be distinct, and each unit's travel bound is kept, once
+    let peg = |k: usize| twin.schema.steps[k].args[2].to_string();
+    assert!(twin.constraints.iter().any(|c| *c == format!("{} != {}", peg(0), peg(1)) || *c == format!("{} != {}", peg(1), peg(0))), "{:#?}", twin.constraints);
+    assert_eq!(twin.constraints.iter().filter(|c| c.starts_with("revolute_max_travel(")).count(), 2, "{:#?}", twin.constraints);
+    assert_eq!(twin.constraints.iter().filter(|c| c.starts_with("shaft_length(")).count(), 2, "one per peg: {:#?}", twin.constraints);
+    kb.store_learned(&twin).unwrap();
+    let lib = library(&kb);
+    // a fresh world: the goal index gives the new schema
+    let ep = kb.episode("twin_fresh").unwrap().unwrap();
+    let goal = ep.goal.clone().unwrap();
+    assert_eq!(kb.schemata_for_goal(&goal.pred).unwrap(), vec!["MakeTwinRotors"]);
+    let p = robbie::plan(&ep.world, &goal, &lib, &[lib.schema("MakeTwinRotors").unwrap()], robbie::Budget::default());
+    assert_eq!(p.stop, robbie::StopReason::Verified, "{p:#?}");
+    assert_eq!(p.schema.as_deref(), Some("MakeTwinRotors"));
+    let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map(|s| s.facts.clone()).unwrap();
+    assert!(robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, &last, &goal).unwrap());
+    // no longer than each assembly planned with the unit from the start, one after the other
+    let alone: usize = [(0, 1), (2, 3)]
+        .iter()
+        .map(|&(a, c)| {
+            let g = Atom::new("WheelAndPegAssembly", vec![goal.args[a].clone(), goal.args[c].clone()]);
+            let q = robbie::plan(&ep.world, &g, &lib, &[lib.schema(&unit.schema.id.0).unwrap()], robbie::Budget::default());
+            assert_eq!(q.stop, robbie::StopReason::Verified, "{g}: {q:#?}");
+            q.commands.len()
+        })
+        .sum();
+    assert!(p.commands.len() <= alone, "{} commands against {alone} one after the other", p.commands.len());
+}
