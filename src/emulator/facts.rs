@@ -128,12 +128,13 @@ pub(super) fn state_facts(emu: &Emulator, t: u32) -> Vec<Atom> {
         Some(p) => fact(HOLDING, vec![sym(emu.name(p))]),
         None => fact(EMPTY, vec![]),
     }
+    let boxes = model.aabb_pieces(poses);
     for i in 0..poses.len() {
         let p = PieceId(i as u32);
         if Some(p) == emu.holding() {
             continue;
         }
-        for s in model.support_piece_pieces(p, poses) {
+        for s in model.support_piece_pieces_boxed(p, poses, &boxes) {
             let support = match s {
                 Obstacle::Table => "table",
                 Obstacle::Piece(q) => emu.name(q),

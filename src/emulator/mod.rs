@@ -66,8 +66,9 @@ pub use stability::{check_start, StartError, Unstable};
 /// The emulated arm and workspace.
 #[derive(Clone, Debug)]
 pub struct Emulator {
-    model: Model,
-    names: Vec<String>,
+    /// Shared by every clone: the solid model and the names never change.
+    model: std::sync::Arc<Model>,
+    names: std::sync::Arc<[String]>,
     poses: Vec<Pose>,
     hotspot: Pose,
     open: bool,
@@ -284,7 +285,7 @@ impl Emulator {
     pub fn new(world: &World) -> Result<Emulator, SolidError> {
         let model = Model::build(world)?;
         let mut emu = Emulator {
-            model,
+            model: std::sync::Arc::new(model),
             names: world.pieces.iter().map(|p| p.name.clone()).collect(),
             poses: world.placements.clone(),
             hotspot: world.start.hotspot,

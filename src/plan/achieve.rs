@@ -77,6 +77,12 @@ pub enum GenError {
 /// Run the generator `call` (`name(arg, ..)`, every argument bound) from the emulator's state:
 /// the commands that make its certified fluents true, verified on a copy of the emulator.
 pub fn generate(ops: &Operators, emu: &Emulator, world: &World, call: &Term) -> Result<Vec<Command>, GenError> {
+    generate_run(ops, emu, world, call).map(|r| r.0)
+}
+
+/// [`generate`], with the emulator after the commands (the copy they were verified on), so
+/// that a caller need not run them again.
+pub fn generate_run(ops: &Operators, emu: &Emulator, world: &World, call: &Term) -> Result<(Vec<Command>, Emulator), GenError> {
     let (name, args): (&str, &[Term]) = match call {
         Term::Compound(f, a, _) => (f.as_str(), a.as_slice()),
         Term::Sym(f, _) => (f.as_str(), &[]),
@@ -95,22 +101,22 @@ pub fn generate(ops: &Operators, emu: &Emulator, world: &World, call: &Term) -> 
             Arg::Feature => feats.push(v.as_str()),
         }
     }
-    let cmds = match name {
-        "orient_feature_up" => ops.orient_feature_up(emu, pieces[0], feats[0])?,
-        "move_aside" => ops.move_aside(emu, pieces[0])?,
-        "place_on" => ops.place_on(emu, pieces[0], pieces[1])?,
-        "stack_aligned" => ops.stack_aligned(emu, pieces[0], feats[0], pieces[1], feats[1])?,
-        "insert" => ops.insert(emu, pieces[0], feats[0], pieces[1], feats[1])?,
+    let run = match name {
+        "orient_feature_up" => ops.orient_feature_up_run(emu, pieces[0], feats[0])?,
+        "move_aside" => ops.move_aside_run(emu, pieces[0])?,
+        "place_on" => ops.place_on_run(emu, pieces[0], pieces[1])?,
+        "stack_aligned" => ops.stack_aligned_run(emu, pieces[0], feats[0], pieces[1], feats[1])?,
+        "insert" => ops.insert_through_run(emu, pieces[0], feats[0], &[(pieces[1], feats[1])])?,
         "insert_through" => {
             // the top-most piece first along the axis
             let mut holes = vec![(pieces[1], feats[1]), (pieces[2], feats[2])];
             let z = |id: PieceId| emu.pose(id).map(|p| p.translation.vector.z).unwrap_or(0.0);
             holes.sort_by(|x, y| z(y.0).total_cmp(&z(x.0)));
-            ops.insert_through(emu, pieces[0], feats[0], &holes)?
+            ops.insert_through_run(emu, pieces[0], feats[0], &holes)?
         }
         _ => return Err(GenError::Unknown(name.to_string())),
     };
-    Ok(cmds)
+    Ok(run)
 }
 
 /// Every operator application that succeeds in this state: move a piece resting on another

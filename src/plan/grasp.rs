@@ -7,7 +7,7 @@ use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use super::space::turn_between;
 
 use super::space::{footprint_piece, top_piece};
-use super::{run_commands, Operators, PlanFailure};
+use super::{run_commands, run_rest, Operators, PlanFailure, Run};
 use crate::emulator::Emulator;
 use crate::solid::{facing_frame, Facing, Obstacle};
 use crate::world::{Command, PieceId, Pose};
@@ -32,18 +32,12 @@ impl Operators<'_> {
     /// is taken. Fails when something rests on `p`, when it is wider than the opening in
     /// every tried direction, when no grasp holds, or when the gripper holds another piece.
     pub fn pick(&self, emu: &Emulator, p: PieceId) -> Result<Vec<Command>, PlanFailure> {
-        self.pick_closing(emu, p, None)
+        self.pick_at(emu, p, None, None).map(|r| r.0)
     }
 
-    /// [`Operators::pick`] preferring the horizontal closing axis `prefer` (a turn axis), when
-    /// the piece fits the opening along it.
-    pub(crate) fn pick_closing(
-        &self,
-        emu: &Emulator,
-        p: PieceId,
-        prefer: Option<&Vector3<f64>>,
-    ) -> Result<Vec<Command>, PlanFailure> {
-        self.pick_at(emu, p, prefer, None)
+    /// [`Operators::pick`], with the emulator after its commands.
+    pub(crate) fn pick_run(&self, emu: &Emulator, p: PieceId) -> Result<Run, PlanFailure> {
+        self.pick_at(emu, p, None, None)
     }
 
     /// Checks shared by every pick: `Some(empty)` when `p` is already held.
@@ -62,7 +56,7 @@ impl Operators<'_> {
     }
 
     /// Run `[Open,] MoveTo(hotspot), Close`; the commands when the gripper then holds `p`.
-    fn try_grasp(&self, emu: &Emulator, p: PieceId, hotspot: Pose) -> Result<Vec<Command>, PlanFailure> {
+    fn try_grasp(&self, emu: &Emulator, p: PieceId, hotspot: Pose) -> Result<Run, PlanFailure> {
         let mut cmds = Vec::new();
         if !emu.is_open() {
             cmds.push(Command::Open);
@@ -74,19 +68,21 @@ impl Operators<'_> {
         if sim.holding() != Some(p) {
             return Err(PlanFailure::NotAchieved { fluent: format!("holding({})", emu.name(p)) });
         }
-        Ok(cmds)
+        Ok((cmds, sim))
     }
 
-    /// [`Operators::pick_closing`] at the grasp point `at` (default [`Operators::grasp_point`]).
+    /// [`Operators::pick`] preferring the horizontal closing axis `prefer` (a turn axis, when
+    /// the piece fits the opening along it), at the grasp point `at` (default
+    /// [`Operators::grasp_point`]); with the emulator after the commands.
     pub(crate) fn pick_at(
         &self,
         emu: &Emulator,
         p: PieceId,
         prefer: Option<&Vector3<f64>>,
         at: Option<Point3<f64>>,
-    ) -> Result<Vec<Command>, PlanFailure> {
+    ) -> Result<Run, PlanFailure> {
         if let Some(done) = self.pick_ready(emu, p)? {
-            return Ok(done);
+            return Ok((done, emu.clone()));
         }
         let (name, g) = self.named_grasp_point(emu, p, at)?;
         let mut first_err = None;
@@ -114,9 +110,9 @@ impl Operators<'_> {
     /// Grasp `p` from the side: the approach horizontal along `k` (either way), closing along
     /// the horizontal `k x z`, the hotspot at the grasp point `at` (default
     /// [`Operators::grasp_point`]). Verified like [`Operators::pick`].
-    pub(crate) fn pick_side(&self, emu: &Emulator, p: PieceId, k: &Vector3<f64>, at: Option<Point3<f64>>) -> Result<Vec<Command>, PlanFailure> {
+    pub(crate) fn pick_side(&self, emu: &Emulator, p: PieceId, k: &Vector3<f64>, at: Option<Point3<f64>>) -> Result<Run, PlanFailure> {
         if let Some(done) = self.pick_ready(emu, p)? {
-            return Ok(done);
+            return Ok((done, emu.clone()));
         }
         let (name, g) = self.named_grasp_point(emu, p, at)?;
         let k = Vector3::new(k.x, k.y, 0.0);
@@ -153,16 +149,10 @@ impl Operators<'_> {
         to: &Vector3<f64>,
         at: Option<Point3<f64>>,
     ) -> Result<(Vec<Command>, Emulator, UnitQuaternion<f64>), PlanFailure> {
-        let after = |cmds: &[Command]| -> Result<Emulator, PlanFailure> {
-            let mut sim = emu.clone();
-            run_commands(&mut sim, cmds, None)?;
-            Ok(sim)
-        };
         let turn = UnitQuaternion::rotation_between(from, to);
         let angle = turn.map(|t| t.angle()).unwrap_or(std::f64::consts::PI);
         if angle < 1e-9 || emu.holding() == Some(p) {
-            let cmds = self.pick_at(emu, p, None, at)?;
-            let sim = after(&cmds)?;
+            let (cmds, sim) = self.pick_at(emu, p, None, at)?;
             let pending = turn_between(from, to, &Unit::new_normalize(sim.hotspot().rotation * Vector3::x()));
             return Ok((cmds, sim, pending));
         }
@@ -170,8 +160,7 @@ impl Operators<'_> {
         if let Some(t) = turn.filter(|_| angle <= std::f64::consts::FRAC_PI_2 + 1e-9) {
             if let Some(axis) = t.axis() {
                 match self.pick_at(emu, p, Some(&axis.into_inner()), at) {
-                    Ok(cmds) => {
-                        let sim = after(&cmds)?;
+                    Ok((cmds, sim)) => {
                         let x = sim.hotspot().rotation * Vector3::x();
                         if x.cross(&axis).norm() < 1e-6 && !crate::emulator::approach_up(&(t * sim.hotspot())) {
                             return Ok((cmds, sim, t));
@@ -190,23 +179,23 @@ impl Operators<'_> {
             }
         };
         for k in axes {
-            let mut cmds = match self.pick_side(emu, p, &k, at) {
-                Ok(c) => c,
+            let (mut cmds, sim) = match self.pick_side(emu, p, &k, at) {
+                Ok(r) => r,
                 Err(e) => {
                     first_err.get_or_insert(e);
                     continue;
                 }
             };
-            let sim = after(&cmds)?;
             let q = UnitQuaternion::rotation_between(from, to)
                 .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Unit::new_normalize(k), std::f64::consts::PI));
             let (axis, ang) = q.axis_angle().map(|(a, g)| (a, g)).unwrap_or((Unit::new_normalize(k), 0.0));
             let lift = self.roll_lift(&sim, p, &axis);
+            let picked = cmds.len();
             if lift > 0.0 {
                 cmds.push(Command::Translate { dir: Vector3::z_axis(), distance: lift });
             }
             cmds.push(Command::Rotate { axis, degrees: ang.to_degrees() });
-            match after(&cmds) {
+            match run_rest(sim, &cmds, picked, None) {
                 Ok(sim) => return Ok((cmds, sim, UnitQuaternion::identity())),
                 Err(e) => {
                     first_err.get_or_insert(e);

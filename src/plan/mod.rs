@@ -36,7 +36,7 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
-pub use achieve::{applications, fluents, generate, Arg, GenError, GENERATORS};
+pub use achieve::{applications, fluents, generate, generate_run, Arg, GenError, GENERATORS};
 pub use space::Footprint;
 
 /// Numeric margins of the operators (mm, degrees). They are clearances that make a motion
@@ -105,11 +105,14 @@ pub enum PlanFailure {
 pub struct Operators<'w> {
     pub world: &'w World,
     pub config: PlanConfig,
+    /// The free-spot search's grid offsets in the order tried, for the reach they were made
+    /// for (they depend only on the table and the grid step).
+    grid: std::cell::RefCell<Option<(i64, std::rc::Rc<[(i64, i64)]>)>>,
 }
 
 impl<'w> Operators<'w> {
     pub fn new(world: &'w World) -> Operators<'w> {
-        Operators { world, config: PlanConfig::default() }
+        Operators { world, config: PlanConfig::default(), grid: Default::default() }
     }
 
     pub(crate) fn name(&self, emu: &Emulator, p: PieceId) -> Result<String, PlanFailure> {
@@ -137,6 +140,21 @@ pub fn run_commands(emu: &mut Emulator, commands: &[Command], stop_ok: Option<us
         out.push(report.outcome);
     }
     Ok(out)
+}
+
+/// An operator's commands with the emulator after them (run from the state it was given).
+pub(crate) type Run = (Vec<Command>, Emulator);
+
+/// `sim`, the emulator after `commands[..from]`, after the rest of `commands` (each `Done`,
+/// except `stop_ok`, an index into `commands`, which may stop at contact); a failure is
+/// numbered as in `commands`.
+pub(crate) fn run_rest(mut sim: Emulator, commands: &[Command], from: usize, stop_ok: Option<usize>) -> Result<Emulator, PlanFailure> {
+    let rest = commands.get(from..).unwrap_or_default();
+    match run_commands(&mut sim, rest, stop_ok.and_then(|i| i.checked_sub(from))) {
+        Ok(_) => Ok(sim),
+        Err(PlanFailure::Failed { index, command, outcome }) => Err(PlanFailure::Failed { index: index + from, command, outcome }),
+        Err(e) => Err(e),
+    }
 }
 
 /// A command as the facts language writes it, numbers rounded to 1e-6:

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::space::{extent_piece_dir, footprint_piece};
-use super::{require, run_commands, Operators, PlanFailure};
+use super::{require, run_commands, run_rest, Operators, PlanFailure, Run};
 use crate::emulator::{Blocker, Emulator, Outcome};
 use crate::solid::{coaxial_axis_axis, Hole, HoleKind, Obstacle};
 use crate::world::{Command, PieceId, Pose};
@@ -30,6 +30,11 @@ impl Operators<'_> {
     /// it `drop` above `target`, then `Open` (it settles onto what is below). Verified: the
     /// piece ends within the align tolerances of `target`.
     pub fn place_at(&self, emu: &Emulator, p: PieceId, target: &Pose) -> Result<Vec<Command>, PlanFailure> {
+        self.place_at_run(emu, p, target).map(|r| r.0)
+    }
+
+    /// [`Operators::place_at`], with the emulator after its commands.
+    pub(crate) fn place_at_run(&self, emu: &Emulator, p: PieceId, target: &Pose) -> Result<Run, PlanFailure> {
         let name = self.name(emu, p)?;
         if emu.holding() != Some(p) {
             return Err(PlanFailure::NotHeld { piece: name });
@@ -46,13 +51,18 @@ impl Operators<'_> {
             let t = crate::emulator::pose_term(target);
             return Err(PlanFailure::NotAchieved { fluent: format!("pose({name}, {t})") });
         }
-        Ok(cmds)
+        Ok((cmds, sim))
     }
 
     /// Pick `p` and put it on the table at the nearest free spot away from where it is, in one
     /// `MoveTo` (the learned schema's MoveAside). Verified: `on(p, table)` and nothing rests on
     /// the pieces `p` rested on.
     pub fn move_aside(&self, emu: &Emulator, p: PieceId) -> Result<Vec<Command>, PlanFailure> {
+        self.move_aside_run(emu, p).map(|r| r.0)
+    }
+
+    /// [`Operators::move_aside`], with the emulator after its commands.
+    pub(crate) fn move_aside_run(&self, emu: &Emulator, p: PieceId) -> Result<Run, PlanFailure> {
         let name = self.name(emu, p)?;
         let below: Vec<PieceId> = emu
             .model()
@@ -63,15 +73,14 @@ impl Operators<'_> {
                 Obstacle::Table => None,
             })
             .collect();
-        let mut cmds = self.pick(emu, p)?;
-        let sim = self.after(emu, &cmds)?;
+        let (mut cmds, sim) = self.pick_run(emu, p)?;
         let here: Vec<_> = emu.pose(p).and_then(|pose| footprint_piece(emu.model(), p, pose)).into_iter().collect();
         let rot = sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
-        match self.place_somewhere(&sim, p, rot, &here) {
-            Ok(c) => {
+        let end = match self.place_somewhere_run(&sim, p, rot, &here) {
+            Ok((c, end)) => {
                 cmds.extend(c);
-                let end = self.after(emu, &cmds)?;
                 require(&end, &[("on", &[&name, "table"])])?;
+                end
             }
             // the table is full: onto the top of a clear piece it does not rest on
             Err(first) => {
@@ -80,39 +89,45 @@ impl Operators<'_> {
                     if q == p || below.contains(&q) || !self.resting_on(&sim, q).is_empty() {
                         continue;
                     }
-                    if let Ok(c) = self.put_on_top(&sim, p, q) {
-                        placed = Some(c);
+                    if let Ok(r) = self.put_on_top(&sim, p, q) {
+                        placed = Some(r);
                         break;
                     }
                 }
-                cmds.extend(placed.ok_or(first)?);
+                let (c, end) = placed.ok_or(first)?;
+                cmds.extend(c);
+                end
             }
-        }
-        let end = self.after(emu, &cmds)?;
+        };
         for q in below {
             if !self.resting_on(&end, q).is_empty() {
                 return Err(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
             }
         }
-        Ok(cmds)
+        Ok((cmds, end))
     }
 
     /// Pick `p` and put it down on the top of `q`, centred over q in plan view, turned as it
     /// is held (the Stack schema). Verified: `on(p, q)`. `Covered` when something rests on q.
     pub fn place_on(&self, emu: &Emulator, p: PieceId, q: PieceId) -> Result<Vec<Command>, PlanFailure> {
+        self.place_on_run(emu, p, q).map(|r| r.0)
+    }
+
+    /// [`Operators::place_on`], with the emulator after its commands.
+    pub(crate) fn place_on_run(&self, emu: &Emulator, p: PieceId, q: PieceId) -> Result<Run, PlanFailure> {
         let qn = self.name(emu, q)?;
         let on_q = self.resting_on(emu, q);
         if !on_q.is_empty() {
             return Err(PlanFailure::Covered { piece: qn, by: on_q });
         }
-        let mut cmds = self.pick(emu, p)?;
-        let sim = self.after(emu, &cmds)?;
-        cmds.extend(self.put_on_top(&sim, p, q)?);
-        Ok(cmds)
+        let (mut cmds, sim) = self.pick_run(emu, p)?;
+        let (c, end) = self.put_on_top(&sim, p, q)?;
+        cmds.extend(c);
+        Ok((cmds, end))
     }
 
     /// Put the held piece `p` down on the top of `q`, centred over it: verified `on(p, q)`.
-    fn put_on_top(&self, sim: &Emulator, p: PieceId, q: PieceId) -> Result<Vec<Command>, PlanFailure> {
+    fn put_on_top(&self, sim: &Emulator, p: PieceId, q: PieceId) -> Result<Run, PlanFailure> {
         let (pn, qn) = (self.name(sim, p)?, self.name(sim, q)?);
         let model = sim.model();
         let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
@@ -122,10 +137,9 @@ impl Operators<'_> {
         let (px, py) = footprint_piece(model, p, &ppose).ok_or_else(no_spot)?.centre();
         let above = Translation3::new(qx - px, qy - py, 0.0) * ppose;
         let rest = self.rest_pose(sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
-        let cmds = self.place_at(sim, p, &rest)?;
-        let end = self.after(sim, &cmds)?;
+        let (cmds, end) = self.place_at_run(sim, p, &rest)?;
         require(&end, &[("on", &[&pn, &qn])])?;
-        Ok(cmds)
+        Ok((cmds, end))
     }
 
     /// Pick `p`, turn it so that `feature` (a hole's opening, a flat surface's normal or a
@@ -137,6 +151,11 @@ impl Operators<'_> {
     /// approach, so the gripper never comes from below. Nothing to do when it already faces up
     /// on its own. Verified: `facing(p, feature, up)`.
     pub fn orient_feature_up(&self, emu: &Emulator, p: PieceId, feature: &str) -> Result<Vec<Command>, PlanFailure> {
+        self.orient_feature_up_run(emu, p, feature).map(|r| r.0)
+    }
+
+    /// [`Operators::orient_feature_up`], with the emulator after its commands.
+    pub(crate) fn orient_feature_up_run(&self, emu: &Emulator, p: PieceId, feature: &str) -> Result<Run, PlanFailure> {
         let name = self.name(emu, p)?;
         let pose = *emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
         let unknown = || PlanFailure::UnknownFeature { piece: name.clone(), feature: feature.to_string() };
@@ -155,15 +174,15 @@ impl Operators<'_> {
             dir = -dir;
         }
         if emu.holding() != Some(p) && require(emu, &[("facing", &[&name, feature, "up"])]).is_ok() {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), emu.clone()));
         }
         let up = Vector3::z();
         let (mut cmds, sim, pending) = self.pick_turned(emu, p, &dir, &up, None)?;
         let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
-        cmds.extend(self.place_somewhere(&sim, p, pending * cur.rotation, &[])?);
-        let end = self.after(emu, &cmds)?;
+        let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
+        cmds.extend(c);
         require(&end, &[("facing", &[&name, feature, "up"])])?;
-        Ok(cmds)
+        Ok((cmds, end))
     }
 
     /// Pick `p` and put it resting on `q` with hole `hp` of `p` on the axis of hole `hq` of
@@ -171,6 +190,11 @@ impl Operators<'_> {
     /// vertical, moved so that the axis lines coincide, and lowered onto the highest support
     /// below. Verified: `on(p, q)` and `coaxial(p, hp, q, hq)`.
     pub fn stack_aligned(&self, emu: &Emulator, p: PieceId, hp: &str, q: PieceId, hq: &str) -> Result<Vec<Command>, PlanFailure> {
+        self.stack_aligned_run(emu, p, hp, q, hq).map(|r| r.0)
+    }
+
+    /// [`Operators::stack_aligned`], with the emulator after its commands.
+    pub(crate) fn stack_aligned_run(&self, emu: &Emulator, p: PieceId, hp: &str, q: PieceId, hq: &str) -> Result<Run, PlanFailure> {
         let (pn, qn) = (self.name(emu, p)?, self.name(emu, q)?);
         let (ph, qh) = (self.hole(emu, p, hp)?, self.hole(emu, q, hq)?);
         let (ppose, qpose) = (*emu.pose(p).ok_or(PlanFailure::UnknownPiece(p))?, *emu.pose(q).ok_or(PlanFailure::UnknownPiece(q))?);
@@ -191,15 +215,20 @@ impl Operators<'_> {
         let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
         let above = Pose::from_parts(Translation3::from(t), rot);
         let rest = self.rest_pose(&sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
-        cmds.extend(self.place_at(&sim, p, &rest)?);
-        let end = self.after(emu, &cmds)?;
+        let (c, end) = self.place_at_run(&sim, p, &rest)?;
+        cmds.extend(c);
         require(&end, &[("on", &[&pn, &qn]), ("coaxial", &[&pn, hp, &qn, hq])])?;
-        Ok(cmds)
+        Ok((cmds, end))
     }
 
     /// [`Operators::insert_through`] with one hole.
     pub fn insert(&self, emu: &Emulator, peg: PieceId, shaft: &str, q: PieceId, hole: &str) -> Result<Vec<Command>, PlanFailure> {
         self.insert_through(emu, peg, shaft, &[(q, hole)])
+    }
+
+    /// [`Operators::insert_through`], with the emulator after its commands.
+    pub(crate) fn insert_through_run(&self, emu: &Emulator, peg: PieceId, shaft: &str, holes: &[(PieceId, &str)]) -> Result<Run, PlanFailure> {
+        self.insert_through_at(emu, peg, shaft, holes)
     }
 
     /// Pick `peg` (by its top-most part), turn it so that `shaft`'s tip points down the axis
@@ -210,6 +239,10 @@ impl Operators<'_> {
     /// holes, the clearance (hole radius - shaft radius). Verified: `inserted(peg, shaft, q,
     /// h, _)` for every hole.
     pub fn insert_through(&self, emu: &Emulator, peg: PieceId, shaft: &str, holes: &[(PieceId, &str)]) -> Result<Vec<Command>, PlanFailure> {
+        self.insert_through_at(emu, peg, shaft, holes).map(|r| r.0)
+    }
+
+    fn insert_through_at(&self, emu: &Emulator, peg: PieceId, shaft: &str, holes: &[(PieceId, &str)]) -> Result<Run, PlanFailure> {
         let pname = self.name(emu, peg)?;
         let s = emu
             .model()
@@ -284,7 +317,7 @@ impl Operators<'_> {
         u: &Vector3<f64>,
         at: Option<Point3<f64>>,
         pname: &str,
-    ) -> Result<Vec<Command>, PlanFailure> {
+    ) -> Result<Run, PlanFailure> {
         let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
             return Err(PlanFailure::NoGraspPoint { piece: pname.to_string() });
         };
@@ -327,14 +360,17 @@ impl Operators<'_> {
                 });
             }
         }
+        let picked = cmds.len();
+        if !matches!(report.outcome, Outcome::Done | Outcome::StoppedAtContact { .. }) {
+            return Err(PlanFailure::Failed { index: picked + 2, command: super::command_text(&moves[1]), outcome: report.to_string() });
+        }
         cmds.extend(moves);
-        let stop = cmds.len() - 2;
-        let mut end = emu.clone();
-        run_commands(&mut end, &cmds, Some(stop))?;
+        // the guarded translate has run on `run`: the open remains
+        let end = run_rest(run, &cmds, picked + 2, None)?;
         let names: Vec<[&str; 4]> = frames.iter().map(|(q, h, _)| [pname, shaft, end.name(*q), h.name.as_str()]).collect();
         let fluents: Vec<(&str, &[&str])> = names.iter().map(|n| ("inserted", &n[..])).collect();
         require(&end, &fluents)?;
-        Ok(cmds)
+        Ok((cmds, end))
     }
 
     /// Hole `name` of piece `q`.
@@ -345,10 +381,4 @@ impl Operators<'_> {
         })
     }
 
-    /// A clone of `emu` after `cmds`, each of which must be `Done`.
-    fn after(&self, emu: &Emulator, cmds: &[Command]) -> Result<Emulator, PlanFailure> {
-        let mut sim = emu.clone();
-        run_commands(&mut sim, cmds, None)?;
-        Ok(sim)
-    }
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
 
-use super::{Operators, PlanFailure};
+use super::{Operators, PlanFailure, Run};
 use crate::emulator::Emulator;
 use crate::solid::Model;
 use crate::world::{Command, PieceId, Pose};
@@ -95,7 +95,7 @@ impl Operators<'_> {
         rotation: Option<UnitQuaternion<f64>>,
         avoid: &[Footprint],
     ) -> Result<Pose, PlanFailure> {
-        self.free_spots(emu, p, rotation, avoid, 1)?.into_iter().next().ok_or_else(|| PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() })
+        self.free_spots(emu, p, rotation, avoid, 1, 0.0)?.into_iter().next().ok_or_else(|| PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() })
     }
 
     /// Put the held piece `p`, at `rotation`, down at the first of the free spots
@@ -103,19 +103,16 @@ impl Operators<'_> {
     /// (its body must fit beside the other pieces): [`Operators::place_at`] tried at up to
     /// `SPOTS_TRIED` spots.
     pub fn place_somewhere(&self, emu: &Emulator, p: PieceId, rotation: UnitQuaternion<f64>, avoid: &[Footprint]) -> Result<Vec<Command>, PlanFailure> {
+        self.place_somewhere_run(emu, p, rotation, avoid).map(|r| r.0)
+    }
+
+    /// [`Operators::place_somewhere`], with the emulator after its commands.
+    pub(crate) fn place_somewhere_run(&self, emu: &Emulator, p: PieceId, rotation: UnitQuaternion<f64>, avoid: &[Footprint]) -> Result<Run, PlanFailure> {
         let mut first_err = None;
         // nearest first, but each tried spot at least `SPOT_SPREAD` from the ones tried before,
         // so that a gripper blocked near a tall neighbour soon tries farther away
-        let mut tried: Vec<Pose> = Vec::new();
-        for spot in self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED * 64)? {
-            if tried.len() >= SPOTS_TRIED {
-                break;
-            }
-            if tried.iter().any(|t| (t.translation.vector - spot.translation.vector).norm() < SPOT_SPREAD) {
-                continue;
-            }
-            tried.push(spot);
-            match self.place_at(emu, p, &spot) {
+        for spot in self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED, SPOT_SPREAD)? {
+            match self.place_at_run(emu, p, &spot) {
                 Ok(c) => return Ok(c),
                 Err(e) => {
                     first_err.get_or_insert(e);
@@ -125,7 +122,8 @@ impl Operators<'_> {
         Err(first_err.unwrap_or(PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() }))
     }
 
-    /// The first `n` free spots of [`Operators::free_spot`], nearest first.
+    /// The first `n` free spots of [`Operators::free_spot`], nearest first, each at least
+    /// `spread` from the ones before it (of the first `64 n` free spots).
     pub fn free_spots(
         &self,
         emu: &Emulator,
@@ -133,6 +131,7 @@ impl Operators<'_> {
         rotation: Option<UnitQuaternion<f64>>,
         avoid: &[Footprint],
         n: usize,
+        spread: f64,
     ) -> Result<Vec<Pose>, PlanFailure> {
         let name = self.name(emu, p)?;
         let model = emu.model();
@@ -159,22 +158,19 @@ impl Operators<'_> {
             return Err(no_spot());
         }
         let reach = ((t.x_max - t.x_min).max(t.y_max - t.y_min) / step).ceil() as i64 + 1;
-        let mut grid: Vec<(i64, f64, f64, f64)> = Vec::new();
-        for i in -reach..=reach {
-            for j in -reach..=reach {
-                let (x, y) = (cx + i as f64 * step, cy + j as f64 * step);
-                let angle = (j as f64).atan2(i as f64).rem_euclid(std::f64::consts::TAU);
-                grid.push((i * i + j * j, angle, x, y));
-            }
-        }
-        grid.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let mut out = Vec::new();
-        for (_, _, x, y) in grid {
+        let mut out: Vec<Pose> = Vec::new();
+        let mut free = 0;
+        for &(i, j) in self.grid_offsets(reach).iter() {
+            let (x, y) = (cx + i as f64 * step, cy + j as f64 * step);
             let fp = fp0.shifted(x - ox, y - oy);
             let inside = fp.x_min >= t.x_min && fp.x_max <= t.x_max && fp.y_min >= t.y_min && fp.y_max <= t.y_max;
             if inside && !blocked.iter().any(|b| b.overlaps(&fp)) {
-                out.push(Pose::from_parts(Translation3::new(x - ox, y - oy, -lowest), at_origin.rotation));
-                if out.len() >= n {
+                free += 1;
+                let spot = Pose::from_parts(Translation3::new(x - ox, y - oy, -lowest), at_origin.rotation);
+                if !out.iter().any(|t| (t.translation.vector - spot.translation.vector).norm() < spread) {
+                    out.push(spot);
+                }
+                if out.len() >= n || free >= 64 * n {
                     break;
                 }
             }
@@ -183,6 +179,27 @@ impl Operators<'_> {
             return Err(no_spot());
         }
         Ok(out)
+    }
+
+    /// The grid offsets `(i, j)` within `reach` steps, nearest first (ties by angle from +X,
+    /// counter-clockwise): made once per reach.
+    fn grid_offsets(&self, reach: i64) -> std::rc::Rc<[(i64, i64)]> {
+        if let Some((r, g)) = self.grid.borrow().as_ref() {
+            if *r == reach {
+                return g.clone();
+            }
+        }
+        let mut grid: Vec<(i64, f64, i64, i64)> = Vec::new();
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                let angle = (j as f64).atan2(i as f64).rem_euclid(std::f64::consts::TAU);
+                grid.push((i * i + j * j, angle, i, j));
+            }
+        }
+        grid.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let g: std::rc::Rc<[(i64, i64)]> = grid.into_iter().map(|(_, _, i, j)| (i, j)).collect();
+        *self.grid.borrow_mut() = Some((reach, g.clone()));
+        g
     }
 
     /// The pose piece `p` would rest at if held at `pose` and lowered straight down onto the

@@ -19,7 +19,7 @@ use super::{Budget, PlannedCommand};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
 use crate::lang::term::{match_term, substitute};
-use crate::plan::{command_text, fluents, generate, run_commands, Operators};
+use crate::plan::{command_text, fluents, generate_run, Operators};
 use crate::schema::Schema;
 use crate::vocab::Library;
 use crate::world::{Command, World};
@@ -253,8 +253,9 @@ impl Ctx<'_> {
         }
         if let Some(by) = &s.by {
             let call = substitute(by, env);
-            let cmds = generate(self.ops, &st.emu, self.world, &call).map_err(|e| Fail::Refused(e.to_string()))?;
-            return emit(st, cmds, reason);
+            let (cmds, end) = generate_run(self.ops, &st.emu, self.world, &call).map_err(|e| Fail::Refused(e.to_string()))?;
+            emit(st, cmds, end, reason);
+            return Ok(());
         }
         if s.steps.is_empty() {
             return Err(Fail::Refused(format!("schema {} has no generator (by) and no steps to expand", s.id)));
@@ -285,15 +286,14 @@ impl Ctx<'_> {
     }
 }
 
-/// Run the commands on the node's emulator (the insertion may stop at contact) and record them.
-fn emit(st: &mut State, cmds: Vec<Command>, reason: &str) -> Result<(), Fail> {
-    let stop_ok = cmds.iter().position(|c| matches!(c, Command::Translate { .. }));
+/// Record a generator's commands and take the emulator they were verified on, `end` (the
+/// node's emulator after them: the generator ran them from it).
+fn emit(st: &mut State, cmds: Vec<Command>, end: Emulator, reason: &str) {
     st.fluents = std::cell::OnceCell::new();
-    run_commands(&mut st.emu, &cmds, stop_ok).map_err(|e| Fail::Refused(e.to_string()))?;
+    st.emu = end;
     for c in cmds {
         st.out.push(PlannedCommand { text: command_text(&c), command: c, reason: reason.to_string() });
     }
-    Ok(())
 }
 
 /// The schema's roles bound positionally to `args` (arguments still variables stay open).

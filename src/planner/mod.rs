@@ -7,9 +7,10 @@
 //! fluents hold (serendipity), otherwise the schemata whose effects unify with it are
 //! retrieved and carried out in turn, their `pre` and `needs` recursively first; at the
 //! bottom a schema's `by(..)` generator emits the gripper commands. No fluent, schema or
-//! generator is named here. Every command is run in the emulator as it is emitted, and the
-//! plan is reported verified only if the goal holds at the end by the explanation's own
-//! joint rules (`vocab/goal.rs`). The shortest plan over the bindings wins. `exhaustive.rs` is the
+//! generator is named here. A generator runs its commands on a copy of the node's emulator
+//! and the node takes that copy (nothing is simulated twice); the chosen plan is then replayed
+//! whole from the world's start in a fresh emulator, and reported verified only if the goal
+//! holds at its end by the explanation's own joint rules (`vocab/goal.rs`). The shortest plan over the bindings wins. `exhaustive.rs` is the
 //! reference planner the tests compare it with.
 
 mod bind;
@@ -215,9 +216,34 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
     match best {
         Some((mut p, st)) => {
             p.nodes = nodes;
+            if p.verified {
+                // the proof: the whole plan replayed from the world's start
+                if let Err(why) = replay(world, &model, &rules, &p.commands, goal) {
+                    p.verified = false;
+                    p.stop = StopReason::Refused(why);
+                }
+            }
             (p, Some(st))
         }
         None => (refuse(reasons.join("; "), nodes), None),
+    }
+}
+
+/// Replay `commands` from the world's start in a fresh emulator: none refused or closing on
+/// nothing (a guarded move may stop at contact), and `goal` holds at the end by the joint rules.
+fn replay(world: &World, model: &Model, rules: &[Clause], commands: &[PlannedCommand], goal: &Atom) -> Result<(), String> {
+    let mut emu = Emulator::new(world).map_err(|e| e.to_string())?;
+    for (i, c) in commands.iter().enumerate() {
+        let report = emu.step(&c.command);
+        if matches!(report.outcome, crate::emulator::Outcome::Refused { .. } | crate::emulator::Outcome::ClosedOnNothing { .. }) {
+            return Err(format!("the plan does not replay: command {} ({}) {report}", i + 1, c.text));
+        }
+    }
+    let facts = emu.state_facts(commands.len() as u32);
+    match goal_holds(rules, world, model, &facts, goal) {
+        Ok(true) => Ok(()),
+        Ok(false) => Err(format!("{goal} does not hold when the plan is replayed")),
+        Err(e) => Err(e.to_string()),
     }
 }
 

@@ -5,7 +5,7 @@ use nalgebra::{Point3, Translation3, Unit, Vector3};
 
 use super::csg::Cell;
 use super::prim::{self, Prim};
-use super::{BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Shaft, Sweep, Travel};
+use super::{Aabb, BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Shaft, Sweep, Travel};
 use crate::world::{PieceId, Pose, Primitive, Tolerances};
 
 /// Interior sampling grid: (N + 1)^3 points.
@@ -154,6 +154,11 @@ impl Model {
         let tol = self.tol_contact();
         let (Some(pa), Some(pb)) = (a.prims.get(ca.prim), b.prims.get(cb.prim)) else { return false };
         let (wpa, wpb) = (wa * pa.pose, wb * pb.pose);
+        // broad phase: primitives whose world boxes are apart do not meet at all
+        let (ba, bb) = (prim::aabb(&pa.shape, &wpa), prim::aabb(&pb.shape, &wpb));
+        if (0..3).any(|i| ba.1[i] < bb.0[i] || bb.1[i] < ba.0[i]) {
+            return false;
+        }
         let dist = prim::signed_distance(&pa.shape, &wpa, &pb.shape, &wpb);
         if dist.is_some_and(|d| d >= -tol) {
             return false;
@@ -194,6 +199,21 @@ impl Model {
     /// within the contact tolerance of z = 0, and each other piece it would interpenetrate
     /// (holes honoured) if lowered by twice the contact tolerance (and does not already).
     pub fn support_piece_pieces(&self, p: PieceId, poses: &[Pose]) -> Vec<Obstacle> {
+        self.support_piece_pieces_boxed(p, poses, &self.aabb_pieces(poses))
+    }
+
+    /// The world box of every piece at `poses` (a point box for a piece with no model).
+    pub fn aabb_pieces(&self, poses: &[Pose]) -> Vec<Aabb> {
+        poses
+            .iter()
+            .enumerate()
+            .map(|(i, pose)| self.aabb_piece(PieceId(i as u32), pose).unwrap_or((Point3::origin(), Point3::origin())))
+            .collect()
+    }
+
+    /// [`Model::support_piece_pieces`] given every piece's world box (`aabb_pieces(poses)`):
+    /// a piece whose box is apart from p's, lowered, is not looked at further.
+    pub fn support_piece_pieces_boxed(&self, p: PieceId, poses: &[Pose], boxes: &[Aabb]) -> Vec<Obstacle> {
         let mut out = Vec::new();
         let Some(pose) = poses.get(p.index()) else { return out };
         let tol = self.tol_contact();
@@ -201,9 +221,13 @@ impl Model {
             out.push(Obstacle::Table);
         }
         let lowered = shift(pose, Vector3::new(0.0, 0.0, -2.0 * tol.max(1e-6)));
+        let near = |q: PieceId| match (boxes.get(p.index()), boxes.get(q.index())) {
+            (Some(a), Some(b)) => (0..3).all(|k| a.0[k] - 2.0 * tol.max(1e-6) <= b.1[k] + 1e-9 && b.0[k] <= a.1[k] + 1e-9),
+            _ => true,
+        };
         for (i, qpose) in poses.iter().enumerate() {
             let q = PieceId(i as u32);
-            if q == p {
+            if q == p || !near(q) {
                 continue;
             }
             if self.interpenetrate_piece_piece(p, &lowered, q, qpose, Holes::Honoured)
