@@ -427,3 +427,52 @@ fn the_held_piece_is_highlighted() {
     let start = render_svg(dir.path(), &[&fig4, "--step", "0"]);
     assert!(!start.contains("#c05000"), "nothing is held at the start");
 }
+
+/// The pieces an SVG marks as moved by the command before it (`data-moved`), by name.
+fn moved_pieces(svg: &str) -> Vec<String> {
+    svg.split(r#"<g class="piece""#).skip(1).filter(|g| g[..g.find('>').unwrap()].contains(r#"data-moved="true""#)).map(|g| {
+        let at = g.find("data-piece=\"").unwrap() + "data-piece=\"".len();
+        g[at..at + g[at..].find('"').unwrap()].to_string()
+    }).collect()
+}
+
+#[test]
+fn the_piece_the_command_moves_is_highlighted_in_pictures_and_the_storyboard() {
+    let dir = scratch();
+    let fig4 = repo_file("facts/paper/fig4.robbie");
+    let ep = robbie::Doc::parse(&fig4, &std::fs::read_to_string(&fig4).unwrap()).unwrap();
+    let ep = robbie::Robbie::in_memory().unwrap().episode_of(&ep, "fig4").unwrap();
+    let (_, steps) = robbie::replay(&ep).unwrap();
+    assert!(moved_pieces(&render_svg(dir.path(), &[&fig4, "--step", "0"])).is_empty(), "nothing is moved at the start");
+    let mut seen_moves = 0;
+    for (k, cmd) in ep.command_text.iter().enumerate() {
+        let step = k + 1;
+        let svg = render_svg(dir.path(), &[&fig4, "--step", &step.to_string()]);
+        let moved = moved_pieces(&svg);
+        let held_before = if k == 0 { None } else { steps[k - 1].0.holding };
+        let motion = cmd.starts_with("move_to") || cmd.starts_with("translate") || cmd.starts_with("rotate");
+        match held_before {
+            // a motion carrying a piece moves it, and it is drawn heavier and orange
+            Some(p) if motion => {
+                let name = ep.world.name(p).to_string();
+                assert!(moved.contains(&name), "step {step} ({cmd}): {name} is carried but not marked: {moved:?}");
+                let g = piece_group(&svg, &name);
+                assert!(g.contains(r##"class="edges" stroke="#c05000""##), "step {step}: {g}");
+                seen_moves += 1;
+            }
+            // closing on a piece does not move it; nor does a motion with empty fingers here
+            _ if cmd == "close" || motion => assert!(moved.is_empty(), "step {step} ({cmd}): {moved:?} marked as moved"),
+            _ => {}
+        }
+    }
+    assert!(seen_moves >= 6, "only {seen_moves} carrying motions in figure 4");
+    // the storyboard's frames mark the same pieces
+    let html = robbie::storyboard(&ep, &[], robbie::View::Iso).unwrap();
+    let frames: Vec<&str> = html.split("<svg ").skip(1).collect();
+    assert_eq!(frames.len(), ep.commands.len() + 1);
+    for (k, (state, _)) in steps.iter().enumerate() {
+        let names: Vec<String> = state.moved.iter().map(|&p| ep.world.name(p).to_string()).collect();
+        assert_eq!(moved_pieces(frames[k + 1]), names, "storyboard frame {}", k + 1);
+    }
+    assert!(moved_pieces(frames[0]).is_empty());
+}

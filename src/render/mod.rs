@@ -64,12 +64,27 @@ pub struct ArmState {
     pub holding: Option<PieceId>,
     /// The fingers' inner faces along the closing axis (where they touch a held piece).
     pub jaws: crate::solid::Jaws,
+    /// The pieces the command that led to this state moved (drawn highlighted); none at the start.
+    pub moved: Vec<PieceId>,
+}
+
+/// A piece moved when its pose changed by more than the drawings show: 0.01 mm (the
+/// precision of their coordinates) or a ten-thousandth of a radian.
+fn moved(before: &Pose, after: &Pose) -> bool {
+    (after.translation.vector - before.translation.vector).norm() > 0.01 || after.rotation.angle_to(&before.rotation) > 1e-4
 }
 
 impl ArmState {
     /// The emulator's current state.
     pub fn of(emu: &Emulator) -> ArmState {
-        ArmState { poses: emu.poses().to_vec(), hotspot: *emu.hotspot(), open: emu.is_open(), holding: emu.holding(), jaws: emu.jaws() }
+        ArmState { poses: emu.poses().to_vec(), hotspot: *emu.hotspot(), open: emu.is_open(), holding: emu.holding(), jaws: emu.jaws(), moved: Vec::new() }
+    }
+
+    /// The emulator's state after a command, `before` the state the command started from.
+    pub fn after(before: &ArmState, emu: &Emulator) -> ArmState {
+        let mut s = ArmState::of(emu);
+        s.moved = (0..s.poses.len()).filter(|&k| before.poses.get(k).is_some_and(|b| moved(b, &s.poses[k]))).map(|k| PieceId(k as u32)).collect();
+        s
     }
 }
 
@@ -77,10 +92,11 @@ impl ArmState {
 pub fn replay(ep: &Episode) -> Result<(ArmState, Vec<(ArmState, StepReport)>), SolidError> {
     let mut emu = Emulator::new(&ep.world)?;
     let start = ArmState::of(&emu);
-    let mut steps = Vec::with_capacity(ep.commands.len());
+    let mut steps: Vec<(ArmState, StepReport)> = Vec::with_capacity(ep.commands.len());
     for cmd in &ep.commands {
         let report = emu.step(cmd);
-        steps.push((ArmState::of(&emu), report));
+        let state = ArmState::after(steps.last().map_or(&start, |s| &s.0), &emu);
+        steps.push((state, report));
     }
     Ok((start, steps))
 }
@@ -91,10 +107,12 @@ pub fn state_at(ep: &Episode, step: usize) -> Result<ArmState, RenderError> {
         return Err(RenderError::StepBeyond { step, commands: ep.commands.len() });
     }
     let mut emu = Emulator::new(&ep.world)?;
+    let mut state = ArmState::of(&emu);
     for cmd in ep.commands.iter().take(step) {
         emu.step(cmd);
+        state = ArmState::after(&state, &emu);
     }
-    Ok(ArmState::of(&emu))
+    Ok(state)
 }
 
 /// A point of the drawing plane, in millimetres: x to the right, y down (SVG's convention).
@@ -132,8 +150,10 @@ pub struct PieceDrawing {
     pub features: Vec<Stroke>,
     /// A visible point of the piece for its name, if any of it is visible.
     pub label: Option<Point2>,
-    /// The gripper holds it (drawn highlighted).
+    /// The gripper holds it (drawn in orange).
     pub held: bool,
+    /// The command that led to this state moved it (drawn with a heavier line; green when not held).
+    pub moved: bool,
 }
 
 /// An axis-aligned rectangle of the drawing plane.
@@ -221,7 +241,7 @@ pub fn draw(world: &World, state: &ArmState, view: View) -> Drawing {
     let mut bounds = Bounds::empty();
     let mut pieces: Vec<PieceDrawing> = world
         .piece_ids()
-        .map(|id| PieceDrawing { id, name: world.name(id).to_string(), edges: Vec::new(), features: Vec::new(), label: None, held: state.holding == Some(id) })
+        .map(|id| PieceDrawing { id, name: world.name(id).to_string(), edges: Vec::new(), features: Vec::new(), label: None, held: state.holding == Some(id), moved: state.moved.contains(&id) })
         .collect();
     let mut areas = vec![Bounds::empty(); pieces.len()];
     for edge in edges::edges(&cells, &cam) {

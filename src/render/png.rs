@@ -20,7 +20,7 @@ pub fn png(d: &Drawing, cfg: &SvgConfig, font: &[u8]) -> Result<Vec<u8>, RenderE
     pm.fill(Color::WHITE);
     let to_px = |p: &[f64; 2]| (((p[0] - vp.min[0]) * k) as f32, ((p[1] - vp.min[1]) * k) as f32);
     let width = ((line * k) as f32).max(1.0);
-    let mut layer = |strokes: &[Stroke], rgb: (u8, u8, u8)| {
+    let mut layer = |strokes: &[Stroke], rgb: (u8, u8, u8), wide: f32| {
         let mut pb = PathBuilder::new();
         for s in strokes {
             let (x, y) = to_px(&s.start());
@@ -42,28 +42,34 @@ pub fn png(d: &Drawing, cfg: &SvgConfig, font: &[u8]) -> Result<Vec<u8>, RenderE
             let mut paint = Paint::default();
             paint.set_color_rgba8(rgb.0, rgb.1, rgb.2, 255);
             paint.anti_alias = true;
-            let stroke = tiny_skia::Stroke { width, line_cap: LineCap::Round, line_join: LineJoin::Round, ..Default::default() };
+            let stroke = tiny_skia::Stroke { width: width * wide, line_cap: LineCap::Round, line_join: LineJoin::Round, ..Default::default() };
             pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
         }
     };
-    layer(&d.table, (0x8a, 0x8a, 0x8a));
+    layer(&d.table, (0x8a, 0x8a, 0x8a), 1.0);
     for p in &d.pieces {
-        layer(&p.edges, if p.held { (0xc0, 0x50, 0x00) } else { (0, 0, 0) });
-        layer(&p.features, (0xa0, 0x30, 0x10));
+        let rgb = match (p.held, p.moved) {
+            (true, _) => (0xc0, 0x50, 0x00),
+            (false, true) => (0x1a, 0x7f, 0x37),
+            _ => (0, 0, 0),
+        };
+        layer(&p.edges, rgb, if p.moved { super::svg::MOVED as f32 } else { 1.0 });
+        layer(&p.features, (0xa0, 0x30, 0x10), 1.0);
     }
-    layer(&d.gripper, (0x20, 0x60, 0xc0));
+    layer(&d.gripper, (0x20, 0x60, 0xc0), 1.0);
     // leader lines, the scale bar and the triad, as the SVG has them
     let leaders: Vec<Stroke> = lay.labels.iter().map(|l| Stroke::Line(l.anchor, [l.at[0] - 0.3 * font_mm, l.at[1]])).collect();
-    layer(&leaders, (0x60, 0x60, 0x60));
+    layer(&leaders, (0x60, 0x60, 0x60), 1.0);
     let ([bx, by], len) = lay.bar;
     let tick = 0.3 * font_mm;
     layer(
         &[Stroke::Line([bx, by], [bx + len, by]), Stroke::Line([bx, by - tick], [bx, by + tick]), Stroke::Line([bx + len, by - tick], [bx + len, by + tick])],
         (0, 0, 0),
+        1.0,
     );
     let (o, tips) = &lay.triad;
     let axes: Vec<Stroke> = tips.iter().map(|(_, t)| Stroke::Line(*o, *t)).collect();
-    layer(&axes, (0x40, 0x40, 0x40));
+    layer(&axes, (0x40, 0x40, 0x40), 1.0);
     let size = (font_mm * k) as f32;
     let mut texts: Vec<(String, f32, f32, f32, bool)> = Vec::new();
     for l in &lay.labels {

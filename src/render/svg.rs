@@ -1,5 +1,6 @@
 //! SVG text of a [`Drawing`]: byte-stable (coordinates rounded to 0.01 mm, fixed order), one
-//! group per piece with its edges and its features as separate paths; the labels in a column
+//! group per piece with its edges and its features as separate paths (the held piece orange,
+//! the pieces the command moved with a heavier line, `data-moved`); the labels in a column
 //! off the geometry with leader lines, a scale bar and an axis triad (see [`layout`]).
 
 use super::{Bounds, Drawing, Point2, Stroke};
@@ -109,6 +110,19 @@ fn nice_length(x: f64) -> f64 {
     [5.0, 2.0, 1.0].into_iter().map(|k| k * p).find(|l| *l <= x).unwrap_or(p)
 }
 
+/// How much heavier the line of a piece the command moved is.
+pub(crate) const MOVED: f64 = 2.2;
+
+/// The colour of a piece's edges: orange when held, green when the command moved it without
+/// holding it (pushed, or fallen), black otherwise.
+fn piece_colour(p: &super::PieceDrawing) -> &'static str {
+    match (p.held, p.moved) {
+        (true, _) => "#c05000",
+        (false, true) => "#1a7f37",
+        _ => "#000000",
+    }
+}
+
 /// The SVG document of a drawing.
 pub fn svg(d: &Drawing, cfg: &SvgConfig) -> String {
     let lay = layout(d, cfg);
@@ -121,8 +135,10 @@ pub fn svg(d: &Drawing, cfg: &SvgConfig) -> String {
     w.elem("g").attrs(&[("fill", "none"), ("stroke-linecap", "round"), ("stroke-linejoin", "round")]).num("stroke-width", line).open().nl();
     path(&mut w, "table", "#8a8a8a", &d.table);
     for p in &d.pieces {
-        w.elem("g").attr("class", "piece").attr("id", &format!("piece-{}", p.name)).attr("data-piece", &p.name).open().nl();
-        path(&mut w, "edges", if p.held { "#c05000" } else { "#000000" }, &p.edges);
+        let g = w.elem("g").attr("class", "piece").attr("id", &format!("piece-{}", p.name)).attr("data-piece", &p.name);
+        // the piece the command moved: a heavier line
+        if p.moved { g.attr("data-moved", "true").num("stroke-width", MOVED * line) } else { g }.open().nl();
+        path(&mut w, "edges", piece_colour(p), &p.edges);
         path(&mut w, "features", "#a03010", &p.features);
         w.close().nl();
     }

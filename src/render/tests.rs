@@ -166,7 +166,7 @@ fn a_standing_cylinder_shows_its_silhouettes_top_rim_and_front_half_of_its_botto
 #[test]
 fn svg_output_is_byte_stable_and_rounded() {
     let w = world_of(vec![("c", minus(cyl(10.0, 30.0), vec![cyl(3.0, 40.0)]), pos(1.0 / 3.0, 0.0, 15.0))]);
-    let state = ArmState { poses: w.placements.clone(), hotspot: w.start.hotspot, open: true, holding: None, jaws: crate::solid::Jaws::open(&w.gripper) };
+    let state = ArmState { poses: w.placements.clone(), hotspot: w.start.hotspot, open: true, holding: None, jaws: crate::solid::Jaws::open(&w.gripper), moved: Vec::new() };
     let a = svg(&draw(&w, &state, View::Iso), &SvgConfig::default());
     let b = svg(&draw(&w, &state, View::Iso), &SvgConfig::default());
     assert_eq!(a, b);
