@@ -127,15 +127,15 @@ fn a_piece_bound_to_one_role_is_never_tried_for_another() {
 
 /// The learned rule carries the revolute joint's travel bound, predicted from the pieces
 /// (the shaft's length less the two holes' depths, at most `revolute_max_travel`): a pin too
-/// long for the disc's travel is refused at binding, naming that condition with its values,
-/// never planned and failed at the goal check.
+/// long for the disc's travel is refused at binding, naming that condition with its values
+/// and the sizes they came from, never planned and failed at the goal check.
 #[test]
 fn a_peg_too_long_for_the_travel_is_refused_naming_the_travel_condition() {
     let (kb, ep, lib) = setup("facts/worlds/long-pin.robbie");
     let p = plan_world(&kb, &ep, &lib);
     let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
     // 52 mm of stem, the disc's 14 mm eye and the anvil's 16 mm pit: 22 mm of travel
-    assert!(why.contains("no piece can be ?p1") && why.contains("Spike fails (52 - 14) - 16 <= 10"), "{why}");
+    assert!(why.contains("no piece can be ?p1") && why.contains("Spike fails (52 - 14) - 16 <= 10 (from shaft_length(Spike, stem, 52), hole_depth(Disc, eye, 14), hole_depth(Anvil, pit, 16), revolute_max_travel(10))"), "{why}");
     assert!(p.commands.is_empty() && p.nodes == 0, "{p:#?}");
     // with a stub that fits as well, the stub is the only binding tried, and it verifies
     let p = check("facts/worlds/long-and-stub.robbie", 9, 0);

@@ -1,7 +1,7 @@
 //! Role binding: the pieces (and features) a learned schema's roles can take in a world, or why none can.
 
 use crate::lang::ast::{Atom, Clause, Literal, Query, Span, Term};
-use crate::lang::term::{substitute, substitute_literal};
+use crate::lang::term::{literal_vars, substitute, substitute_literal};
 use crate::vocab::{base, relations, Library};
 use crate::rules::{Config, Engine};
 use crate::schema::Schema;
@@ -96,8 +96,8 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
     let mut msg = format!("schema {} cannot be used with {}", schema.id, fixed_text.join(", "));
     let open = schema.roles.iter().find(|r| !fixed.contains_key(*r) && role_is_piece(schema, r));
     let Some(open) = open else {
-        if let Some(l) = first_failing(body, engine) {
-            msg.push_str(&format!(": {l} does not hold"));
+        if let Some((k, l, at)) = first_failing(body, engine) {
+            msg.push_str(&format!(": {l} does not hold{}", sources(body, k, &at)));
         }
         return msg;
     };
@@ -108,8 +108,8 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
         let mut b = fixed.clone();
         b.insert(open.clone(), Term::sym(p));
         let lits: Vec<Literal> = body.iter().map(|l| substitute_literal(l, &b)).collect();
-        if let Some(l) = first_failing(&lits, engine) {
-            msg.push_str(&format!(" {p} fails {l}{};", instead(&l, engine)));
+        if let Some((k, l, at)) = first_failing(&lits, engine) {
+            msg.push_str(&format!(" {p} fails {l}{}{};", instead(&l, engine), sources(&lits, k, &at)));
         }
     }
     msg.trim_end_matches(';').to_string()
@@ -125,8 +125,9 @@ fn role_is_piece(schema: &Schema, role: &str) -> bool {
     })
 }
 
-/// The first literal whose prefix has no answer.
-fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<Literal> {
+/// The first literal whose prefix has no answer: its index, and the literal under the best
+/// binding of the prefix before it (that binding too).
+fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<(usize, Literal, HashMap<String, Term>)> {
     for k in 1..=body.len() {
         let q = Query { body: body[..k].to_vec(), span: Span::default() };
         if engine.query(&q).map(|a| a.is_empty()).unwrap_or(true) {
@@ -142,10 +143,29 @@ fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<Literal> {
             } else {
                 HashMap::new()
             };
-            return Some(substitute_literal(&body[k - 1], &b));
+            return Some((k - 1, substitute_literal(&body[k - 1], &b), b));
         }
     }
     None
+}
+
+/// For a failing comparison (`body[k]`), the conditions before it that gave its numbers,
+/// under the binding `b` it failed with: ` (from shaft_length(Spike, stem, 52), ...)`.
+fn sources(body: &[Literal], k: usize, b: &HashMap<String, Term>) -> String {
+    if !matches!(body[k], Literal::Cmp { .. }) {
+        return String::new();
+    }
+    let vars = literal_vars(&body[k]);
+    let given: Vec<String> = body[..k]
+        .iter()
+        .filter(|l| matches!(l, Literal::Pos(_)) && literal_vars(l).iter().any(|v| vars.contains(v)))
+        .map(|l| substitute_literal(l, b).to_string())
+        .collect();
+    if given.is_empty() {
+        String::new()
+    } else {
+        format!(" (from {})", given.join(", "))
+    }
 }
 
 /// What holds in place of a failing condition on pieces: the same fact with its constants after
