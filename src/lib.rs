@@ -52,9 +52,9 @@ pub use suggest::did_you_mean;
 pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
 pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
-pub use vocab::Library;
+pub use vocab::{GoalRules, Library};
 pub use rules::{
-    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS,
+    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalBudget, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS,
 };
 pub use learn::{generalize, LearnError, Learned};
 pub use planner::{

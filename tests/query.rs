@@ -145,3 +145,27 @@ fn a_query_without_answers_says_why_not_in_the_written_order() {
         ],
     );
 }
+
+#[test]
+fn a_stored_rule_that_counts_forever_stops_explain_learn_and_plan_at_their_budget_naming_the_rule() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    assert_eq!(robbie_at(&store, &["learn", "fig4"]).code, 0);
+    let nat = dir.path().join("nat.robbie");
+    std::fs::write(&nat, "nat(0).\nnat(?y) :- nat(?x), ?y = ?x + 1.\n").unwrap();
+    assert_eq!(robbie_at(&store, &["load", &nat.display().to_string()]).code, 0);
+    let rule = "the rule that keeps growing: nat(?y) :- nat(?x), ?y = ?x + 1.";
+    for args in [&["explain", "fig4", "--max-facts", "5000"][..], &["--max-facts", "5000", "learn", "fig4"], &["explain", "fig4", "--max-seconds", "0.3", "--max-facts", "1000000000"]] {
+        let started = std::time::Instant::now();
+        let run = robbie_at(&store, args);
+        assert_eq!(run.code, 3, "{args:?}: {}", run.stderr);
+        assert!(run.stderr.contains("rule evaluation stopped: it"), "{args:?}: {}", run.stderr);
+        assert!(run.stderr.contains(rule), "{args:?}: {}", run.stderr);
+        assert!(started.elapsed() < std::time::Duration::from_secs(10), "{args:?} took {:?}", started.elapsed());
+    }
+    // the planner's goal test runs the same rules: it refuses, saying why
+    let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--max-facts", "5000"]);
+    assert_eq!(run.code, 6, "{}", run.stderr);
+    assert!(run.stderr.contains("derived more than 5000 facts") && run.stderr.contains(rule), "{}", run.stderr);
+}

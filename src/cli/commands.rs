@@ -5,6 +5,7 @@ use super::{Cli, CliError, Cmd, SchemasCmd};
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     super::input::set_wait(cli.wait);
     super::progress::set_quiet(cli.quiet);
+    super::input::set_rules_budget(cli.max_facts, cli.max_seconds);
     let store = cli.store.as_path();
     match cli.command {
         Cmd::Load { files, replace, json } => super::facts::run_load(store, &files, replace, json),
@@ -20,10 +21,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Cmd::Why { target, command, piece, episode, json } => {
             super::explain::run_why(store, &target, episode.as_deref(), command, piece.as_deref(), json)
         }
-        Cmd::Query { file, episode, why, json, dot, why_not, max_facts, max_seconds } => {
-            let budget = (max_facts, (max_seconds.clamp(0.0, 1e9) * 1000.0) as u64);
-            super::query::run(store, &file, episode.as_deref(), (why, why_not), json, dot, budget)
-        }
+        Cmd::Query { file, episode, why, json, dot, why_not } => super::query::run(store, &file, episode.as_deref(), (why, why_not), json, dot),
         Cmd::Learn { target, episode, json } => super::learn::run_learn(store, &target, episode.as_deref(), json),
         Cmd::Schemas { action, json } => {
             let show = match &action {

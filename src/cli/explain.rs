@@ -12,7 +12,7 @@ fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOn
     let reader = open_reader(store)?;
     let (ep, file) = resolve_episode(&reader, target, which)?;
     check(&ep)?;
-    let lib = reader.library(file.as_ref())?;
+    let lib = super::input::library(&reader, file.as_ref())?;
     let x = super::progress::during(format!("explaining {}", ep.name), || reader.explain(&ep, &lib))?;
     open(store)?.record(&x)?;
     Ok(x)

@@ -15,6 +15,17 @@ use std::sync::OnceLock;
 use std::time::Duration;
 
 static WAIT: OnceLock<Duration> = OnceLock::new();
+static RULES_BUDGET: OnceLock<robbie::EvalBudget> = OnceLock::new();
+
+/// Set the budget of every rule evaluation (once, from `--max-facts` and `--max-seconds`).
+pub fn set_rules_budget(max_facts: usize, max_seconds: f64) {
+    let _ = RULES_BUDGET.set(robbie::EvalBudget { max_derived: max_facts, max_millis: (max_seconds.clamp(0.0, 1e9) * 1000.0) as u64 });
+}
+
+/// The schema library of the store (and of `file`), its rules run within the command line's budget.
+pub fn library(robbie: &Robbie, file: Option<&Doc>) -> Result<robbie::Library, CliError> {
+    Ok(robbie.library(file)?.with_budget(RULES_BUDGET.get().copied().unwrap_or_default()))
+}
 
 /// Set how long opening the store waits for another process (once, from `--wait`).
 pub fn set_wait(secs: f64) {

@@ -18,7 +18,7 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
     }
     let (ep, file) = resolve_episode(&robbie, target, which)?;
     // learn the goal afresh: explain without what was learned of this goal before
-    let lib = robbie.library(file.as_ref())?;
+    let lib = super::input::library(&robbie, file.as_ref())?;
     let (x, learned, stored) = super::progress::during(format!("learning from {}", ep.name), || robbie.learn(&ep, &lib))?;
     if json {
         super::json::print(serde_json::json!({

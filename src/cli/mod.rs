@@ -45,6 +45,13 @@ pub struct Cli {
     /// No progress spinners (they are shown only on a terminal anyway).
     #[arg(long, short = 'q', global = true)]
     pub quiet: bool,
+    /// Budget of every rule evaluation (query, explain, why, learn, plan): facts the rules may
+    /// derive before evaluation stops with an error naming the rule that keeps growing.
+    #[arg(long, global = true, value_name = "N", default_value_t = robbie::MAX_DERIVED)]
+    pub max_facts: usize,
+    /// Budget of every rule evaluation: seconds the rules may run before it stops.
+    #[arg(long, global = true, value_name = "SECS", default_value_t = robbie::MAX_MILLIS as f64 / 1000.0)]
+    pub max_seconds: f64,
     #[command(subcommand)]
     pub command: Cmd,
 }
@@ -143,12 +150,6 @@ pub enum Cmd {
         /// each rule that could derive it.
         #[arg(long = "why-not", conflicts_with_all = ["json", "dot"])]
         why_not: bool,
-        /// Budget: facts the rules may derive before evaluation stops with an error.
-        #[arg(long, value_name = "N", default_value_t = robbie::MAX_DERIVED)]
-        max_facts: usize,
-        /// Budget: seconds the rules may run before evaluation stops with an error.
-        #[arg(long, value_name = "SECS", default_value_t = robbie::MAX_MILLIS as f64 / 1000.0)]
-        max_seconds: f64,
     },
     /// Explain an episode, generalize the explanation into a task schema and store it by goal.
     Learn {
@@ -273,6 +274,9 @@ pub enum CliError {
     /// No plan: the planner's budget ran out (exit 7).
     #[error("{0}")]
     OutOfBudget(String),
+    /// A rule evaluation stopped by its budget, naming the rule that keeps growing (exit 3).
+    #[error("{0}")]
+    RulesStopped(String),
     /// A command that only reads found no store there (exit 4).
     #[error("no store at {0}: a command that only reads never creates one (check --store or ROBBIE_STORE; `robbie load FILE` or `robbie demo` makes a store)")]
     NoStore(String),
@@ -289,6 +293,7 @@ impl From<robbie::RobbieError> for CliError {
             robbie::RobbieError::Facts(f) => CliError::Facts(f),
             robbie::RobbieError::Store(s) => CliError::Store(s),
             robbie::RobbieError::Load(l) => CliError::from(l),
+            robbie::RobbieError::Explain { episode, source: robbie::ExplainError::Stopped(e) } => CliError::RulesStopped(format!("cannot explain {episode}: {e}")),
             other => CliError::Other(anyhow::anyhow!(other.to_string())),
         }
     }
@@ -352,7 +357,7 @@ pub fn exit_code(e: &CliError) -> i32 {
     match e {
         CliError::Other(_) => 1,
         CliError::Usage(_) => 2,
-        CliError::Facts(_) => 3,
+        CliError::Facts(_) | CliError::RulesStopped(_) => 3,
         CliError::Store(_) | CliError::NoStore(_) => 4,
         CliError::Unexecuted(_) => 5,
         CliError::Refused(_) => 6,

@@ -19,7 +19,7 @@ pub struct PlanArgs<'a> {
 pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let (ep, file) = resolve_episode(&robbie, a.target, a.episode)?;
-    let lib = robbie.library(file.as_ref())?;
+    let lib = super::input::library(&robbie, file.as_ref())?;
     let goals: Vec<Atom> = match a.goal {
         Some(text) => {
             let mut goals = Vec::new();

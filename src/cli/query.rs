@@ -1,6 +1,6 @@
 //! `robbie query FILE`: runs a file's rules and queries against the store's knowledge and one stored episode's facts.
 
-use super::input::{open_reader, read_doc};
+use super::input::{library, open_reader, read_doc};
 use super::CliError;
 use robbie::lang::ast::{Clause, Item, Term};
 use robbie::{Doc, LangError};
@@ -13,9 +13,8 @@ fn located(doc: &Doc, e: robbie::RulesError) -> CliError {
     CliError::Facts(LangError::meaning(span, e.to_string()).in_file(&doc.file, &doc.text))
 }
 
-/// `budget`: derived facts and milliseconds the rules may take.
 /// `(why, why_not)`: print the answers' proofs; explain a query without answers.
-pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bool, bool), json: bool, dot: bool, budget: (usize, u64)) -> Result<(), CliError> {
+pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bool, bool), json: bool, dot: bool) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let kb = robbie.kb();
     let doc = read_doc(file)?;
@@ -33,9 +32,8 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
         None => None,
     };
     kb.flush()?;
-    let lib = robbie.library(None)?;
+    let lib = library(&robbie, None)?;
     let mut engine = robbie::episode_engine(ep.as_ref(), &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
-    engine.set_budget(budget.0, budget.1);
     let own: Vec<&Clause> = doc.clauses().filter(|c| c.head.pred != "episode").collect();
     engine.add_clauses(&own).map_err(|e| located(&doc, e))?;
     let queries: Vec<&robbie::lang::ast::Query> = doc.module.items.iter().filter_map(|i| if let Item::Query(q) = i { Some(q) } else { None }).collect();

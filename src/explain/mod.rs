@@ -42,7 +42,19 @@ pub enum ExplainError {
     #[error(transparent)]
     Solid(#[from] SolidError),
     #[error("the schema library's rules are not valid: {0}")]
-    Rules(#[from] RulesError),
+    Rules(RulesError),
+    /// A rule evaluation ran out of its budget ([`RulesError::Budget`], naming the rule).
+    #[error("{0}")]
+    Stopped(RulesError),
+}
+
+impl From<RulesError> for ExplainError {
+    fn from(e: RulesError) -> ExplainError {
+        match e {
+            RulesError::Budget { .. } => ExplainError::Stopped(e),
+            other => ExplainError::Rules(other),
+        }
+    }
 }
 
 /// What happened when command t was observed (the timeline's events at t, as text).
@@ -190,7 +202,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
 /// The rule engine over the suggested schemata, given the episode's facts command by command
 /// (or all at once), what each evaluation activated, and the timeline of suggestions.
 fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, trace: &Trace, config: ExplainConfig) -> Result<(Engine, Vec<Observation>, Vec<Event>), ExplainError> {
-    let mut engine = Engine::new(Config::default());
+    let mut engine = Engine::new(Config::default().with_budget(lib.budget()));
     let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
     for &i in selected {
         clauses.extend(lib.schemata()[i].recognition_rules());
@@ -202,6 +214,7 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
     first.extend(base::holds_facts(0, &trace.initial));
     engine.add_facts(&first)?;
     engine.evaluate();
+    engine.check_budget()?;
 
     // The instances recognised so far, and how many rows of each schema's relation they are:
     // after an evaluation that recomputed nothing, only the rows past those are new.
@@ -245,6 +258,7 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
         }
         if config.incremental || t == n {
             let stats = engine.add_facts(&pending)?;
+            engine.check_budget()?;
             pending.clear();
             recomputed = stats.recomputed_from.is_some() || !config.incremental;
             let activated = new_instances(&engine, recomputed);
@@ -258,6 +272,7 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
     if n == 0 {
         engine.add_facts(&[base::last_fact(0)])?;
         engine.evaluate();
+        engine.check_budget()?;
     }
     Ok((engine, observations, tracker.events))
 }

@@ -18,7 +18,7 @@ use std::collections::HashMap;
 /// - `clearance(p, shaft, q, hole, c)`: hole radius minus shaft radius, mm (inputs p..hole);
 /// - `height(t, p, z)`: the z of piece p's frame after command t (inputs t, p).
 pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, ExplainError> {
-    let mut engine = Engine::new(Config::default());
+    let mut engine = Engine::new(Config::default().with_budget(lib.budget()));
     let mut facts: Vec<Atom> = Vec::new();
     if let Some(ep) = ep {
         let model = Model::build(&ep.world)?;

@@ -23,7 +23,7 @@ pub use crate::vocab::goal::{goal_holds, goal_rules, unfold};
 
 use crate::emulator::Emulator;
 use crate::vocab::Library;
-use crate::lang::ast::{Atom, Clause, Term};
+use crate::lang::ast::{Atom, Term};
 use crate::plan::Operators;
 use expand::{Ctx, Env, Fail, State};
 use std::collections::BTreeSet;
@@ -231,7 +231,7 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
 
 /// Replay `commands` from the world's start in a fresh emulator: none refused or closing on
 /// nothing (a guarded move may stop at contact), and `goal` holds at the end by the joint rules.
-fn replay(world: &World, model: &Model, rules: &[Clause], commands: &[PlannedCommand], goal: &Atom) -> Result<(), String> {
+fn replay(world: &World, model: &Model, rules: &crate::vocab::GoalRules, commands: &[PlannedCommand], goal: &Atom) -> Result<(), String> {
     let mut emu = Emulator::new(world).map_err(|e| e.to_string())?;
     for (i, c) in commands.iter().enumerate() {
         let report = emu.step(&c.command);
@@ -266,7 +266,7 @@ fn check_hows(s: &Schema, lib: &Library) -> Result<(), String> {
 /// Plan with one schema and one binding by expanding it over the library; returns the
 /// commands, the skipped subgoals and whether the goal holds at the end.
 #[allow(clippy::type_complexity)]
-fn plan_binding(ctx: &Ctx, model: &Model, rules: &[Clause], start: Option<State>, s: &Schema, b: &Binding, goal: &Atom) -> Result<(Vec<PlannedCommand>, Vec<String>, bool, State), Fail> {
+fn plan_binding(ctx: &Ctx, model: &Model, rules: &crate::vocab::GoalRules, start: Option<State>, s: &Schema, b: &Binding, goal: &Atom) -> Result<(Vec<PlannedCommand>, Vec<String>, bool, State), Fail> {
     let env: Env = b.iter().map(|(r, v)| (r.clone(), Term::sym(v.clone()))).collect();
     let mut st = match start {
         Some(st) => st,

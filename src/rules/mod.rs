@@ -110,6 +110,27 @@ pub struct Config {
     pub max_millis: u64,
 }
 
+/// The evaluation budgets a command gives every engine it builds ([`Config::max_derived`],
+/// [`Config::max_millis`]); the defaults are [`MAX_DERIVED`] and [`MAX_MILLIS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EvalBudget {
+    pub max_derived: usize,
+    pub max_millis: u64,
+}
+
+impl Default for EvalBudget {
+    fn default() -> EvalBudget {
+        EvalBudget { max_derived: MAX_DERIVED, max_millis: MAX_MILLIS }
+    }
+}
+
+impl Config {
+    /// These settings with `budget`'s limits.
+    pub fn with_budget(self, budget: EvalBudget) -> Config {
+        Config { max_derived: budget.max_derived, max_millis: budget.max_millis, ..self }
+    }
+}
+
 /// Default [`Config::max_derived`]: far beyond any episode's model (thousands of tuples).
 pub const MAX_DERIVED: usize = 1_000_000;
 /// Default [`Config::max_millis`].

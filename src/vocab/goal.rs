@@ -3,26 +3,34 @@
 use crate::vocab::relations::{HOLDS, LAST};
 use crate::vocab::{static_facts, untimed_term, Library};
 use crate::lang::ast::{Atom, Clause, Term};
-use crate::rules::{Config, Engine, RulesError};
+use crate::rules::{Config, Engine, EvalBudget, RulesError};
 use crate::schema::SchemaKind;
 use crate::solid::Model;
 use crate::world::World;
 
+/// The rules a goal test runs, and the budget it runs them within (the library's).
+#[derive(Clone, Debug)]
+pub struct GoalRules {
+    pub clauses: Vec<Clause>,
+    pub budget: EvalBudget,
+}
+
 /// The rules a goal test needs: the library's top-level knowledge (causality, definitions)
 /// and the joint schemata's recognition rules.
-pub fn goal_rules(lib: &Library) -> Vec<Clause> {
+pub fn goal_rules(lib: &Library) -> GoalRules {
     let mut clauses: Vec<Clause> = lib.clauses().to_vec();
     for s in lib.schemata().iter().filter(|s| s.kind == SchemaKind::Joint) {
         clauses.extend(s.recognition_rules());
     }
-    clauses
+    GoalRules { clauses, budget: lib.budget() }
 }
 
 /// Whether `goal` holds in `state` (the emulator's facts after some command, any t), by the
-/// same joint rules as the explanation's.
-pub fn goal_holds(rules: &[Clause], world: &World, model: &Model, state: &[Atom], goal: &Atom) -> Result<bool, RulesError> {
-    let mut engine = Engine::new(Config { provenance: false, ..Config::default() });
-    let refs: Vec<&Clause> = rules.iter().collect();
+/// same joint rules as the explanation's; an evaluation stopped by its budget is an error
+/// naming the rule that kept growing.
+pub fn goal_holds(rules: &GoalRules, world: &World, model: &Model, state: &[Atom], goal: &Atom) -> Result<bool, RulesError> {
+    let mut engine = Engine::new(Config { provenance: false, ..Config::default() }.with_budget(rules.budget));
+    let refs: Vec<&Clause> = rules.clauses.iter().collect();
     engine.add_clauses(&refs)?;
     let t = Term::num(0.0);
     let mut facts = static_facts(world, model);
@@ -32,6 +40,7 @@ pub fn goal_holds(rules: &[Clause], world: &World, model: &Model, state: &[Atom]
     }
     engine.add_facts(&facts)?;
     engine.evaluate();
+    engine.check_budget()?;
     Ok(engine.lookup(goal).is_some())
 }
 

@@ -3,6 +3,7 @@
 use crate::knowledge::Doc;
 use crate::lang::ast::{Clause, Term};
 use crate::lang::LangError;
+use crate::rules::EvalBudget;
 use crate::schema::{read_schemata, Schema};
 use std::collections::{BTreeSet, HashMap};
 
@@ -17,6 +18,8 @@ pub struct Library {
     levels: Vec<u32>,
     clauses: Vec<Clause>,
     resources: Vec<Term>,
+    /// The budgets of every rule evaluation over this library (explain, the goal test, query).
+    budget: EvalBudget,
 }
 
 impl Library {
@@ -40,7 +43,7 @@ impl Library {
             .filter(|c| c.head.pred == "resource" && c.head.args.len() == 1 && c.body.is_empty())
             .map(|c| c.head.args[0].clone())
             .collect();
-        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, resources };
+        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, resources, budget: EvalBudget::default() };
         for i in 0..lib.schemata.len() {
             lib.level_of(i, &mut BTreeSet::new());
         }
@@ -68,7 +71,18 @@ impl Library {
     /// afresh rather than from what was learned of it before).
     pub fn without_learned_for(&self, concept: &str) -> Library {
         let keep: Vec<Schema> = self.schemata.iter().filter(|s| s.goal_concept().as_deref() != Some(concept)).cloned().collect();
-        Library::new(keep, self.clauses.clone())
+        Library::new(keep, self.clauses.clone()).with_budget(self.budget)
+    }
+
+    /// The same library, its rules evaluated within `budget`.
+    pub fn with_budget(mut self, budget: EvalBudget) -> Library {
+        self.budget = budget;
+        self
+    }
+
+    /// The budgets of every rule evaluation over this library.
+    pub fn budget(&self) -> EvalBudget {
+        self.budget
     }
 
     pub fn schemata(&self) -> &[Schema] {

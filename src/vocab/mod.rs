@@ -15,4 +15,5 @@ pub mod library;
 pub mod relations;
 
 pub use base::{command_kind, static_facts, untimed_term};
+pub use goal::GoalRules;
 pub use library::Library;
