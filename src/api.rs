@@ -34,6 +34,9 @@ pub enum RobbieError {
     Explain { episode: String, source: ExplainError },
     #[error(transparent)]
     Learn(#[from] LearnError),
+    /// The world or the library has no PDDL form.
+    #[error(transparent)]
+    Pddl(#[from] crate::pddl::PddlError),
     /// A load (or a read of stored knowledge) was refused; nothing was written.
     #[error(transparent)]
     #[diagnostic(transparent)]
@@ -199,6 +202,15 @@ impl Robbie {
         let mut p = crate::planner::plan(&ep.world, &as_goal, lib, &schemata, budget);
         p.goal = goal.to_string();
         Ok(p)
+    }
+
+    /// The library's task schemata and `ep`'s start and `goal` as a PDDL domain and problem,
+    /// the goal retrieved as [`Robbie::plan`] retrieves it.
+    pub fn export_pddl(&self, ep: &Episode, goal: &Atom, lib: &Library) -> Result<crate::pddl::Pddl, RobbieError> {
+        let (as_goal, names) = self.retrieve(goal, lib)?;
+        let schemata: Vec<&Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
+        self.kb.flush()?;
+        Ok(crate::pddl::export(&ep.world, &ep.name, &as_goal, lib, &schemata)?)
     }
 
     /// Plan a conjunction of goals (`X, Y`), each conjunct retrieved as [`Robbie::plan`] does.

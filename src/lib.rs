@@ -17,6 +17,7 @@ mod explain;
 mod emulator;
 mod kb;
 mod mechanism;
+mod pddl;
 mod plan;
 mod planner;
 mod knowledge;
@@ -60,7 +61,8 @@ pub use learn::{generalize, LearnError, Learned};
 pub use planner::{
     bindings, exhaustive_plan, goal_holds, goal_rules, plan, plan_all, Binding, Budget, ExhaustiveResult, Plan, PlannedCommand, StopReason,
 };
-pub use plan::{command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};
+pub use pddl::{export as export_pddl, Pddl, PddlError};
+pub use plan::{command_count, count_args, command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, approach_up, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, GripperState, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};

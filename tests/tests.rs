@@ -12,6 +12,7 @@ mod lang;
 mod json;
 mod learn;
 mod hierarchy;
+mod pddl;
 mod physics;
 mod plan;
 mod query;

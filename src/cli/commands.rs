@@ -1,6 +1,6 @@
 //! The dispatch from a parsed command line to the subcommand that serves it.
 
-use super::{Cli, CliError, Cmd, SchemasCmd};
+use super::{Cli, CliError, Cmd, ExportCmd, SchemasCmd};
 
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     super::input::set_wait(cli.wait);
@@ -33,6 +33,10 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Cmd::Plan { target, episode, goal, json, save, nodes } => super::plan::run(
             store,
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },
+        ),
+        Cmd::Export { format: ExportCmd::Pddl { target, episode, goal, out, json } } => super::export::run_pddl(
+            store,
+            super::export::PddlArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), out: &out, json },
         ),
         Cmd::Store { action, json } => super::store::run(store, &action, json),
         Cmd::Completions { shell } => {

@@ -12,6 +12,7 @@
 mod commands;
 mod demo;
 mod explain;
+mod export;
 mod facts;
 mod help;
 mod input;
@@ -199,6 +200,11 @@ pub enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Export the library's task schemata and a world's start and goal for other planners.
+    Export {
+        #[command(subcommand)]
+        format: ExportCmd,
+    },
     /// Check the store (every record re-read) or repair it (keep what reads back).
     Store {
         #[command(subcommand)]
@@ -247,6 +253,27 @@ pub enum Cmd {
         #[arg(long, value_name = "PX", default_value_t = 800, value_parser = clap::value_parser!(u32).range(16..=8000))]
         width: u32,
         /// Print JSON: file, kind, view, step, bytes.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ExportCmd {
+    /// Write domain.pddl (the task schemata a generator carries out, as actions costing their
+    /// gripper commands) and problem.pddl (the world's start and goal) into a directory.
+    Pddl {
+        /// A facts file with a world (an episode block), or a stored episode's name.
+        target: String,
+        #[arg(long)]
+        episode: Option<String>,
+        /// The goal, e.g. "Concept(A, C)" (default: the world's goal(..) fact).
+        #[arg(long)]
+        goal: Option<String>,
+        /// The directory for domain.pddl and problem.pddl (`-`: both to standard output).
+        #[arg(short = 'o', long = "out", value_name = "DIR")]
+        out: std::path::PathBuf,
+        /// Print JSON: world, goal, domain, problem, actions [{schema, action}], objects, init, goals.
         #[arg(long)]
         json: bool,
     },

@@ -20,20 +20,7 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     let robbie = open_reader(store)?;
     let (ep, file) = resolve_episode(&robbie, a.target, a.episode)?;
     let lib = super::input::library(&robbie, file.as_ref())?;
-    let goals: Vec<Atom> = match a.goal {
-        Some(text) => {
-            let mut goals = Vec::new();
-            for part in conjuncts(text) {
-                goals.push(match robbie::lang::parse_term(part, "--goal")? {
-                    Term::Compound(f, args, sp) => Atom { pred: f, args, span: sp },
-                    Term::Sym(f, sp) => Atom { pred: f, args: Vec::new(), span: sp },
-                    other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), or goals separated by commas, found {}", other.describe()).into()),
-                });
-            }
-            goals
-        }
-        None => vec![ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", a.target))?],
-    };
+    let goals = goals(a.goal, &ep, a.target)?;
     // retrieval by goal: the library's goal index (or a concept defined the same way)
     let budget = Budget { nodes: a.nodes, ..Budget::default() };
     let plan = super::progress::during(format!("planning {}", ep.name), || if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget) } else { robbie.plan_all(&ep, &goals, &lib, budget) })?;
@@ -58,6 +45,25 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
             Err(CliError::OutOfBudget(format!("planning ran out of budget after {nodes} node(s), {elapsed_ms} ms")))
         }
     }
+}
+
+
+/// The goals of `--goal` (conjuncts separated by commas), else the world's `goal(..)` fact.
+pub fn goals(text: Option<&str>, ep: &robbie::Episode, target: &str) -> Result<Vec<Atom>, CliError> {
+    Ok(match text {
+        Some(text) => {
+            let mut goals = Vec::new();
+            for part in conjuncts(text) {
+                goals.push(match robbie::lang::parse_term(part, "--goal")? {
+                    Term::Compound(f, args, sp) => Atom { pred: f, args, span: sp },
+                    Term::Sym(f, sp) => Atom { pred: f, args: Vec::new(), span: sp },
+                    other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), or goals separated by commas, found {}", other.describe()).into()),
+                });
+            }
+            goals
+        }
+        None => vec![ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", target))?],
+    })
 }
 
 /// `{"status": "verified"|"refused"|"out_of_budget", "reason": text or null}`.

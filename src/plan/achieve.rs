@@ -18,7 +18,7 @@ use crate::world::{Command, PieceId, World};
 use std::collections::HashMap;
 
 /// The derived fluent `clear(p)`: nothing rests on p.
-const CLEAR: &str = "clear";
+pub const CLEAR: &str = "clear";
 
 /// The emulator's current fluents, untimed, with the derived `clear(p)`.
 pub fn fluents(emu: &Emulator, world: &World) -> Vec<Term> {

@@ -21,6 +21,7 @@
 //! sweeps, and a `Rotate` about the approach. No operator ever approaches from below.
 
 mod achieve;
+mod count;
 mod grasp;
 mod ops;
 mod space;
@@ -36,7 +37,8 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
-pub use achieve::{applications, fluents, generate, generate_run, Arg, GenError, GENERATORS};
+pub use achieve::{applications, fluents, generate, generate_run, Arg, GenError, CLEAR, GENERATORS};
+pub use count::{command_count, count_args};
 pub use space::Footprint;
 
 /// Numeric margins of the operators (mm, degrees). They are clearances that make a motion

@@ -337,3 +337,83 @@ fn the_gripper_state_is_respected() {
     let plan = ops.place_at(&emu, d, &target);
     check(&mut emu, plan, 2, &["on(D, table)", "empty"]);
 }
+
+// ---- command counts (the PDDL export's costs) ---------------------------------------------
+
+/// Every generator call over the pieces and their features (holes and shafts; surfaces too for
+/// the generator that turns any feature up) that succeeds from `emu`: its command count equals
+/// the number of commands it generated. Returns (calls checked, counts seen).
+fn counts_match_generated(world: &World, emu: &Emulator) -> (usize, std::collections::BTreeSet<usize>) {
+    let ops = Operators::new(world);
+    let pieces: Vec<String> = world.piece_ids().map(|p| world.name(p).to_string()).collect();
+    let feats = |p: &str, gen: &str| -> Vec<String> {
+        let id = emu.find(p).unwrap();
+        let pm = emu.model().piece(id).unwrap();
+        let mut out: Vec<String> = pm.holes().iter().map(|h| h.name.clone()).chain(pm.shafts().iter().map(|s| s.name.clone())).collect();
+        if gen == "orient_feature_up" {
+            out.extend(pm.surfaces().iter().map(|s| s.name.clone()));
+        }
+        out
+    };
+    let (mut checked, mut seen) = (0, std::collections::BTreeSet::new());
+    for (gen, kinds) in GENERATORS {
+        assert!(count_args(gen).is_ok(), "{gen} has no command count");
+        let mut calls: Vec<Vec<String>> = vec![Vec::new()];
+        for k in kinds.iter() {
+            let mut next = Vec::new();
+            for c in &calls {
+                match k {
+                    Arg::Piece => next.extend(pieces.iter().filter(|p| !c.contains(p)).map(|p| [c.clone(), vec![p.clone()]].concat())),
+                    Arg::Feature => next.extend(feats(c.last().unwrap(), gen).into_iter().map(|f| [c.clone(), vec![f]].concat())),
+                }
+            }
+            calls = next;
+        }
+        for c in calls {
+            let call = Term::app(*gen, c.iter().map(Term::sym).collect());
+            let Ok(cmds) = generate(&ops, emu, world, &call) else { continue };
+            let args: Vec<&str> = c.iter().map(String::as_str).collect();
+            let n = command_count(emu, gen, &args).unwrap_or_else(|e| panic!("{call}: {e}"));
+            assert_eq!(n, cmds.len(), "{call}: counted {n}, generated\n{}", plan_text(&cmds));
+            checked += 1;
+            seen.insert(n);
+        }
+    }
+    (checked, seen)
+}
+
+#[test]
+fn command_counts_equal_the_generated_commands() {
+    let worlds = [
+        ("fig4.robbie", include_str!("../../facts/paper/fig4.robbie")),
+        ("fig5.robbie", include_str!("../../facts/paper/fig5.robbie")),
+        ("fig6.robbie", include_str!("../../facts/paper/fig6.robbie")),
+        ("lying.robbie", include_str!("../../facts/worlds/lying.robbie")),
+        ("dowel-flipped.robbie", include_str!("../../facts/worlds/dowel-flipped.robbie")),
+        ("buried.robbie", include_str!("../../facts/worlds/buried.robbie")),
+    ];
+    let (mut checked, mut seen) = (0, std::collections::BTreeSet::new());
+    for (file, text) in worlds {
+        let ep = episode(file, text);
+        let (n, s) = counts_match_generated(&ep.world, &Emulator::new(&ep.world).unwrap());
+        checked += n;
+        seen.extend(s);
+    }
+    // and every state on the way through figure 6
+    let ep = episode("fig6.robbie", include_str!("../../facts/paper/fig6.robbie"));
+    let (_, cmds) = solve_fig6();
+    let mut emu = Emulator::new(&ep.world).unwrap();
+    for (i, c) in cmds.iter().enumerate() {
+        emu.step(c);
+        if emu.is_open() && i + 1 < cmds.len() {
+            let (n, s) = counts_match_generated(&ep.world, &emu);
+            checked += n;
+            seen.extend(s);
+        }
+    }
+    assert!(checked >= 40, "only {checked} generator calls succeeded");
+    // plain transfers, half turns, insertions
+    for n in [4, 5, 6] {
+        assert!(seen.contains(&n), "no call took {n} commands: {seen:?}");
+    }
+}
