@@ -128,5 +128,7 @@ fn errors_far_along_a_long_line_render_without_panicking() {
         let shown = format!("{:?}", miette::Report::new(e));
         assert!(shown.contains("q(."), "{shown}");
         assert!(shown.len() < 2_000, "the shown line is cut: {} bytes", shown.len());
+        // the box's header names the file's column too, not the cut window's
+        assert!(shown.contains(&format!("[long.robbie:1:{}]", col + 3)), "{shown}");
     }
 }

@@ -37,7 +37,7 @@ pub struct LangError {
     pub span: Span,
     /// File name, 1-based line and column, once the source is known.
     pub location: Option<(String, usize, usize)>,
-    source_text: Option<Arc<miette::NamedSource<String>>>,
+    source_text: Option<Arc<Window>>,
     /// `span` within the shown text.
     shown_span: Span,
 }
@@ -83,7 +83,7 @@ impl LangError {
             shown.push_str("...");
         }
         self.shown_span = Span::new(offset + lead + (at - from), offset + lead + (end - from));
-        self.source_text = Some(Arc::new(miette::NamedSource::new(file, shown)));
+        self.source_text = Some(Arc::new(Window { text: miette::NamedSource::new(file, shown), at: self.shown_span.start, column: col - 1 }));
         self
     }
 
@@ -108,6 +108,29 @@ impl miette::Diagnostic for LangError {
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
         self.source_text.as_ref()?;
         Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(Some("here".into()), self.shown_span))))
+    }
+}
+
+/// The text an error shows (a window of its line, named as the file). Read at the error's
+/// position alone, as miette's `[file:line:col]` header reads it, it reports the column in the
+/// file, not in the window.
+#[derive(Debug)]
+struct Window {
+    text: miette::NamedSource<String>,
+    /// The error's offset in the shown text.
+    at: usize,
+    /// Its 0-based column in the file.
+    column: usize,
+}
+
+impl miette::SourceCode for Window {
+    fn read_span<'a>(&'a self, span: &miette::SourceSpan, before: usize, after: usize) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
+        let c = self.text.read_span(span, before, after)?;
+        if before > 0 || after > 0 || span.offset() != self.at {
+            return Ok(c);
+        }
+        let name = c.name().unwrap_or_default().to_string();
+        Ok(Box::new(miette::MietteSpanContents::new_named(name, c.data(), *c.span(), c.line(), self.column, c.line_count())))
     }
 }
 
