@@ -92,7 +92,10 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
     }
     let proof = x.goal_proof.as_ref().ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
-    let (concept, args) = (proof.head.pred.clone(), &proof.head.args);
+    let concept = proof.head.pred.clone();
+    // a time-indexed concept's proof holds after a command: its first argument is the time
+    let timed = usize::from(lib.is_timed(&concept));
+    let args = &proof.head.args[timed.min(proof.head.args.len())..];
     let mut g = Ebg {
         x,
         lib,
@@ -112,7 +115,15 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         g.training.push((v.clone(), a.to_string()));
     }
     let goal = Term::app(concept.clone(), goal_vars.clone());
-    g.node(proof, &goal, true);
+    let mut at_time = goal_vars.clone();
+    if timed == 1 {
+        let t = g.var("t");
+        if let Term::Var(v, _) = &t {
+            g.time.insert(v.clone());
+        }
+        at_time.insert(0, t);
+    }
+    g.node(proof, &Term::app(concept.clone(), at_time), true);
     g.finish(&concept, &goal)
 }
 
@@ -141,10 +152,10 @@ impl<'a> Ebg<'a> {
     fn mark_time(&mut self, a: &Atom) {
         let n = if relations::rule_step_args(&a.pred) > 0 {
             relations::rule_step_args(&a.pred)
-        } else if self.lib.schema(&a.pred).is_some_and(|s| s.kind == SchemaKind::Task) {
-            2
+        } else if let Some(s) = self.lib.schema(&a.pred) {
+            s.time_args()
         } else {
-            0
+            usize::from(self.lib.is_timed(&a.pred))
         };
         for t in a.args.iter().take(n) {
             if let Term::Var(v, _) = t {

@@ -2,7 +2,7 @@
 //!
 //! A task schema's instance is the atom `NAME(start, end, roles...)`: the commands
 //! `start..=end` it covers, and its role bindings. A joint schema's instance is
-//! `NAME(roles...)` and holds in the final state. A schema gives its recognition rule either
+//! `NAME(t, roles...)`: the joint holds after command t (0: in the initial state). A schema gives its recognition rule either
 //! directly (a rule whose head is `NAME(..)`) or declaratively, by `steps`, `pre`, `pre_not`,
 //! `effect` and `when`, which [`Schema::recognition_rules`] compiles:
 //!
@@ -28,7 +28,7 @@ impl std::fmt::Display for SchemaId {
     }
 }
 
-/// Task schemata cover commands; joint schemata hold in the final state.
+/// Task schemata cover commands; joint schemata hold after a command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum SchemaKind {
     Task,
@@ -248,9 +248,17 @@ impl Schema {
         }
     }
 
-    /// The instance atom's arity: start and end for tasks, then the roles.
+    /// The instance atom's arity: start and end for tasks, the time for joints, then the roles.
     pub fn arity(&self) -> usize {
-        self.roles.len() + if self.kind == SchemaKind::Task { 2 } else { 0 }
+        self.roles.len() + self.time_args()
+    }
+
+    /// How many time arguments open an instance: start and end (tasks), the time (joints).
+    pub fn time_args(&self) -> usize {
+        match self.kind {
+            SchemaKind::Task => 2,
+            SchemaKind::Joint => 1,
+        }
     }
 
     /// The rules that recognise instances of this schema.

@@ -16,7 +16,7 @@ fn the_demo_tells_the_story_and_can_run_twice() {
         "10. open [done; D fell 20.000 mm onto piece B]",
         "inserted(D, shaft, A, socket, 20)",
         "MoveAside(5, 10, D, C, B): makes clear(C)",
-        "the goal WheelAndPegAssembly(A, C) holds; needed commands: 19 of 19; pieces of the result: A, C, D",
+        "the goal WheelAndPegAssembly(A, C) holds; needed commands: 18 of 19; pieces of the result: A, C, D",
         "Why was command 18: translate([0, 0, -1], 50) needed?",
         "stored MakeWheelAndPegAssembly for the goal WheelAndPegAssembly(?a, ?c)",
         "plan for WheelAndPegAssembly(A, C) in fig5: 5 command(s), schema MakeWheelAndPegAssembly, verified in the emulator",

@@ -59,9 +59,11 @@ fn the_papers_episode_is_explained() {
             "CylindricalJoint(C, D)",
             "RevoluteJoint(A, C)",
         ],
-        &(1..=19).collect::<Vec<_>>(),
+        &(1..=18).collect::<Vec<_>>(),
         &["A", "C", "D"],
     );
+    // the goal held after the insertion (18); the open after it (19) is not needed
+    assert_eq!((x.goal_first_held, x.not_needed.clone(), x.keeps_goal.clone()), (Some(18), vec![19], vec![]));
     // commands 7-9 are one move of D aside
     let carry = x.network.instances.iter().find(|i| i.text == "Carry(7, 9, D)").expect("one carry over 7-9");
     let aside = x.network.instances.iter().find(|i| i.schema.0 == "MoveAside").unwrap();
@@ -76,7 +78,7 @@ fn why_18_names_the_insertion_and_its_joints_up_to_the_goal() {
     let w = x.why_command(18).unwrap();
     assert!(w.needed);
     let text: Vec<&str> = w.chain.iter().map(|s| s.text.as_str()).collect();
-    for needle in ["InsertMove(18, 18, D, shaft", "Insert(15, 19, D, shaft", "RigidJoint(D, A)", "CylindricalJoint(C, D)", "RevoluteJoint(A, C)", "WheelAndPegAssembly(A, C)"] {
+    for needle in ["InsertMove(18, 18, D, shaft", "Insert(15, 19, D, shaft", "RigidJoint(18, D, A)", "CylindricalJoint(18, C, D)", "RevoluteJoint(18, A, C)", "WheelAndPegAssembly(A, C)"] {
         assert!(text.iter().any(|t| t.contains(needle)), "{needle} not in {text:#?}");
     }
     let w7 = x.why_command(7).unwrap();
@@ -86,6 +88,44 @@ fn why_18_names_the_insertion_and_its_joints_up_to_the_goal() {
     assert!(!b.needed);
     assert!(x.why_piece("C").needed);
     assert!(x.why_command(20).is_none());
+    let w19 = x.why_command(19).unwrap();
+    assert!(!w19.needed && w19.chain.iter().any(|s| s.text.contains("after command 18")), "{:?}", w19.chain);
+}
+
+#[test]
+fn joints_are_activated_with_the_command_that_makes_them_true() {
+    for (f, insertion) in [("facts/paper/fig4.robbie", 18), ("facts/examples/axle.robbie", 8)] {
+        let x = explain_file(f);
+        let joints: Vec<(u32, &str)> =
+            x.timeline.iter().filter(|e| e.event == "activated" && e.schema.ends_with("Joint")).map(|e| (e.command, e.schema.as_str())).collect();
+        let mut kinds: Vec<&str> = joints.iter().map(|(_, k)| *k).collect();
+        kinds.sort();
+        assert_eq!(kinds, ["CylindricalJoint", "RevoluteJoint", "RigidJoint"], "{f}: {joints:?}");
+        assert!(joints.iter().all(|(t, _)| *t == insertion), "{f}: {joints:?}");
+        assert_eq!(x.goal_first_held, Some(insertion), "{f}");
+        // nothing about a joint is cancelled while it holds
+        assert!(!x.timeline.iter().any(|e| e.event == "cancelled" && e.schema.ends_with("Joint")), "{f}: {}", x.trace_text());
+    }
+}
+
+#[test]
+fn a_command_after_the_goal_held_is_needed_only_when_it_keeps_the_goal() {
+    // after the insertion (18) the gripper lets go (19) and rises (20): the goal holds after
+    // each, and without the open the rise would pull the peg back out, so 19 keeps the goal;
+    // the rise itself keeps nothing
+    let text = std::fs::read_to_string("facts/paper/fig4.robbie").unwrap();
+    let at = text.rfind('}').unwrap();
+    let changed = format!("{}    command(20, translate([0, 0, 1], 50)).\n{}", &text[..at], &text[at..]);
+    let kb = memory_store(&[]);
+    kb.load(&[Doc::parse("after.robbie", &changed).unwrap()], false).unwrap();
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = explain(&ep, &library(&kb), ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    assert_eq!((x.goal_first_held, x.keeps_goal.clone(), x.not_needed.clone()), (Some(18), vec![19], vec![20]), "{}", x.to_text());
+    assert_eq!(x.needed, (1..=19).collect::<Vec<_>>());
+    let w = x.why_command(19).unwrap();
+    assert!(w.needed && w.chain.iter().any(|s| s.text.contains("keeps the goal")), "{:?}", w.chain);
+    assert!(x.to_text().contains("kept by: 19"), "{}", x.to_text());
 }
 
 #[test]
@@ -100,7 +140,8 @@ fn noise_is_not_needed_and_leaves_the_explanation_the_same() {
     };
     let mapped: Vec<u32> = clean.needed.iter().map(|&t| map(t)).collect();
     assert_eq!(noisy.needed, mapped);
-    assert_eq!(noisy.not_needed, vec![1, 2, 7, 8, 9, 25, 26, 27, 28]);
+    // 24 is the clean 19, the open after the goal first held
+    assert_eq!(noisy.not_needed, vec![1, 2, 7, 8, 9, 24, 25, 26, 27, 28]);
     assert_eq!(instances(&noisy), instances(&clean));
     assert_eq!(noisy.pieces, clean.pieces);
     let w = noisy.why_command(8).unwrap();
@@ -113,7 +154,7 @@ fn an_episode_that_misses_the_goal_names_the_closest_unmet_condition() {
     let x = explain_file("facts/examples/headless.robbie");
     assert!(!x.achieved);
     let u = x.unmet.clone().unwrap();
-    assert!(u.contains("CylindricalJoint(C, D)") && u.contains("RigidJoint(D, A)"), "{u}");
+    assert!(u.contains("CylindricalJoint(19, C, D)") && u.contains("RigidJoint(19, D, A)"), "{u}");
     assert!(u.contains("travel(C, ?h, D, ?s, ?lo, hard, ?hi, hard)") && u.contains("soft"), "{u}");
     assert!(x.network.instances.is_empty());
     assert!(x.needed.is_empty());
@@ -126,7 +167,7 @@ fn a_second_assembly_is_explained() {
         &x,
         true,
         &["StackAligned(Pulley, hub, Plate, pocket)", "InsertThrough(Pin, stem, Pulley, hub, Plate, pocket)", "RevoluteJoint(Plate, Pulley)"],
-        &(1..=9).collect::<Vec<_>>(),
+        &(1..=8).collect::<Vec<_>>(),
         &["Pin", "Plate", "Pulley"],
     );
 }
@@ -150,8 +191,9 @@ fn the_cli_prints_json_and_stores_the_explanation() {
     let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(j["goal"], "WheelAndPegAssembly(A, C)");
     assert_eq!(j["achieved"], true);
-    assert_eq!(j["needed"].as_array().unwrap().len(), 19);
-    assert_eq!(j["not_needed"].as_array().unwrap().len(), 0);
+    assert_eq!(j["needed"].as_array().unwrap().len(), 18);
+    assert_eq!(j["not_needed"], serde_json::json!([19]));
+    assert_eq!(j["goal_first_held"], 18);
     assert!(!j["pieces"].as_array().unwrap().iter().any(|p| p == "B"));
     let s = j["schemata"].as_array().unwrap();
     assert!(s.iter().any(|i| i["name"] == "RevoluteJoint" && i["bindings"]["a"] == "A" && i["bindings"]["c"] == "C"));

@@ -126,7 +126,7 @@ fn the_drawing_shows_achievers_parts_and_givens() {
 fn needed_commands_are_marked_and_the_others_are_not() {
     let x = explain_file("facts/paper/fig4-noisy.robbie");
     let svg = explanation_svg(&x);
-    let not_needed = [1, 2, 7, 8, 9, 25, 26, 27, 28];
+    let not_needed = [1, 2, 7, 8, 9, 24, 25, 26, 27, 28];
     assert_eq!(x.not_needed, not_needed);
     assert_eq!(command_numbers(&svg, "command needed"), x.needed);
     assert_eq!(command_numbers(&svg, "command not-needed"), not_needed);
@@ -141,10 +141,14 @@ fn needed_commands_are_marked_and_the_others_are_not() {
         assert!(attr(rect, "stroke-dasharray").is_some(), "{g}");
         assert!(elements(g, "text").iter().all(|t| attr(t, "font-weight").is_none() && attr(t, "fill") == Some("#888")), "{g}");
     }
-    // only needed commands are covered by an instance: every covering line is solid
+    // a needed command's covering line is solid; the one not-needed command an instance
+    // covers (24, the open after the goal first held, inside the insertion) has a dashed one
     let covers: Vec<&str> = elements(&svg, "path").into_iter().filter(|l| attr(l, "class") == Some("covers")).collect();
-    assert!(covers.len() >= x.needed.len());
-    assert!(covers.iter().all(|l| attr(l, "stroke") == Some("#555") && attr(l, "stroke-dasharray").is_none()));
+    let solid = covers.iter().filter(|l| attr(l, "stroke") == Some("#555") && attr(l, "stroke-dasharray").is_none()).count();
+    let dashed = covers.iter().filter(|l| attr(l, "stroke") == Some("#aaa") && attr(l, "stroke-dasharray").is_some()).count();
+    assert_eq!(solid + dashed, covers.len());
+    assert!(solid >= x.needed.len());
+    assert_eq!(dashed, 1, "{covers:#?}");
 }
 
 #[test]

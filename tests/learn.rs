@@ -139,7 +139,8 @@ fn an_episode_that_misses_its_goal_teaches_nothing() {
 fn a_demonstration_with_rotate_and_translates_is_explained_and_learned_alike() {
     let x = explain_file("facts/examples/rotate.robbie");
     assert!(x.achieved, "{}", x.to_text());
-    assert_eq!(x.not_needed, Vec::<u32>::new());
+    // every command up to the insertion is needed; the open after it is not
+    assert_eq!((x.goal_first_held, x.not_needed.clone()), (Some(14), vec![15]));
     assert!(x.network.instances.iter().any(|i| i.text == "OrientFeatureUp(1, 6, Base, socket)"), "{}", x.to_text());
     let l = learn_file("facts/examples/rotate.robbie");
     assert_eq!(l.schema.id.0, "MakeSpinner");

@@ -185,7 +185,11 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     assert_eq!(x.code, 0, "{}", x.stderr);
     let xj: serde_json::Value = serde_json::from_str(&x.stdout).unwrap();
     assert_eq!(xj["achieved"], true);
-    assert_eq!(xj["not_needed"].as_array().unwrap().len(), 0, "a minimal plan has no command it does not need");
+    // a minimal plan needs every command up to the one after which the goal holds; the
+    // release after it, which hands the gripper back, is not needed for the goal
+    let held = xj["goal_first_held"].as_u64().unwrap();
+    let not: Vec<u64> = xj["not_needed"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    assert_eq!(not, ((held + 1)..=n as u64).collect::<Vec<_>>(), "a minimal plan has no command it does not need before the goal holds");
     let why = robbie_at(&store, &["why", &s, &format!("{}", n - 1)]);
     assert!(why.stdout.contains("InsertMove"), "{}", why.stdout);
     let refused = robbie_at(&store, &["plan", "facts/worlds/fat-only.robbie"]);

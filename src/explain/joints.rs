@@ -1,4 +1,4 @@
-//! The joints of an explanation as mechanism schemata: hooks, transform variables and bounds, checked against the final poses.
+//! The joints of an explanation as mechanism schemata: hooks, transform variables and bounds, checked against the poses after the command from which the goal held.
 
 use super::network::{InstanceId, Network};
 use crate::emulator::{pose_from_term, Trace};
@@ -46,9 +46,10 @@ fn hook_parts(t: &Term, b: &HashMap<String, Term>) -> Option<(String, String)> {
 ///
 /// A bound whose variable is not a transform variable, or whose pattern matches no final
 /// state fact (no travel to measure), is left open (the range is unbounded there).
-pub fn joints(net: &Network, lib: &Library, world: &World, model: &Model, trace: &Trace) -> Vec<Joint> {
+/// The poses are those after command `at`, the step at which the joints were proved.
+pub fn joints(net: &Network, lib: &Library, world: &World, model: &Model, trace: &Trace, at: u32) -> Vec<Joint> {
     let types = joint_types(lib.clauses());
-    let last = trace.steps.last().map(|s| &s.facts).unwrap_or(&trace.initial);
+    let last = if at == 0 { &trace.initial } else { trace.steps.get(at as usize - 1).map_or(&trace.initial, |s| &s.facts) };
     let poses: HashMap<String, Pose> = last
         .iter()
         .filter(|a| a.pred == crate::emulator::facts::POSE && a.args.len() == 3)

@@ -5,9 +5,13 @@
 //! Each command suggests the schemata indexed by its kind, and each activated schema those
 //! indexed by its name ([`Library::suggestion_closure`]); only suggested schemata become
 //! rules, so the work for a command does not grow with the schemata it does not suggest.
-//! After the last command the goal fact is looked up. Reached: its proof becomes the
-//! explanation [`Network`] (`network.rs`); not reached: the closest unmet condition is found
-//! by descending the rule engine's why-not reports.
+//! Joints, and the goal concept defined over them, are time-indexed (`J(t, roles..)`: holds
+//! after command t), so each is recognised with the command that makes it true. After the last
+//! command the goal is looked up after each command from the end back: reached, the proof
+//! after the command from which it held through the end becomes the explanation [`Network`]
+//! (`network.rs`), and a later command is needed only when the goal would not hold at the end
+//! without it (it keeps the goal); not reached: the closest unmet condition is found by
+//! descending the rule engine's why-not reports.
 
 mod joints;
 mod network;
@@ -106,6 +110,9 @@ pub struct Explanation {
     /// The command from which the goal held through the end of the episode, by the joint
     /// rules on each state (0: from the start); `None` when it does not hold at the end.
     pub goal_first_held: Option<u32>,
+    /// Commands after the goal first held that keep it: without one of them, it would not
+    /// hold at the end (the only commands after `goal_first_held` that are needed).
+    pub keeps_goal: Vec<u32>,
     /// Every suggestion, activation and cancellation, in order.
     pub timeline: Vec<Event>,
     /// Runs of commands inside the explanation's instances that one cheaper command (or
@@ -164,6 +171,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         pieces: Vec::new(),
         observations,
         goal_first_held: None,
+        keeps_goal: Vec::new(),
         timeline,
         redundant: Vec::new(),
         crucial: Vec::new(),
@@ -172,22 +180,30 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         joints: Vec::new(),
         goal_proof: None,
     };
-    let Some(proof) = engine.lookup(&goal).and_then(|id| engine.proof(id)) else {
-        let unmet = closest_unmet(&mut engine, &goal, 0, &mut x.unmet_in_words);
+    // The goal's proof is taken after the command from which it held through the end.
+    let goal_first_held = first_held(&engine, lib, &goal, n);
+    let Some(proof) = goal_first_held.and_then(|g| engine.lookup(&lib.at_time(&goal, g))).and_then(|id| engine.proof(id)) else {
+        let at_end = lib.at_time(&goal, n);
+        let unmet = closest_unmet(&mut engine, &at_end, 0, &mut x.unmet_in_words);
         x.failure = failing_command(ep, &trace, &goal, &unmet);
         x.unmet = Some(unmet);
         x.trace = Some(trace);
         return Ok(x);
     };
     let network = network::build(&engine, lib, &proof, &selected);
-    x.joints = joints::joints(&network, lib, &ep.world, &model, &trace);
-    x.goal_first_held = first_held(lib, ep, &model, &trace, &goal)?;
+    let g = goal_first_held.unwrap_or(n);
+    x.joints = joints::joints(&network, lib, &ep.world, &model, &trace, g);
+    x.goal_first_held = goal_first_held;
     let needed_map = network::needed_commands(&network);
     let (redundant, crucial) = redundancy::find(&ep.world, &ep.commands, &trace, &network)?;
     // a stretch that changes nothing (replaced by no command) is not needed
     let idle: BTreeSet<u32> =
         redundant.iter().filter(|r| r.replacement.is_none()).flat_map(|r| r.commands.iter().copied()).collect();
-    x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= n && !idle.contains(&t)).collect();
+    // after the goal first held, only a command without which it would not hold at the end
+    x.keeps_goal = keepers(lib, ep, &model, &trace, &goal, g, &idle)?;
+    x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= g && !idle.contains(&t)).chain(x.keeps_goal.iter().copied()).collect();
+    x.needed.sort_unstable();
+    x.needed.dedup();
     x.not_needed = (1..=n).filter(|t| !x.needed.contains(t)).collect();
     x.redundant = redundant;
     x.crucial = crucial;
@@ -203,7 +219,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
 /// (or all at once), what each evaluation activated, and the timeline of suggestions.
 fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, trace: &Trace, config: ExplainConfig) -> Result<(Engine, Vec<Observation>, Vec<Event>), ExplainError> {
     let mut engine = Engine::new(Config::default().with_budget(lib.budget()));
-    let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
+    let mut clauses: Vec<crate::lang::ast::Clause> = lib.rules().to_vec();
     for &i in selected {
         clauses.extend(lib.schemata()[i].recognition_rules());
     }
@@ -229,14 +245,33 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
     let mut pending: Vec<Atom> = Vec::new();
     let mut recomputed = true;
     let mut tracker = suggest::Tracker::new(lib);
+    // A joint instance `J(t, roles..)` is one per step while the joint holds: it is new (activated)
+    // only after a command after which it did not hold; the step it last held after, by roles.
+    let mut joint_held: std::collections::HashMap<String, u32> = std::collections::HashMap::new();
     let mut new_instances = |engine: &Engine, recomputed: bool| -> Vec<suggest::Seen> {
         let mut fresh = Vec::new();
         for (k, name) in names.iter().enumerate() {
             let start = if recomputed { 0 } else { lens[k] };
-            for row in engine.facts_from(name, start) {
+            let schema = &lib.schemata()[selected[k]];
+            let mut rows = engine.facts_from(name, start);
+            let joint = schema.kind == crate::schema::SchemaKind::Joint;
+            let time = |row: &[crate::rules::Value]| row.first().and_then(|v| match v.to_term() {
+                Term::Num(x, _) if x >= 0.0 => Some(x as u32),
+                _ => None,
+            });
+            if joint {
+                rows.sort_by_key(|r| time(r));
+            }
+            for row in rows {
                 let text = instance_text(name, &row);
                 if seen.insert(text.clone()) {
-                    let schema = &lib.schemata()[selected[k]];
+                    if joint {
+                        let (Some(t), roles) = (time(&row), instance_text(name, &row[1..])) else { continue };
+                        let before = joint_held.insert(roles, t);
+                        if t > 0 && before == Some(t - 1) {
+                            continue;
+                        }
+                    }
                     fresh.push(suggest::parse(schema, text, row.iter().map(|v| v.to_term()).collect()));
                 }
             }
@@ -297,19 +332,57 @@ fn result_pieces(network: &Network, ep: &Episode, goal: &Atom) -> Vec<String> {
     pieces.into_iter().collect()
 }
 
-/// The first command of the last stretch of states in which the goal holds by the joint rules
-/// (asked from the end back, so the cost is that stretch's length).
-fn first_held(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Atom) -> Result<Option<u32>, ExplainError> {
-    let rules = crate::vocab::goal::goal_rules(lib);
+/// The first command of the last stretch of states after which the goal holds, by the
+/// time-indexed joint rules the analyzer evaluated (asked from the end back, one lookup per
+/// step of that stretch); `None` when it does not hold at the end.
+fn first_held(engine: &Engine, lib: &Library, goal: &Atom, n: u32) -> Option<u32> {
     let mut first = None;
-    for t in (0..=trace.steps.len()).rev() {
-        let state = if t == 0 { &trace.initial } else { &trace.steps[t - 1].facts };
-        if !crate::vocab::goal::goal_holds(&rules, &ep.world, model, state, goal)? {
+    for t in (0..=n).rev() {
+        if engine.lookup(&lib.at_time(goal, t)).is_none() {
             break;
         }
-        first = Some(t as u32);
+        first = Some(t);
     }
-    Ok(first)
+    first
+}
+
+/// The commands after `g` (the goal first held) without which, by the emulator and the
+/// shared goal test, the goal would not hold at the end: each is left out of the episode in
+/// turn (a stretch that changes nothing is passed over). Without the last command the end is
+/// the trace's state before it; for an earlier one the emulator runs to `g` once and each
+/// replay is of the commands after it, so the cost is `g + (n - g)^2` steps.
+fn keepers(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Atom, g: u32, idle: &BTreeSet<u32>) -> Result<Vec<u32>, ExplainError> {
+    let n = ep.commands.len() as u32;
+    if g >= n {
+        return Ok(Vec::new());
+    }
+    let rules = crate::vocab::goal::goal_rules(lib);
+    let mut at_g: Option<crate::emulator::Emulator> = None;
+    let mut out = Vec::new();
+    for c in (g + 1..=n).filter(|c| !idle.contains(c)) {
+        let end = if c == n {
+            if n == 1 { trace.initial.clone() } else { trace.steps[n as usize - 2].facts.clone() }
+        } else {
+            if at_g.is_none() {
+                let mut emu = crate::emulator::Emulator::new(&ep.world)?;
+                for k in &ep.commands[..g as usize] {
+                    emu.step(k);
+                }
+                at_g = Some(emu);
+            }
+            let mut emu = at_g.clone().expect("the emulator after g");
+            for (i, k) in ep.commands.iter().enumerate().skip(g as usize) {
+                if i as u32 + 1 != c {
+                    emu.step(k);
+                }
+            }
+            emu.state_facts(n - 1)
+        };
+        if !crate::vocab::goal::goal_holds(&rules, &ep.world, model, &end, goal)? {
+            out.push(c);
+        }
+    }
+    Ok(out)
 }
 
 /// The command named as the cause of a missed goal, with the emulator's event for it.

@@ -223,7 +223,10 @@ impl<'a> Builder<'a> {
     /// whose premises are walked for its parts.
     fn instance(&mut self, p: &Proof, schema: &Schema, args: &[Term], current: Option<InstanceId>, found: &mut Vec<InstanceId>) {
         let joint = schema.kind == SchemaKind::Joint;
-        let (interval, values) = if !joint && args.len() >= 2 {
+        let (interval, values) = if joint {
+            // `J(t, roles..)`: the joint holds after command t
+            (None, args.get(1..).unwrap_or_default().to_vec())
+        } else if args.len() >= 2 {
             (as_u32(&args[0]).zip(as_u32(&args[1])), args[2..].to_vec())
         } else {
             (None, args.to_vec())

@@ -77,7 +77,7 @@ pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, Exp
         }
         facts.push(base::last_fact(n));
     }
-    let mut clauses: Vec<crate::lang::ast::Clause> = lib.clauses().to_vec();
+    let mut clauses: Vec<crate::lang::ast::Clause> = lib.rules().to_vec();
     for s in lib.schemata() {
         clauses.extend(s.recognition_rules());
     }

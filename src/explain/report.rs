@@ -71,6 +71,9 @@ impl Explanation {
         if let Some(t) = self.goal_first_held {
             let _ = writeln!(s, "the goal first held after command {t} (and through the end)");
         }
+        if !self.keeps_goal.is_empty() {
+            let _ = writeln!(s, "kept by: {} (without one of them the goal would not hold at the end)", list(&self.keeps_goal));
+        }
         let _ = writeln!(s, "needed commands: {}", list(&self.needed));
         for r in &self.redundant {
             let by = r.replacement.clone().unwrap_or_else(|| "nothing".into());
@@ -129,6 +132,7 @@ impl Explanation {
             "schemata": schemata,
             "observations": self.observations,
             "goal_first_held": self.goal_first_held,
+            "keeps_goal": self.keeps_goal,
             "timeline": self.timeline,
             "redundant": self.redundant,
             "crucial": self.crucial,
@@ -189,7 +193,11 @@ impl Explanation {
         // one answer: the explanation's needed set decides, and the chain says why
         if !self.needed.contains(&t) {
             let mut chain = vec![WhyStep { text: format!("it did: {}", self.effect_of(t)) }];
-            if let Some(r) = self.redundant.iter().find(|r| r.replacement.is_none() && r.commands.contains(&t)) {
+            if let Some(g) = self.goal_first_held.filter(|&g| t > g) {
+                chain.push(WhyStep {
+                    text: format!("it came after the goal {} first held (after command {g}), and without it the goal still holds at the end, so it does not matter for the goal", self.goal),
+                });
+            } else if let Some(r) = self.redundant.iter().find(|r| r.replacement.is_none() && r.commands.contains(&t)) {
                 chain.push(WhyStep { text: format!("commands {} are redundant, replaced by nothing: {}", list(&r.commands), r.why) });
             } else {
                 chain.push(WhyStep {
@@ -197,6 +205,13 @@ impl Explanation {
                 });
             }
             return Some(Why { subject, needed: false, chain });
+        }
+        if let Some(g) = self.goal_first_held.filter(|&g| t > g) {
+            let chain = vec![
+                WhyStep { text: format!("it did: {}", self.effect_of(t)) },
+                WhyStep { text: format!("the goal {} first held after command {g}, but without this command it would not hold at the end: it keeps the goal", self.goal) },
+            ];
+            return Some(Why { subject, needed: true, chain });
         }
         // the innermost instance covering t
         let inner = net

@@ -93,7 +93,11 @@ fn as_u32(t: &Term) -> Option<u32> {
 
 /// Parses an instance fact's values of `schema`.
 pub(crate) fn parse(schema: &Schema, text: String, values: Vec<Term>) -> Seen {
-    if schema.kind == SchemaKind::Joint || values.len() < 2 {
+    if schema.kind == SchemaKind::Joint {
+        // `J(t, roles..)`: the joint holds after command t
+        return Seen { schema: schema.id.0.clone(), text, interval: None, roles: values.get(1..).unwrap_or_default().to_vec() };
+    }
+    if values.len() < 2 {
         return Seen { schema: schema.id.0.clone(), text, interval: None, roles: values };
     }
     let interval = as_u32(&values[0]).zip(as_u32(&values[1]));
@@ -240,13 +244,14 @@ fn shared_bindings(sc: &Schema, s: &Seen) -> (Vec<(String, Term)>, Option<usize>
         return (b.into_iter().collect(), Some(k));
     }
     // the instance may fill any body atom of its schema: keep what they all agree on
-    let skip = if s.interval.is_some() { 2 } else { 0 };
+    // the body atom's time arguments (a task's start and end, a joint's time) come first
+    let skip = |a: &crate::lang::ast::Atom| a.args.len().saturating_sub(s.roles.len());
     let mut common: Option<BTreeMap<String, Term>> = None;
     for c in &sc.rules {
         for l in &c.body {
             if let crate::lang::ast::Literal::Pos(a) = l {
-                if a.pred == s.schema && a.args.len() >= skip {
-                    if let Some(b) = bind(&a.args[skip..]) {
+                if a.pred == s.schema {
+                    if let Some(b) = bind(&a.args[skip(a)..]) {
                         common = Some(match common {
                             None => b,
                             Some(prev) => prev.into_iter().filter(|(k, v)| b.get(k) == Some(v)).collect(),

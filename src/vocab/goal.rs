@@ -15,10 +15,10 @@ pub struct GoalRules {
     pub budget: EvalBudget,
 }
 
-/// The rules a goal test needs: the library's top-level knowledge (causality, definitions)
-/// and the joint schemata's recognition rules.
+/// The rules a goal test needs: the library's top-level knowledge (causality, definitions,
+/// as the engine runs them: [`Library::rules`]) and the joint schemata's recognition rules.
 pub fn goal_rules(lib: &Library) -> GoalRules {
-    let mut clauses: Vec<Clause> = lib.clauses().to_vec();
+    let mut clauses: Vec<Clause> = lib.rules().to_vec();
     for s in lib.schemata().iter().filter(|s| s.kind == SchemaKind::Joint) {
         clauses.extend(s.recognition_rules());
     }
@@ -26,8 +26,9 @@ pub fn goal_rules(lib: &Library) -> GoalRules {
 }
 
 /// Whether `goal` holds in `state` (the emulator's facts after some command, any t), by the
-/// same joint rules as the explanation's; an evaluation stopped by its budget is an error
-/// naming the rule that kept growing.
+/// same joint rules as the explanation's: the state is given as step 0, and a time-indexed
+/// goal (a joint, or a concept defined over joints) is asked after step 0; an evaluation
+/// stopped by its budget is an error naming the rule that kept growing.
 pub fn goal_holds(rules: &GoalRules, world: &World, model: &Model, state: &[Atom], goal: &Atom) -> Result<bool, RulesError> {
     let mut engine = Engine::new(Config { provenance: false, ..Config::default() }.with_budget(rules.budget));
     let refs: Vec<&Clause> = rules.clauses.iter().collect();
@@ -41,7 +42,9 @@ pub fn goal_holds(rules: &GoalRules, world: &World, model: &Model, state: &[Atom
     engine.add_facts(&facts)?;
     engine.evaluate();
     engine.check_budget()?;
-    Ok(engine.lookup(goal).is_some())
+    let mut timed = vec![t];
+    timed.extend(goal.args.iter().cloned());
+    Ok(engine.lookup(&Atom::new(goal.pred.clone(), timed)).is_some() || engine.lookup(goal).is_some())
 }
 
 /// The goal unfolded through the concept definitions (`Concept(..) := Joint(..), ..`) down to

@@ -17,6 +17,11 @@ pub struct Library {
     /// Depth of each schema in the depends-on order (primitives 0).
     levels: Vec<u32>,
     clauses: Vec<Clause>,
+    /// The clauses as the rule engine runs them: concept definitions over time-indexed
+    /// relations take the time as their first argument ([`Library::rules`]).
+    rules: Vec<Clause>,
+    /// Time-indexed predicates: the joint schemata and the concepts defined over them.
+    timed: BTreeSet<String>,
     resources: Vec<Term>,
     /// The budgets of every rule evaluation over this library (explain, the goal test, query).
     budget: EvalBudget,
@@ -43,7 +48,8 @@ impl Library {
             .filter(|c| c.head.pred == "resource" && c.head.args.len() == 1 && c.body.is_empty())
             .map(|c| c.head.args[0].clone())
             .collect();
-        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, resources, budget: EvalBudget::default() };
+        let (rules, timed) = timed_rules(&schemata, &clauses);
+        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, rules, timed, resources, budget: EvalBudget::default() };
         for i in 0..lib.schemata.len() {
             lib.level_of(i, &mut BTreeSet::new());
         }
@@ -97,8 +103,31 @@ impl Library {
     pub fn level(&self, name: &str) -> u32 {
         self.by_name.get(name).map_or(0, |&i| self.levels[i])
     }
+    /// The knowledge clauses as written (concept definitions untimed: `C(?a, ?c) := J(?a, ?c)`).
     pub fn clauses(&self) -> &[Clause] {
         &self.clauses
+    }
+    /// The knowledge clauses as the rule engine runs them: a concept definition over
+    /// time-indexed relations (the joint schemata, whose instances are `J(t, roles..)`: the
+    /// joint holds after command t) takes the time as its first argument and passes it to
+    /// each of them, `C(?__t, ?a, ?c) :- J(?__t, ?a, ?c)`: the concept holds after command t.
+    pub fn rules(&self) -> &[Clause] {
+        &self.rules
+    }
+    /// Whether instances of `pred` (a joint schema, or a concept defined over one) carry the
+    /// time after which they hold as their first argument.
+    pub fn is_timed(&self, pred: &str) -> bool {
+        self.timed.contains(pred)
+    }
+    /// `goal` as the engine asks it after command `t`: with the time first when its concept is
+    /// time-indexed, as written otherwise.
+    pub fn at_time(&self, goal: &crate::lang::ast::Atom, t: u32) -> crate::lang::ast::Atom {
+        if !self.is_timed(&goal.pred) {
+            return goal.clone();
+        }
+        let mut args = vec![Term::num(t as f64)];
+        args.extend(goal.args.iter().cloned());
+        crate::lang::ast::Atom::new(goal.pred.clone(), args)
     }
     /// Whether `pred` is a relation given by facts of the knowledge (a domain parameter such
     /// as `revolute_max_travel`), not derived by a rule.
@@ -140,4 +169,59 @@ impl Library {
         }
         selected
     }
+}
+
+/// The time variable a timed concept definition passes to its body.
+const TIME_VAR: &str = "__t";
+
+/// The clauses with the concept definitions over time-indexed relations timed, and the set of
+/// time-indexed predicates (the joint schemata, then every concept defined over one).
+fn timed_rules(schemata: &[Schema], clauses: &[Clause]) -> (Vec<Clause>, BTreeSet<String>) {
+    use crate::lang::ast::{ClauseKind, Literal};
+    let mut timed: BTreeSet<String> = schemata.iter().filter(|s| s.kind == crate::schema::SchemaKind::Joint).map(|s| s.id.0.clone()).collect();
+    let mentions = |c: &Clause, timed: &BTreeSet<String>| {
+        c.body.iter().any(|l| matches!(l, Literal::Pos(a) | Literal::Neg(a) if timed.contains(&a.pred)))
+    };
+    loop {
+        let before = timed.len();
+        for c in clauses.iter().filter(|c| c.kind == ClauseKind::Definition) {
+            if mentions(c, &timed) {
+                timed.insert(c.head.pred.clone());
+            }
+        }
+        if timed.len() == before {
+            break;
+        }
+    }
+    let t = Term::Var(TIME_VAR.into(), Default::default());
+    let with_time = |a: &crate::lang::ast::Atom| {
+        let mut b = a.clone();
+        b.args.insert(0, t.clone());
+        b
+    };
+    let rules = clauses
+        .iter()
+        .map(|c| {
+            if c.kind != ClauseKind::Definition || !timed.contains(&c.head.pred) {
+                return c.clone();
+            }
+            let mut d = c.clone();
+            d.head = with_time(&c.head);
+            d.body = c
+                .body
+                .iter()
+                .map(|l| match l {
+                    Literal::Pos(a) if timed.contains(&a.pred) => Literal::Pos(with_time(a)),
+                    Literal::Neg(a) if timed.contains(&a.pred) => Literal::Neg(with_time(a)),
+                    other => other.clone(),
+                })
+                .collect();
+            if !mentions(c, &timed) {
+                // a definition of a timed concept over untimed relations holds at every step
+                d.body.push(Literal::Pos(crate::lang::ast::Atom::new(super::relations::STEP, vec![t.clone()])));
+            }
+            d
+        })
+        .collect();
+    (rules, timed)
 }
