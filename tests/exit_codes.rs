@@ -74,6 +74,8 @@ fn names_that_do_not_exist_are_usage_errors_with_a_suggestion() {
         (vec!["simulate", "fig5"], "did you mean `fig4`?"),
         (vec!["facts", "--episode", "fgi4"], "did you mean `fig4`?"),
         (vec!["schemas", "show", "Stak"], "did you mean `Stack`?"),
+        (vec!["why", "fig4", "40"], "there is no command 40"),
+        (vec!["query", "queries/resting.robbie", "--episode", "fgi4"], "did you mean `fig4`?"),
     ] {
         let run = robbie_raw(&store, &args);
         assert_eq!(run.code, 2, "robbie {}: {}", args.join(" "), run.stderr);

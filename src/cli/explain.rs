@@ -1,7 +1,7 @@
 //! `robbie explain` and `robbie why`: explain an episode with the stored schema library, store the explanation, answer why.
 
 use super::input::{open, open_reader, resolve_episode};
-use super::CliError;
+use super::{CliError, Missing};
 use robbie::Explanation;
 use std::path::Path;
 
@@ -50,11 +50,11 @@ pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<
     let check = |ep: &robbie::Episode| -> Result<(), CliError> {
         match (command, piece) {
             (Some(n), None) if n == 0 || n as usize > ep.commands.len() => {
-                Err(CliError::Usage(format!("episode {} has {} command(s), numbered from 1; there is no command {n}", ep.name, ep.commands.len())))
+                Err(CliError::not_found(Missing::Command, n, format!("episode {} has {} command(s), numbered from 1; there is no command {n}", ep.name, ep.commands.len())))
             }
             (None, Some(p)) if !ep.world.pieces.iter().any(|q| q.name == p) => {
                 let names: Vec<&str> = ep.world.pieces.iter().map(|p| p.name.as_str()).collect();
-                Err(CliError::Usage(format!("episode {} has no piece `{p}`{}; its pieces: {}", ep.name, super::input::did_you_mean(p, names.iter().copied()), names.join(", "))))
+                Err(CliError::not_found(Missing::Piece, p, format!("episode {} has no piece `{p}`{}; its pieces: {}", ep.name, super::input::did_you_mean(p, names.iter().copied()), names.join(", "))))
             }
             (None, None) => Err(CliError::Usage("give a command number N or --piece P".into())),
             _ => Ok(()),
@@ -62,7 +62,7 @@ pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<
     };
     let x = explanation(store, target, which, check)?;
     let why = match (command, piece) {
-        (Some(n), _) => x.why_command(n).ok_or_else(|| anyhow::anyhow!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len()))?,
+        (Some(n), _) => x.why_command(n).ok_or_else(|| CliError::not_found(Missing::Command, n, format!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())))?,
         (None, Some(p)) => x.why_piece(p),
         (None, None) => return Err(CliError::Usage("give a command number N or --piece P".into())),
     };

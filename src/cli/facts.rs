@@ -1,7 +1,7 @@
 //! `robbie load` and `robbie facts`: load facts files into the store, all or nothing; list what is stored.
 
 use super::input::{did_you_mean, open_reader, read_load_doc, with_writer};
-use super::CliError;
+use super::{CliError, Missing};
 use std::path::{Path, PathBuf};
 
 pub fn run_load(store: &Path, files: &[PathBuf], replace: bool, json: bool) -> Result<(), CliError> {
@@ -50,7 +50,7 @@ pub fn run_facts(store: &Path, episode: Option<&str>, json: bool) -> Result<(), 
         Some(name) => {
             let rec = kb.episode_record(name)?.ok_or_else(|| {
                 let names = kb.episode_names().unwrap_or_default();
-                CliError::Usage(format!("no episode `{name}` in the store{}; stored: {}", did_you_mean(name, names.iter().map(String::as_str)), names.join(", ")))
+                CliError::not_found(Missing::Episode, name, format!("no episode `{name}` in the store{}; stored: {}", did_you_mean(name, names.iter().map(String::as_str)), names.join(", ")))
             })?;
             if json {
                 super::json::print(serde_json::json!({ "episode": name, "file": rec.file, "text": rec.text }));

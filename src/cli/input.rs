@@ -7,7 +7,7 @@
 //! reader or writer, retries while the directory is locked, for up to `--wait` seconds
 //! (default 5), and only then says "store in use".
 
-use super::CliError;
+use super::{CliError, Missing};
 use anyhow::{anyhow, Context};
 use robbie::{Doc, Episode, LoadDoc, Robbie};
 use std::path::Path;
@@ -160,7 +160,7 @@ pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Re
         let name = match (which, names.as_slice()) {
             (Some(w), _) if names.iter().any(|n| n == w) => w.to_string(),
             (Some(w), _) => {
-                return Err(CliError::Usage(format!("{target} holds no episode `{w}`{}; it holds: {}", did_you_mean(w, names.iter().map(String::as_str)), names.join(", "))))
+                return Err(CliError::not_found(Missing::Episode, w, format!("{target} holds no episode `{w}`{}; it holds: {}", did_you_mean(w, names.iter().map(String::as_str)), names.join(", "))))
             }
             (None, [one]) => one.clone(),
             (None, []) => return Err(anyhow!("{target} holds no `episode NAME {{ ... }}` block").into()),
@@ -173,7 +173,7 @@ pub fn resolve_episode(robbie: &Robbie, target: &str, which: Option<&str>) -> Re
         Some(ep) => Ok((ep, None)),
         None => {
             let names = robbie.kb().episode_names()?;
-            Err(CliError::Usage(format!("`{target}` is neither a file nor a stored episode{} (stored: {})", did_you_mean(target, names.iter().map(String::as_str)), names.join(", "))))
+            Err(CliError::not_found(Missing::Episode, target, format!("`{target}` is neither a file nor a stored episode{} (stored: {})", did_you_mean(target, names.iter().map(String::as_str)), names.join(", "))))
         }
     }
 }
@@ -195,4 +195,25 @@ pub fn write_out(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
 /// Whether `path` is `-` (standard input or output).
 pub fn is_stdio(path: &Path) -> bool {
     path.as_os_str() == "-"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::Missing;
+
+    #[test]
+    fn a_target_that_names_nothing_is_a_typed_not_found_with_a_suggestion() {
+        let robbie = Robbie::in_memory().unwrap();
+        let doc = Doc::parse("t.robbie", "episode tower { piece(A, block(10, 10, 10)). place(A, pose([0, 0, 5])). }\n").unwrap();
+        robbie.load(&[doc], false).unwrap();
+        match resolve_episode(&robbie, "towr", None) {
+            Err(CliError::NotFound { missing: Missing::Episode, name, message }) => {
+                assert_eq!(name, "towr");
+                assert!(message.contains("did you mean `tower`?"), "{message}");
+            }
+            other => panic!("not a typed not-found: {:?}", other.map(|_| ())),
+        }
+        assert_eq!(crate::cli::exit_code(&CliError::not_found(Missing::Schema, "S", String::new())), 2);
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::input::{open_reader, read_doc, resolve_episode, with_writer};
 use robbie::Robbie;
-use super::CliError;
+use super::{CliError, Missing};
 use std::path::Path;
 
 pub fn run_learn(store: &Path, target: &str, which: Option<&str>, json: bool) -> Result<(), CliError> {
@@ -66,7 +66,7 @@ pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), C
     if let Some(name) = show {
         let row = rows.iter().find(|r| r.0 == name).ok_or_else(|| {
             let names: Vec<&str> = rows.iter().map(|r| r.0.as_str()).collect();
-            CliError::Usage(format!("no schema `{name}` in the store{}; stored: {}", super::input::did_you_mean(name, names.iter().copied()), names.join(", ")))
+            CliError::not_found(Missing::Schema, name, format!("no schema `{name}` in the store{}; stored: {}", super::input::did_you_mean(name, names.iter().copied()), names.join(", ")))
         })?;
         if json {
             let mut v = row_json(row);

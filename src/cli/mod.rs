@@ -285,9 +285,22 @@ pub enum SchemasCmd {
     Show { name: String },
 }
 
+/// What a name on the command line was meant to name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Missing {
+    Episode,
+    Piece,
+    Command,
+    Schema,
+}
+
 /// Errors the CLI distinguishes by exit code.
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
+    /// A name on the command line that names nothing there (exit 2): what it was meant to
+    /// name, the name, and the sentence that says so (with "did you mean" where one is close).
+    #[error("{message}")]
+    NotFound { missing: Missing, name: String, message: String },
     #[error(transparent)]
     Facts(#[from] robbie::LangError),
     #[error(transparent)]
@@ -312,6 +325,13 @@ pub enum CliError {
     Usage(String),
     #[error(transparent)]
     Other(#[from] anyhow::Error),
+}
+
+impl CliError {
+    /// `name`, meant to name a `missing`, names nothing; `message` says so.
+    pub fn not_found(missing: Missing, name: impl ToString, message: String) -> CliError {
+        CliError::NotFound { missing, name: name.to_string(), message }
+    }
 }
 
 impl From<robbie::RobbieError> for CliError {
@@ -383,7 +403,7 @@ fn facts_box(f: &robbie::LangError) -> String {
 pub fn exit_code(e: &CliError) -> i32 {
     match e {
         CliError::Other(_) => 1,
-        CliError::Usage(_) => 2,
+        CliError::Usage(_) | CliError::NotFound { .. } => 2,
         CliError::Facts(_) | CliError::RulesStopped(_) => 3,
         CliError::Store(_) | CliError::NoStore(_) => 4,
         CliError::Unexecuted(_) => 5,

@@ -1,7 +1,7 @@
 //! `robbie query FILE`: runs a file's rules and queries against the store's knowledge and one stored episode's facts.
 
 use super::input::{library, open_reader, read_doc};
-use super::CliError;
+use super::{CliError, Missing};
 use robbie::lang::ast::{Clause, Item, Term};
 use robbie::{Doc, LangError};
 use std::path::Path;
@@ -27,7 +27,7 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
     let ep = match &name {
         Some(n) => Some(kb.episode(n)?.ok_or_else(|| {
             let names = kb.episode_names().unwrap_or_default();
-            CliError::Usage(format!("no episode `{n}` in the store{} (stored: {})", super::input::did_you_mean(n, names.iter().map(String::as_str)), names.join(", ")))
+            CliError::not_found(Missing::Episode, n, format!("no episode `{n}` in the store{} (stored: {})", super::input::did_you_mean(n, names.iter().map(String::as_str)), names.join(", ")))
         })?),
         None => None,
     };
