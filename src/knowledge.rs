@@ -114,6 +114,9 @@ pub struct Episode {
     /// The `command(N, ...)` terms as written, for reports.
     pub command_text: Vec<String>,
     pub goal: Option<Atom>,
+    /// (piece, shape): the pieces declared with a shape's name (`piece(C, wheel)`), which
+    /// names the concepts learned from them.
+    pub shapes: Vec<(String, String)>,
 }
 
 /// Predicates an episode block may contain.
@@ -189,6 +192,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
     let shapes = read_shapes(globals)?;
     let mut pieces: Vec<PieceDef> = Vec::new();
     let mut piece_src: Vec<Src<'_>> = Vec::new();
+    let mut piece_shapes: Vec<(String, String)> = Vec::new();
     for s in own.iter().filter(|s| s.clause.head.pred == "piece") {
         let args = args_n(s, 2, "piece(NAME, SOLID)")?;
         let pname = sym(s, &args[0], "a piece name")?;
@@ -200,6 +204,9 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
             return Err(s.err(args[0].span(), format!("duplicate piece name `{pname}` (first defined at line {l}, column {c})")));
         }
         let solid = read_solid(s, &args[1], &shapes, 0)?;
+        if let Term::Sym(shape, _) = &args[1] {
+            piece_shapes.push((pname.to_string(), shape.clone()));
+        }
         pieces.push(PieceDef { name: pname.to_string(), solid });
         piece_src.push(*s);
     }
@@ -312,6 +319,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
         commands: cmds.iter().map(|c| c.1.clone()).collect(),
         command_text: cmds.iter().map(|c| c.2.clone()).collect(),
         goal,
+        shapes: piece_shapes,
     })
 }
 

@@ -12,6 +12,7 @@ pub mod lang;
 
 mod api;
 mod checks;
+mod concepts;
 mod embedded_files;
 mod explain;
 mod emulator;
@@ -49,6 +50,7 @@ pub use world::{
     Command, CommandIndex, FingerSpec, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::{check_rules, check_solids};
+pub use concepts::{classify, concepts, Classification, ClassifyError, Concept, Failing, RoleClass, Verdict};
 pub use suggest::did_you_mean;
 pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
 pub use explain::{episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
@@ -64,7 +66,7 @@ pub use planner::{
 pub use pddl::{export as export_pddl, Pddl, PddlError};
 pub use plan::{command_count, count_args, command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
-pub use schema::{read_schemata, Schema, SchemaId, SchemaKind};
+pub use schema::{read_schemata, ConceptRole, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, approach_up, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, GripperState, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};
 pub use solid::{
     coaxial_axis_axis, facing_frame, fit_shaft_hole, gripper_parts, BoundKind, Facing, Fit, GripperPart, Hole, HoleKind, Holes, Jaws, Model,

@@ -77,13 +77,27 @@ pub struct Schema {
     /// `needs(F)`: fluents the generator needs before it runs, made true first as subgoals
     /// (planning only).
     pub needs: Vec<Term>,
+    /// `concept(?role, ABSOLUTE, RELATIONAL)` (or `concept(?role, ABSOLUTE)`): the object
+    /// concepts a learned schema gives a role, each defined in the block (`src/concepts.rs`).
+    pub concept_roles: Vec<ConceptRole>,
+    /// The concept definitions of the block (`Name(?r, ..) := ...`), knowledge like any other.
+    pub concepts: Vec<Clause>,
     /// The block as written.
     pub block: Block,
 }
 
+/// A role's object concepts: what it must be alone, and relative to the other roles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConceptRole {
+    /// The role variable (without `?`).
+    pub role: String,
+    pub absolute: String,
+    pub relational: Option<String>,
+}
+
 const DECLS: &[&str] = &[
     "doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds", "learned_from",
-    "achieves", "subgoal", "by", "needs",
+    "achieves", "subgoal", "by", "needs", "concept",
 ];
 
 impl Schema {
@@ -111,6 +125,8 @@ impl Schema {
             subgoals: Vec::new(),
             by: None,
             needs: Vec::new(),
+            concept_roles: Vec::new(),
+            concepts: Vec::new(),
             block: b.clone(),
         };
         for item in &b.items {
@@ -119,6 +135,10 @@ impl Schema {
                 Item::Query(q) => return Err(err(q.span, "a query does not belong in a schema".into())),
                 Item::Block(inner) => return Err(err(inner.span, "blocks do not nest inside a schema".into())),
             };
+            if c.kind == ClauseKind::Definition {
+                s.concepts.push(c.clone());
+                continue;
+            }
             if c.kind != ClauseKind::Fact {
                 if c.head.pred == "applicable" {
                     s.applicable.push(c.clone());
@@ -142,6 +162,7 @@ impl Schema {
         if s.rules.is_empty() && s.steps.is_empty() {
             return Err(err(b.span, format!("schema {} has neither steps(..) nor a recognition rule", b.name)));
         }
+        s.check_concepts(doc)?;
         if s.kind == SchemaKind::Joint && !s.steps.is_empty() {
             return Err(err(b.span, format!("joint schema {} is recognised by a rule, not by steps", b.name)));
         }
@@ -186,6 +207,13 @@ impl Schema {
                 }
             }
             "pre" => s.pre.extend(args.iter().cloned()),
+            "concept" => match args.as_slice() {
+                [Term::Var(r, _), Term::Sym(a, _)] => s.concept_roles.push(ConceptRole { role: r.clone(), absolute: a.clone(), relational: None }),
+                [Term::Var(r, _), Term::Sym(a, _), Term::Sym(rel, _)] => {
+                    s.concept_roles.push(ConceptRole { role: r.clone(), absolute: a.clone(), relational: Some(rel.clone()) })
+                }
+                _ => return Err(err(c.head.span, "expected concept(?ROLE, ABSOLUTE) or concept(?ROLE, ABSOLUTE, RELATIONAL)".into())),
+            },
             "needs" => s.needs.extend(args.iter().cloned()),
             "by" => match args.as_slice() {
                 [g @ Term::Compound(..)] | [g @ Term::Sym(..)] => s.by = Some(g.clone()),
@@ -238,6 +266,43 @@ impl Schema {
             }
         }
         Ok(())
+    }
+
+    /// Every `concept(..)` names a role of the schema and concepts the block defines with that
+    /// role as their first argument; every definition in the block is some role's concept.
+    fn check_concepts(&self, doc: &Doc) -> Result<(), LangError> {
+        let span_of = |name: &str| {
+            self.block.items.iter().find_map(|i| match i {
+                Item::Clause(c) if c.head.pred == "concept" && c.head.args.iter().any(|a| matches!(a, Term::Sym(n, _) if n == name)) => Some(c.head.span),
+                _ => None,
+            })
+        };
+        for cr in &self.concept_roles {
+            let span = span_of(&cr.absolute).unwrap_or(self.block.span);
+            if !self.roles.contains(&cr.role) {
+                return Err(doc.error(span, format!("concept(?{}, ..) in schema {}: ?{} is not one of its roles", cr.role, self.id, cr.role)));
+            }
+            for name in std::iter::once(&cr.absolute).chain(cr.relational.iter()) {
+                let def = self.concepts.iter().find(|d| d.head.pred == *name);
+                match def.and_then(|d| d.head.args.first()) {
+                    Some(Term::Var(v, _)) if *v == cr.role => {}
+                    Some(_) => return Err(doc.error(span, format!("concept {name} of schema {} must have the role ?{} as its first argument", self.id, cr.role))),
+                    None => return Err(doc.error(span, format!("concept(?{}, ..) in schema {} names {name}, which the block does not define (`{name}(?{}, ..) := ...`)", cr.role, self.id, cr.role))),
+                }
+            }
+        }
+        for d in &self.concepts {
+            let named = self.concept_roles.iter().any(|cr| cr.absolute == d.head.pred || cr.relational.as_deref() == Some(d.head.pred.as_str()));
+            if !named {
+                return Err(doc.error(d.head.span, format!("definition {} in schema {} is no role's concept: declare it with concept(?ROLE, {}, ..)", d.head.pred, self.id, d.head.pred)));
+            }
+        }
+        Ok(())
+    }
+
+    /// The concepts of `role` (without `?`), if the schema has any.
+    pub fn concept_of(&self, role: &str) -> Option<&ConceptRole> {
+        self.concept_roles.iter().find(|c| c.role == role)
     }
 
     /// The goal concept a learned schema achieves (`Concept`).

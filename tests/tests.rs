@@ -1,6 +1,7 @@
 //! Integration tests of robbie, built as one binary; each stage has its own module.
 
 mod bad_input;
+mod concepts;
 mod crash;
 mod demo;
 mod emulator;

@@ -1,6 +1,6 @@
 //! The dispatch from a parsed command line to the subcommand that serves it.
 
-use super::{Cli, CliError, Cmd, ExportCmd, SchemasCmd};
+use super::{Cli, CliError, Cmd, ConceptsCmd, ExportCmd, SchemasCmd};
 
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     super::input::set_wait(cli.wait);
@@ -30,6 +30,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             };
             super::learn::run_schemas(store, show, json)
         }
+        Cmd::Concepts { action, json } => {
+            let show = match &action {
+                Some(ConceptsCmd::Show { name }) => Some(name.as_str()),
+                None => None,
+            };
+            super::concepts::run_concepts(store, show, json)
+        }
+        Cmd::Classify { target, episode, schema, json } => super::concepts::run_classify(store, &target, episode.as_deref(), schema.as_deref(), json),
         Cmd::Plan { target, episode, goal, json, save, nodes } => super::plan::run(
             store,
             super::plan::PlanArgs { target: &target, episode: episode.as_deref(), goal: goal.as_deref(), json, save: save.as_deref(), nodes },

@@ -224,6 +224,7 @@ fn plan_worlds<'a>(robbie: &Robbie, names: impl Iterator<Item = &'a String>) -> 
                 commands: plan.commands.iter().map(|c| c.command.clone()).collect(),
                 command_text: plan.commands.iter().map(|c| c.text.clone()).collect(),
                 goal: Some(goal.clone()),
+                shapes: world.shapes.clone(),
             };
             let reasons = plan.commands.iter().map(|c| Some(c.reason.clone())).collect();
             pictures.push((planned.name.clone(), planned, reasons));

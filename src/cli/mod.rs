@@ -10,6 +10,7 @@
 //! nothing in it exits 3 ("nothing to load").
 
 mod commands;
+mod concepts;
 mod demo;
 mod explain;
 mod export;
@@ -170,6 +171,31 @@ pub enum Cmd {
         #[arg(long, global = true)]
         json: bool,
     },
+    /// List the object concepts learned with the schemata (what each role's piece must be), or
+    /// print one.
+    Concepts {
+        #[command(subcommand)]
+        action: Option<ConceptsCmd>,
+        /// Print JSON: {"concepts": [{"name", "schema", "role", "kind", "of", "args", "definition", "conditions"}]} (with `show`, one concept).
+        #[arg(long, global = true)]
+        json: bool,
+    },
+    /// Sort a world's pieces by the roles of a learned schema: which pieces (and features)
+    /// satisfy each role's concept, and for the others the first condition they fail, with
+    /// the numbers.
+    Classify {
+        /// A facts file with a world (an episode block), or a stored episode's name.
+        target: String,
+        #[arg(long)]
+        episode: Option<String>,
+        /// The learned schema whose roles to classify by (default: the one for the world's
+        /// goal, else the only one with concepts).
+        #[arg(long)]
+        schema: Option<String>,
+        /// Print JSON: world, schema, fixed, roles [{role, concept, pieces [{piece, fits, features, fails}]}].
+        #[arg(long)]
+        json: bool,
+    },
     /// Plan the goal from a world's placement with the schema the library has for it, and prove
     /// the plan in the emulator.
     Plan {
@@ -282,6 +308,12 @@ pub enum ExportCmd {
 #[derive(Subcommand, Debug)]
 pub enum SchemasCmd {
     /// Print a schema in the facts language.
+    Show { name: String },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ConceptsCmd {
+    /// Print one concept, a condition per line with its relation's meaning.
     Show { name: String },
 }
 

@@ -17,7 +17,7 @@ mod bind;
 mod exhaustive;
 mod expand;
 
-pub use bind::{bindings, Binding};
+pub use bind::{bindings, goal_binding, Binding};
 pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
 pub use crate::vocab::goal::{goal_holds, goal_rules, unfold};
 

@@ -16,12 +16,15 @@ pub struct Library {
     by_trigger: HashMap<String, Vec<usize>>,
     /// Depth of each schema in the depends-on order (primitives 0).
     levels: Vec<u32>,
+    /// The top-level knowledge clauses, then the schemata's concept definitions.
     clauses: Vec<Clause>,
     /// The clauses as the rule engine runs them: concept definitions over time-indexed
     /// relations take the time as their first argument ([`Library::rules`]).
     rules: Vec<Clause>,
     /// Time-indexed predicates: the joint schemata and the concepts defined over them.
     timed: BTreeSet<String>,
+    /// How many of `clauses` are top-level (the rest are the schemata's concepts).
+    top_level: usize,
     resources: Vec<Term>,
     /// The budgets of every rule evaluation over this library (explain, the goal test, query).
     budget: EvalBudget,
@@ -35,7 +38,11 @@ impl Library {
         Ok(Library::new(schemata, clauses))
     }
 
-    pub fn new(schemata: Vec<Schema>, clauses: Vec<Clause>) -> Library {
+    /// The library of `schemata` and the top-level knowledge `clauses`; the schemata's object
+    /// concepts join the knowledge, ordinary definitions for every engine that reads it.
+    pub fn new(schemata: Vec<Schema>, mut clauses: Vec<Clause>) -> Library {
+        let top_level = clauses.len();
+        clauses.extend(schemata.iter().flat_map(|s| s.concepts.iter().cloned()));
         let by_name: HashMap<String, usize> = schemata.iter().enumerate().map(|(i, s)| (s.id.0.clone(), i)).collect();
         let mut by_trigger: HashMap<String, Vec<usize>> = HashMap::new();
         for (i, s) in schemata.iter().enumerate() {
@@ -49,7 +56,7 @@ impl Library {
             .map(|c| c.head.args[0].clone())
             .collect();
         let (rules, timed) = timed_rules(&schemata, &clauses);
-        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, rules, timed, resources, budget: EvalBudget::default() };
+        let mut lib = Library { levels: vec![u32::MAX; schemata.len()], schemata, by_name, by_trigger, clauses, rules, timed, top_level, resources, budget: EvalBudget::default() };
         for i in 0..lib.schemata.len() {
             lib.level_of(i, &mut BTreeSet::new());
         }
@@ -77,7 +84,7 @@ impl Library {
     /// afresh rather than from what was learned of it before).
     pub fn without_learned_for(&self, concept: &str) -> Library {
         let keep: Vec<Schema> = self.schemata.iter().filter(|s| s.goal_concept().as_deref() != Some(concept)).cloned().collect();
-        Library::new(keep, self.clauses.clone()).with_budget(self.budget)
+        Library::new(keep, self.clauses[..self.top_level].to_vec()).with_budget(self.budget)
     }
 
     /// The same library, its rules evaluated within `budget`.

@@ -1,0 +1,190 @@
+//! Object concepts: what learning the paper's example says each role's piece must be (`robbie concepts`), and a world's pieces sorted by them with the reason each misfit fails (`robbie classify`).
+
+use crate::support::*;
+use serde_json::Value;
+use std::path::Path;
+
+/// A scratch store that has learned the paper's example.
+fn learned_store() -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let run = robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    (dir, store)
+}
+
+fn concepts_json(store: &Path) -> Vec<Value> {
+    let run = robbie_at(store, &["concepts", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: Value = serde_json::from_str(&run.stdout).unwrap();
+    j["concepts"].as_array().unwrap().clone()
+}
+
+fn conditions(c: &Value) -> Vec<String> {
+    c["conditions"].as_array().unwrap().iter().map(|x| x.as_str().unwrap().to_string()).collect()
+}
+
+#[test]
+fn learning_the_papers_example_gives_the_peg_role_its_concepts() {
+    let (_dir, store) = learned_store();
+    let all = concepts_json(&store);
+    // named after the training pieces' shapes (peg, wheel, base_block), one pair per piece role
+    let names: Vec<&str> = all.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    for n in ["Peg", "PegForWheelAndPegAssembly", "Wheel", "WheelForWheelAndPegAssembly", "BaseBlock", "BaseBlockForWheelAndPegAssembly"] {
+        assert!(names.contains(&n), "{n} missing from {names:?}");
+    }
+    let get = |n: &str| all.iter().find(|c| c["name"] == n).unwrap().clone();
+    let peg = get("Peg");
+    let role = peg["role"].as_str().unwrap().to_string();
+    assert_eq!(peg["kind"], "absolute");
+    // alone: a graspable piece with a shaft and a stop (wider than the shaft, by shaft_stop's meaning)
+    let alone = conditions(&peg);
+    for c in [format!("graspable(?{role})"), format!("shaft(?{role}, ?f1)"), format!("shaft_stop(?{role}, ?f1, ?n4)")] {
+        assert!(alone.contains(&c), "{c} missing from {alone:?}");
+    }
+    // and nothing about another piece
+    for other in ["?a", "?c", "?f2", "?f3"] {
+        assert!(alone.iter().all(|c| !c.contains(&format!("{other},")) && !c.contains(&format!("{other})"))), "{other} in {alone:?}");
+    }
+    let rel = get("PegForWheelAndPegAssembly");
+    assert_eq!(rel["kind"], "relational");
+    assert_eq!(rel["of"], "Peg");
+    assert_eq!(rel["args"][0], role.as_str());
+    let tied = conditions(&rel);
+    assert_eq!(tied[0], format!("Peg(?{role}, ?f1)"));
+    // snug in the base's socket, loose in the wheel's bore, long enough for both depths, a stop
+    // wider than the wheel's hole
+    for c in [
+        "shaft_fit(?p1, ?f1, ?c, ?f2, loose)",
+        "shaft_fit(?p1, ?f1, ?a, ?f3, snug)",
+        "?n1 >= ?n2 + ?n3",
+        "hole_radius(?c, ?f2, ?n5)",
+        "?n4 > ?n5",
+    ] {
+        assert!(tied.iter().any(|x| x == c), "{c} missing from {tied:?}");
+    }
+    // the wheel's concept does not ask how the peg fits the base
+    let wheel = conditions(&get("WheelForWheelAndPegAssembly"));
+    assert!(!wheel.iter().any(|c| c.contains("snug")), "{wheel:?}");
+    // the text listing prints each definition
+    let text = robbie_at(&store, &["concepts"]).stdout;
+    assert!(text.lines().any(|l| l.starts_with("Peg(?p1, ?f1) := ") && l.ends_with('.')), "{text}");
+    let shown = robbie_at(&store, &["concepts", "show", "Peg"]);
+    assert_eq!(shown.code, 0, "{}", shown.stderr);
+    assert!(shown.stdout.contains("shaft_stop(?p1, ?f1, ?n4).   # shaft ?f1 of ?p1 ends"), "{}", shown.stdout);
+    let missing = robbie_at(&store, &["concepts", "show", "Pge"]);
+    assert_eq!(missing.code, 2);
+    assert!(missing.stderr.contains("did you mean `Peg`"), "{}", missing.stderr);
+}
+
+#[test]
+fn another_demonstration_names_its_concepts_after_its_own_pieces() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/examples/axle.robbie"]).code, 0);
+    let names: Vec<String> = concepts_json(&store).iter().map(|c| c["name"].as_str().unwrap().to_string()).collect();
+    for n in ["Pin", "Pulley", "Plate", "PinForPulleyOnPin"] {
+        assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
+    }
+}
+
+/// What `robbie classify` must say of a piece for a role: that it fits, or words its failure
+/// contains (each fragment).
+enum Expect {
+    Fits,
+    Fails(&'static [&'static str]),
+}
+
+/// Classify the world `file` (after learning the paper's example) and check each (role, piece).
+fn check(file: &str, expected: &[(&str, &str, Expect)]) {
+    let (_dir, store) = learned_store();
+    let run = robbie_at(&store, &["classify", file, "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: Value = serde_json::from_str(&run.stdout).unwrap();
+    let text = robbie_at(&store, &["classify", file]).stdout;
+    for (role, piece, want) in expected {
+        let r = j["roles"].as_array().unwrap().iter().find(|r| r["role"] == *role).unwrap_or_else(|| panic!("no role {role} in {j}"));
+        let v = r["pieces"].as_array().unwrap().iter().find(|v| v["piece"] == *piece).unwrap_or_else(|| panic!("no {piece} under {role}"));
+        match want {
+            Expect::Fits => assert_eq!(v["fits"], true, "{piece} as ?{role}: {v}"),
+            Expect::Fails(words) => {
+                assert_eq!(v["fits"], false, "{piece} as ?{role}: {v}");
+                let said = v["fails"]["words"].as_str().unwrap();
+                for w in *words {
+                    assert!(said.contains(w), "{piece} as ?{role}: {w:?} not in {said:?}");
+                }
+                assert!(text.contains(said), "the text does not say {said:?}:\n{text}");
+            }
+        }
+    }
+}
+
+#[test]
+fn classify_says_which_peg_fits_and_why_the_others_do_not() {
+    check(
+        "tests/fixtures/concepts/pins.robbie",
+        &[
+            ("p1", "Pin", Expect::Fits),
+            ("p1", "Stout", Expect::Fails(&["its shaft (radius 10.4) does not fit loosely in the wheel Disc's bore (radius 10)", "too_big"])),
+            ("p1", "Stubby", Expect::Fails(&["its shaft length 20 is not >= the wheel Disc's bore depth 12 + the base block Plinth's socket depth 15 (= 27)"])),
+            ("p1", "Bare", Expect::Fails(&["its shaft has no stop"])),
+            ("p1", "Plinth", Expect::Fails(&["Plinth has a cylinder s that can serve as a shaft"])),
+            ("a", "Plinth", Expect::Fits),
+            ("a", "Disc", Expect::Fails(&["it is the wheel Disc already"])),
+            ("c", "Disc", Expect::Fits),
+        ],
+    );
+}
+
+#[test]
+fn renamed_concepts_round_trip_through_schemas_show_and_load_replace() {
+    let (dir, store) = learned_store();
+    let shown = robbie_at(&store, &["schemas", "show", "MakeWheelAndPegAssembly"]);
+    assert_eq!(shown.code, 0);
+    assert!(shown.stdout.contains("concept(?p1, Peg, PegForWheelAndPegAssembly)."), "{}", shown.stdout);
+    // the user renames the peg concepts
+    let renamed = shown.stdout.replace("concept(?p1, Peg,", "concept(?p1, Dowel,").replace("Peg(?p1, ?f1)", "Dowel(?p1, ?f1)").replace("PegForWheelAndPegAssembly", "DowelInAssembly");
+    let file = dir.path().join("renamed.robbie");
+    std::fs::write(&file, &renamed).unwrap();
+    let f = file.display().to_string();
+    let load = robbie_at(&store, &["load", "--replace", &f]);
+    assert_eq!(load.code, 0, "{}", load.stderr);
+    assert_eq!(robbie_at(&store, &["schemas", "show", "MakeWheelAndPegAssembly"]).stdout, renamed);
+    let names: Vec<String> = concepts_json(&store).iter().map(|c| c["name"].as_str().unwrap().to_string()).collect();
+    assert!(names.contains(&"Dowel".to_string()) && names.contains(&"DowelInAssembly".to_string()) && !names.contains(&"Peg".to_string()), "{names:?}");
+    let run = robbie_at(&store, &["classify", "tests/fixtures/concepts/pins.robbie"]);
+    assert!(run.stdout.contains("?p1 DowelInAssembly: Pin"), "{}", run.stdout);
+    // a concept declared but not defined is refused at load, naming it
+    let broken = renamed.replace("Dowel(?p1, ?f1) :=", "Peg(?p1, ?f1) :=");
+    std::fs::write(&file, &broken).unwrap();
+    let load = robbie_at(&store, &["load", "--replace", &f]);
+    assert_eq!(load.code, 3, "{}", load.stderr);
+    assert!(load.stderr.contains("Dowel"), "{}", load.stderr);
+}
+
+#[test]
+fn concepts_are_definitions_queries_and_goal_tests_use() {
+    let (dir, store) = learned_store();
+    let q = dir.path().join("pegs.robbie");
+    std::fs::write(&q, "episode(fig4).\n?- PegForWheelAndPegAssembly(?p, ?s, A, C, ?h, ?g).\n?- Peg(?p, ?s).\n").unwrap();
+    let run = robbie_at(&store, &["query", &q.display().to_string(), "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: Value = serde_json::from_str(&run.stdout).unwrap();
+    let answers = |i: usize| -> Vec<String> { j["queries"][i]["answers"].as_array().unwrap().iter().map(|a| a["bindings"]["p"].to_string()).collect() };
+    assert_eq!(answers(0), vec!["\"D\""]);
+    assert!(answers(1).contains(&"\"D\"".to_string()));
+    // the goal test of the planner and the analyzer sees them as it sees any definition
+    let r = robbie::Robbie::open(&store).unwrap();
+    let text = std::fs::read_to_string(root().join("tests/fixtures/concepts/pins.robbie")).unwrap();
+    let doc = robbie::Doc::parse("pins.robbie", &text).unwrap();
+    let lib = r.library(Some(&doc)).unwrap();
+    let ep = r.episode_of(&doc, "pins").unwrap();
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let rules = robbie::goal_rules(&lib);
+    let holds = |goal: &str| {
+        let robbie::lang::ast::Term::Compound(pred, args, span) = robbie::lang::parse_term(goal, "goal").unwrap() else { panic!() };
+        robbie::goal_holds(&rules, &ep.world, &model, &[], &robbie::lang::ast::Atom { pred, args, span }).unwrap()
+    };
+    assert!(holds("PegForWheelAndPegAssembly(Pin, shaft, Plinth, Disc, bore, socket)"));
+    assert!(!holds("PegForWheelAndPegAssembly(Stout, shaft, Plinth, Disc, bore, socket)"));
+}
