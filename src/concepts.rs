@@ -13,7 +13,7 @@
 //! - the **relational** concept calls the absolute one and adds the conditions that tie R to
 //!   the other roles (fits, depths against lengths, a stop wider than another piece's hole,
 //!   distinctness), with whatever atoms bind the other roles' numbers
-//!   (`PegForWheelAndPegAssembly(?p1, ?f1, ?a, ?c, ?f2, ?f3) := Peg(?p1, ?f1), shaft_fit(..), ...`).
+//!   (`PegForAssembly(?p1, ?f1, ?a, ?c, ?f2, ?f3) := Peg(?p1, ?f1), shaft_fit(..), ...`).
 //!
 //! A concept is named after the shape of the piece that played the role in training
 //! (`piece(D, peg)`: `Peg`; `base_block`: `BaseBlock`), else after the role (`P1`); a name the
