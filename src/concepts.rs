@@ -230,7 +230,7 @@ fn training_pieces(schema: &Schema, x: &Explanation, ep: &Episode, lib: &Library
     }
     if schema.roles.iter().any(|r| !out.contains_key(r)) {
         if let (Some(goal), Ok(model)) = (&ep.goal, crate::solid::Model::build(&ep.world)) {
-            if let Ok(bs) = crate::planner::bindings(schema, goal, &ep.world, &model) {
+            if let Ok(bs) = crate::planner::bindings(schema, goal, &ep.world, &model, lib) {
                 for (r, p) in bs.into_iter().next().unwrap_or_default() {
                     out.entry(r).or_insert(p);
                 }

@@ -128,6 +128,8 @@ fn classify_says_which_peg_fits_and_why_the_others_do_not() {
             ("p1", "Stout", Expect::Fails(&["its shaft (radius 10.4) does not fit loosely in the wheel Disc's bore (radius 10)", "too_big"])),
             ("p1", "Stubby", Expect::Fails(&["its shaft length 20 is not >= the wheel Disc's bore depth 12 + the base block Plinth's socket depth 15 (= 27)"])),
             ("p1", "Bare", Expect::Fails(&["its shaft has no stop"])),
+            // the travel bound of the learned `applicable`: the disc would slide 33 mm
+            ("p1", "Lanky", Expect::Fails(&["its shaft length 60 - the wheel Disc's bore depth 12 - the base block Plinth's socket depth 15 (= 33) is not <= revolute_max_travel 10"])),
             ("p1", "Plinth", Expect::Fails(&["Plinth has a cylinder s that can serve as a shaft"])),
             ("a", "Plinth", Expect::Fits),
             ("a", "Disc", Expect::Fails(&["it is the wheel Disc already"])),
