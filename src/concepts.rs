@@ -373,11 +373,13 @@ pub fn classify(schema: &Schema, lib: &Library, world: &crate::world::World, mod
     if schema.concept_roles.is_empty() {
         return Err(ClassifyError::NoConcepts(schema.id.0.clone()));
     }
-    let mut engine = crate::rules::Engine::new(crate::rules::Config { provenance: false, ..crate::rules::Config::default() });
-    let rules: Vec<&Clause> = lib.clauses().iter().chain(schema.concepts.iter()).collect();
+    let config = crate::rules::Config { provenance: false, ..crate::rules::Config::default() }.with_budget(lib.budget());
+    let mut engine = crate::rules::Engine::new(config);
+    let rules: Vec<&Clause> = lib.clauses().iter().collect();
     engine.add_clauses(&rules).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.add_facts(&crate::vocab::static_facts(world, model)).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.evaluate();
+    engine.check_budget().map_err(|e| ClassifyError::Rules(e.to_string()))?;
     let fixed: Vec<(String, String)> = goal
         .and_then(|g| crate::planner::goal_binding(schema, g))
         .map(|b| schema.roles.iter().filter_map(|r| b.get(r).map(|t| (r.clone(), t.to_string()))).collect())
