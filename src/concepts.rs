@@ -375,7 +375,7 @@ pub fn classify(schema: &Schema, lib: &Library, world: &crate::world::World, mod
     }
     let config = crate::rules::Config { provenance: false, ..crate::rules::Config::default() }.with_budget(lib.budget());
     let mut engine = crate::rules::Engine::new(config);
-    let rules: Vec<&Clause> = lib.clauses().iter().collect();
+    let rules: Vec<&Clause> = lib.rules().iter().collect();
     engine.add_clauses(&rules).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.add_facts(&crate::vocab::static_facts(world, model)).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.evaluate();
