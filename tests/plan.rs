@@ -303,3 +303,46 @@ fn the_cli_retrieves_through_definitions_and_plans_a_conjunction() {
     assert_ne!(bad.code, 0);
     assert!(bad.stderr.contains("Nothing"), "{}", bad.stderr);
 }
+
+/// A plan is verified on the numbers the planner computed; the user gets it as text, numbers
+/// rounded to 1e-6. Every world of `facts/worlds/` that plans, saved with `--save` and read
+/// back, runs in the emulator as written (no command refused, `simulate` exits 0) and its
+/// explanation reaches the goal. Regression: the half turn that rights an upturned base
+/// (`upturned-rider.robbie`) was refused on replay, its rounded level approach read as from below.
+#[test]
+fn every_saved_plan_replays_as_written() {
+    // three libraries: the paper's unit; that unit with the two-assembly schema learned on it
+    // (whose example's shapes clash with some worlds' names, as knowledge is shared); the dowel
+    let dir = scratch();
+    let stores: Vec<std::path::PathBuf> = (0..3).map(|i| dir.path().join(format!("store{i}"))).collect();
+    let lessons: [&[&str]; 3] =
+        [&["facts/paper/fig4.robbie"], &["facts/paper/fig4.robbie", "facts/examples/twin-rotors.robbie"], &["facts/examples/dowel.robbie"]];
+    for (store, demos) in stores.iter().zip(lessons) {
+        for demo in demos {
+            let l = robbie_at(store, &["learn", demo]);
+            assert_eq!(l.code, 0, "{demo}: {}", l.stderr);
+        }
+    }
+    let mut worlds: Vec<String> = std::fs::read_dir(root().join("facts/worlds"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".robbie"))
+        .collect();
+    worlds.sort();
+    let mut planned = Vec::new();
+    for w in &worlds {
+        let saved = dir.path().join(format!("{w}.plan.robbie"));
+        let s = saved.display().to_string();
+        let Some(store) = stores.iter().find(|st| robbie_at(st, &["plan", &format!("facts/worlds/{w}"), "--save", &s]).code == 0) else {
+            continue;
+        };
+        let sim = robbie_at(store, &["simulate", &s]);
+        assert_eq!(sim.code, 0, "{w}: the saved plan does not replay: {}", sim.stderr);
+        let x = robbie_at(store, &["explain", &s, "--json"]);
+        assert_eq!(x.code, 0, "{w}: {}", x.stderr);
+        let j: serde_json::Value = serde_json::from_str(&x.stdout).unwrap();
+        assert_eq!(j["achieved"], true, "{w}: the saved plan does not reach its goal");
+        planned.push(w.as_str());
+    }
+    assert!(planned.contains(&"upturned-rider.robbie") && planned.contains(&"twin-fresh.robbie") && planned.len() >= 7, "planned: {planned:?}");
+}

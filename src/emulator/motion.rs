@@ -9,9 +9,14 @@ use crate::solid::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP, aabb_prim, fit_sh
 use crate::world::{PieceId, Pose};
 
 
+/// Below this rise (the approach's Z component, about radians), an approach is horizontal. A
+/// pose is written with numbers rounded to 1e-6, so a horizontal approach read back from a
+/// saved plan (axis-angle rounded) may rise by a few 1e-7; it must not read as from below.
+const LEVEL_APPROACH: f64 = 1e-5;
+
 /// Whether the hotspot's approach (its Z axis) points up: the gripper would come from below.
 pub fn approach_up(hotspot: &Pose) -> bool {
-    (hotspot.rotation * Vector3::z()).z > 1e-9
+    (hotspot.rotation * Vector3::z()).z > LEVEL_APPROACH
 }
 
 /// How a piece came to be carried.
