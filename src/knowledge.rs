@@ -302,6 +302,22 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
                 }
             }
         }
+        // a goal concept defined (`:=`) only with another number of arguments can never hold
+        let defs: Vec<&Src<'_>> = globals.iter().filter(|g| g.clause.kind == ClauseKind::Definition && g.clause.head.pred == atom.pred).collect();
+        if let Some(d) = defs.first().filter(|_| !defs.iter().any(|d| d.clause.head.args.len() == atom.args.len())) {
+            let (l, c) = crate::lang::line_col(&d.doc.text, d.clause.span.start);
+            return Err(s.err(
+                atom.span,
+                format!(
+                    "the goal has {} argument(s), but `{}` is defined with {} ({} at line {l}, column {c}: {})",
+                    atom.args.len(),
+                    atom.pred,
+                    d.clause.head.args.len(),
+                    d.doc.file,
+                    d.clause.head
+                ),
+            ));
+        }
         goal = Some(atom);
     }
 

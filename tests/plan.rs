@@ -99,6 +99,20 @@ fn of_two_candidate_pegs_the_one_that_fits_is_chosen() {
     assert!(p.bindings.contains(&("p1".to_string(), "Thin".to_string())), "{:?}", p.bindings);
 }
 
+/// The washer is 9 mm thick: grasped at its middle, the fingertips (5 mm past the hotspot)
+/// would end in the table; it is grasped higher, the tips just above the table.
+#[test]
+fn a_washer_thinner_than_the_fingertips_reach_is_grasped_above_its_middle() {
+    let p = check("facts/worlds/thin-washer.robbie", 9, 0);
+    let (_, ep, _) = setup("facts/worlds/thin-washer.robbie");
+    let washer = ep.world.placements[1].translation.vector;
+    let grasp = p.commands.iter().find_map(|c| match &c.command {
+        robbie::Command::MoveTo(h) if (h.translation.vector.xy() - washer.xy()).norm() < 1e-6 => Some(h.translation.z),
+        _ => None,
+    });
+    assert!(grasp.is_some_and(|z| z > washer.z && z < 5.1), "the washer (centre at {}) grasped at {grasp:?}", washer.z);
+}
+
 #[test]
 fn a_peg_and_a_base_lying_on_their_sides() {
     check("facts/worlds/lying.robbie", 13, 0);
@@ -299,6 +313,9 @@ fn the_cli_retrieves_through_definitions_and_plans_a_conjunction() {
     let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(j["verified"], true);
     assert_eq!(j["goal"], "RevoluteJoint(H1, D1), RevoluteJoint(H2, D2)");
+    let typo = robbie_at(&store, &["plan", &w, "--goal", "RevoluteJoint(H1, D1), RevoluteJoint(H2, D3)"]);
+    assert_eq!(typo.code, 2, "a piece the world does not have is a usage error: {}", typo.stderr);
+    assert!(typo.stderr.contains("--goal names `D3`, which is not a piece of two (did you mean `D1`?); its pieces: H1, D1, P1, H2, D2, P2"), "{}", typo.stderr);
     let bad = robbie_at(&store, &["plan", &w, "--goal", "RevoluteJoint(H1, D1), Nothing(H2)"]);
     assert_ne!(bad.code, 0);
     assert!(bad.stderr.contains("Nothing"), "{}", bad.stderr);
@@ -344,5 +361,5 @@ fn every_saved_plan_replays_as_written() {
         assert_eq!(j["achieved"], true, "{w}: the saved plan does not reach its goal");
         planned.push(w.as_str());
     }
-    assert!(planned.contains(&"upturned-rider.robbie") && planned.contains(&"twin-fresh.robbie") && planned.len() >= 7, "planned: {planned:?}");
+    assert!(planned.contains(&"upturned-rider.robbie") && planned.contains(&"twin-fresh.robbie") && planned.contains(&"thin-washer.robbie") && planned.len() >= 8, "planned: {planned:?}");
 }

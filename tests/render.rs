@@ -155,17 +155,18 @@ fn render_errors_name_what_is_wrong() {
     let fig4 = repo_file("facts/paper/fig4.robbie");
     let store = dir.path().join("store");
     let out = |name: &str| dir.path().join(name).display().to_string();
+    // a mistake on the command line is a usage error (exit 2); a file that cannot be written is not
     let r = robbie_at(&store, &["render", &fig4, "-o", &out("x.txt")]);
-    assert_ne!(r.code, 0);
+    assert_eq!(r.code, 2);
     assert!(r.stderr.contains("unknown output extension `.txt`"), "{}", r.stderr);
     let r = robbie_at(&store, &["render", &fig4, "--step", "25", "-o", &out("x.svg")]);
-    assert_ne!(r.code, 0);
+    assert_eq!(r.code, 2, "a step out of range, like `why fig4 25`");
     assert!(r.stderr.contains("step 25 is beyond the episode's 19 command(s)"), "{}", r.stderr);
     let r = robbie_at(&store, &["render", &fig4, "-o", &out("no/such/dir/x.svg")]);
-    assert_ne!(r.code, 0);
+    assert_eq!(r.code, 1);
     assert!(r.stderr.contains("cannot write"), "{}", r.stderr);
     let r = robbie_at(&store, &["render", &fig4, "--storyboard", "-o", &out("x.svg")]);
-    assert_ne!(r.code, 0);
+    assert_eq!(r.code, 2);
     assert!(r.stderr.contains(".html"), "{}", r.stderr);
     let r = robbie_at(&store, &["render", &fig4, "--view", "bottom", "-o", &out("x.svg")]);
     assert_eq!(r.code, 2, "{}", r.stderr);

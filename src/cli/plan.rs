@@ -60,6 +60,16 @@ pub fn goals(text: Option<&str>, ep: &robbie::Episode, target: &str) -> Result<V
                     other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), or goals separated by commas, found {}", other.describe()).into()),
                 });
             }
+            // a name on the command line that is no piece of the world is a usage error, as `why --piece`
+            let names: Vec<&str> = ep.world.pieces.iter().map(|p| p.name.as_str()).collect();
+            for t in goals.iter().flat_map(|g: &Atom| &g.args) {
+                if let Term::Sym(p, _) = t {
+                    if !names.contains(&p.as_str()) {
+                        let hint = super::input::did_you_mean(p, names.iter().copied());
+                        return Err(CliError::Usage(format!("--goal names `{p}`, which is not a piece of {}{hint}; its pieces: {}", ep.name, names.join(", "))));
+                    }
+                }
+            }
             goals
         }
         None => vec![ep.goal.clone().ok_or_else(|| anyhow::anyhow!("{} has no goal(..) fact; give one with --goal", target))?],

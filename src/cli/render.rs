@@ -49,16 +49,20 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
     let bytes: Vec<u8> = match ext.as_str() {
         "html" | "htm" => {
             if req.step.is_some() {
-                return Err(anyhow!("--step does not apply to a storyboard, which shows every step").into());
+                return Err(CliError::Usage("--step does not apply to a storyboard, which shows every step".into()));
             }
             let reasons = super::progress::during(format!("explaining {}", ep.name), || reasons(robbie, ep, file))?;
             super::progress::during(format!("drawing the storyboard of {} ({} steps)", ep.name, ep.commands.len() + 1), || robbie::storyboard(ep, &reasons, view)).map_err(anyhow::Error::from)?.into_bytes()
         }
         "svg" | "png" if req.storyboard => {
-            return Err(anyhow!("a storyboard is an HTML file: give -o with a .html name").into());
+            return Err(CliError::Usage("a storyboard is an HTML file: give -o with a .html name".into()));
         }
         "svg" | "png" => {
             let step = req.step.unwrap_or(ep.commands.len());
+            if step > ep.commands.len() {
+                // a number on the command line out of range, as `robbie why` says of a command
+                return Err(CliError::Usage(format!("episode {}: {}", ep.name, robbie::RenderError::StepBeyond { step, commands: ep.commands.len() })));
+            }
             let state = robbie::state_at(ep, step).map_err(|e| anyhow!("episode {}: {e}", ep.name))?;
             let drawing = robbie::draw(&ep.world, &state, view);
             let cfg = SvgConfig { width_px: req.width as f64, fit, ..SvgConfig::default() };
@@ -69,8 +73,8 @@ fn draw(robbie: &Robbie, ep: &Episode, file: Option<&Doc>, req: &Request) -> Res
                 robbie::png(&drawing, &cfg, &font).map_err(anyhow::Error::from)?
             }
         }
-        "" => return Err(anyhow!("{} has no extension: use .svg, .png or .html", req.out.display()).into()),
-        other => return Err(anyhow!("unknown output extension `.{other}` of {}: use .svg, .png or .html", req.out.display()).into()),
+        "" => return Err(CliError::Usage(format!("{} has no extension: use .svg, .png or .html", req.out.display()))),
+        other => return Err(CliError::Usage(format!("unknown output extension `.{other}` of {}: use .svg, .png or .html", req.out.display()))),
     };
     super::input::write_out(&req.out, &bytes)?;
     if req.json {

@@ -85,6 +85,7 @@ impl Operators<'_> {
             return Ok((done, emu.clone()));
         }
         let (name, g) = self.named_grasp_point(emu, p, at)?;
+        let g = if at.is_none() { self.tips_above_table(emu, p, g) } else { g };
         let mut first_err = None;
         for yaw in self.closing_yaws(emu, p, &g, prefer)? {
             match self.try_grasp(emu, p, grasp_from_above(&g, yaw)) {
@@ -95,6 +96,23 @@ impl Operators<'_> {
             }
         }
         Err(first_err.unwrap_or(PlanFailure::NotAchieved { fluent: format!("holding({name})") }))
+    }
+
+    /// `g` raised, when the fingertips (reaching `length - tcp` past the hotspot) would end in
+    /// the table below it, until they clear it by twice the contact tolerance, if the raised
+    /// point is still inside `p`: a piece thinner than the tips' reach is grasped above its
+    /// middle (the emulator still checks that each pad touches it enough).
+    fn tips_above_table(&self, emu: &Emulator, p: PieceId, g: Point3<f64>) -> Point3<f64> {
+        let gr = &self.world.gripper;
+        let clear = (gr.finger.length - gr.tcp).max(0.0) + 2.0 * emu.model().tolerances().contact.max(0.0);
+        if g.z >= clear {
+            return g;
+        }
+        let up = Point3::new(g.x, g.y, clear);
+        match emu.pose(p) {
+            Some(pose) if emu.model().contains_piece_point(p, pose, &up) => up,
+            _ => g,
+        }
     }
 
     /// The piece's name and where to grasp it: `at`, or [`Operators::grasp_point`].
