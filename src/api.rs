@@ -47,8 +47,8 @@ impl Kb {
     /// Store an explanation's graph under its episode; an explanation that does not reach its
     /// goal is not recorded (and removes an earlier one).
     pub fn put_explanation(&self, x: &Explanation) -> Result<(), StoreError> {
-        let g = x.achieved.then(|| graph(x));
-        self.put_explanation_record(&x.episode, g.as_ref())
+        let r = x.achieved.then(|| crate::kb::ExplanationRecord { digest: x.digest.clone(), graph: graph(x), answers: crate::explain::answers(x) });
+        self.put_explanation_record(&x.episode, r.as_ref())
     }
 
     /// Store a learned schema under its goal (see [`Kb::store_schema`]).
@@ -168,6 +168,17 @@ impl Robbie {
     /// Explain `ep` with the library (nothing is stored; see [`Robbie::record`]).
     pub fn explain(&self, ep: &Episode, lib: &Library) -> Result<Explanation, RobbieError> {
         explain(ep, lib, ExplainConfig::default()).map_err(|source| RobbieError::Explain { episode: ep.name.clone(), source })
+    }
+
+    /// The explanation of `ep` with `lib` as `explain` stored it, when it was computed from
+    /// this episode and library (the same digest); `None` otherwise (explain it again).
+    pub fn stored_explanation(&self, ep: &Episode, lib: &Library) -> Result<Option<Explanation>, RobbieError> {
+        let Some(r) = self.kb.explanation_record(&ep.name)? else { return Ok(None) };
+        let digest = crate::explain::digest(ep, lib);
+        if r.digest != digest {
+            return Ok(None);
+        }
+        Ok(crate::explain::from_answers(&r.answers, &digest))
     }
 
     /// Store an explanation's graph under its episode (one that does not reach its goal

@@ -80,6 +80,29 @@ pub enum GraphEdge {
 /// `explain::graph` builds.
 pub type ExplanationGraph = petgraph::stable_graph::StableGraph<GraphNode, GraphEdge>;
 
+/// An explanation record as stored under `x/<episode>`: its graph, the digest of the episode
+/// and library it was computed from, and the answers `why` reads (needed commands,
+/// redundancy, crucial motions, timeline, failure, network), as the analyzer wrote them; the
+/// store keeps them without reading them.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct ExplanationRecord {
+    pub digest: String,
+    pub graph: ExplanationGraph,
+    pub answers: serde_json::Value,
+}
+
+impl ExplanationRecord {
+    /// A record as stored: this form, or the bare graph earlier stores wrote (no digest, no
+    /// answers: `why` recomputes).
+    pub fn from_bytes(v: &[u8]) -> Result<ExplanationRecord, serde_json::Error> {
+        serde_json::from_slice::<ExplanationRecord>(v).or_else(|e| {
+            serde_json::from_slice::<ExplanationGraph>(v)
+                .map(|graph| ExplanationRecord { digest: String::new(), graph, answers: serde_json::Value::Null })
+                .map_err(|_| e)
+        })
+    }
+}
+
 /// Where a learned schema went.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredSchema {
@@ -413,9 +436,9 @@ impl Kb {
 
     /// Store an explanation record (its graph, serialized) under `x/<episode>`, replacing an
     /// earlier one; `None` (an explanation that does not reach its goal) removes it.
-    pub fn put_explanation_record(&self, episode: &str, graph: Option<&ExplanationGraph>) -> Result<(), StoreError> {
+    pub fn put_explanation_record(&self, episode: &str, record: Option<&ExplanationRecord>) -> Result<(), StoreError> {
         let mut b = Batch::default();
-        match graph {
+        match record {
             Some(g) => {
                 b.put(format!("x/{episode}"), record_bytes(g)?);
                 b.put(FORMAT_KEY.to_vec(), FORMAT.to_vec());
@@ -427,9 +450,14 @@ impl Kb {
 
     /// The stored explanation graph of an episode.
     pub fn explanation_graph(&self, episode: &str) -> Result<Option<ExplanationGraph>, StoreError> {
+        Ok(self.explanation_record(episode)?.map(|r| r.graph))
+    }
+
+    /// The stored explanation record of an episode.
+    pub fn explanation_record(&self, episode: &str) -> Result<Option<ExplanationRecord>, StoreError> {
         match self.storage.get(format!("x/{episode}").as_bytes())? {
             None => Ok(None),
-            Some(v) => serde_json::from_slice(&v)
+            Some(v) => ExplanationRecord::from_bytes(&v)
                 .map(Some)
                 .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("explanation `{episode}` is unreadable: {e}") }),
         }

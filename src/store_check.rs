@@ -205,7 +205,7 @@ fn check_one(key: &str, v: &[u8]) -> Result<(), String> {
         return if d.episodes().any(|b| b.name == name) { Ok(()) } else { Err(format!("the record holds no episode `{name}`")) };
     }
     if key.starts_with("x/") {
-        return serde_json::from_slice::<crate::kb::ExplanationGraph>(v).map(|_| ()).map_err(|e| format!("the explanation graph is unreadable: {e}"));
+        return crate::kb::ExplanationRecord::from_bytes(v).map(|_| ()).map_err(|e| format!("the explanation record is unreadable: {e}"));
     }
     if key.starts_with("g/") {
         return if key.matches('/').count() == 2 { Ok(()) } else { Err("a goal-index key is g/CONCEPT/SCHEMA".into()) };

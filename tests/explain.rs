@@ -441,3 +441,55 @@ fn a_reached_goal_names_no_failure() {
     let x = explain_file("facts/paper/fig4.robbie");
     assert!(x.failure.is_none() && x.unmet_in_words.is_empty());
 }
+
+/// The explanation as stored for `why` answers every command and piece as the one computed.
+#[test]
+fn the_stored_answers_agree_with_the_explanation_on_every_command_and_piece() {
+    for f in ["facts/paper/fig4.robbie", "facts/paper/fig4-noisy.robbie", "facts/examples/wiggle.robbie", "facts/examples/axle.robbie", "facts/examples/headless.robbie"] {
+        let x = explain_file(f);
+        let back = robbie::explanation_from_answers(&robbie::explanation_answers(&x), &x.digest).expect("reads back");
+        assert!(back.trace.is_none());
+        for t in 1..=x.commands.len() as u32 + 1 {
+            assert_eq!(back.why_command(t), x.why_command(t), "{f} command {t}");
+        }
+        let kb = memory_store(&[f]);
+        let ep = kb.episode(&episode_name(f)).unwrap().unwrap();
+        for p in &ep.world.pieces {
+            assert_eq!(back.why_piece(&p.name), x.why_piece(&p.name), "{f} piece {}", p.name);
+        }
+        assert_eq!((&back.needed, &back.redundant, &back.crucial, &back.timeline, &back.failure), (&x.needed, &x.redundant, &x.crucial, &x.timeline, &x.failure));
+    }
+}
+
+/// `why` answers from the stored explanation while the episode and library are unchanged,
+/// and recomputes (and records) it when either changed; both answers agree.
+#[test]
+fn why_reads_the_stored_explanation_until_the_episode_or_library_changes() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let why = |store: &std::path::Path| -> serde_json::Value {
+        let run = robbie_at(store, &["why", "fig4", "19", "--json"]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        serde_json::from_str(&run.stdout).unwrap()
+    };
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    assert_eq!(why(&store)["explanation"], "recomputed", "nothing stored yet");
+    assert_eq!(robbie_at(&store, &["explain", "fig4"]).code, 0);
+    let stored = why(&store);
+    assert_eq!(stored["explanation"], "stored");
+    // another assembly's knowledge changes the library: recomputed, the same answer
+    assert_eq!(robbie_at(&store, &["load", "facts/examples/axle.robbie"]).code, 0);
+    let again = why(&store);
+    assert_eq!(again["explanation"], "recomputed");
+    assert_eq!((&again["chain"], &again["needed"]), (&stored["chain"], &stored["needed"]));
+    assert_eq!(why(&store)["explanation"], "stored", "the recomputed explanation was recorded");
+    // the episode changed (a command more): recomputed, and the answer follows the episode
+    let text = std::fs::read_to_string("facts/paper/fig4.robbie").unwrap();
+    let at = text.rfind('}').unwrap();
+    let changed = dir.path().join("fig4.robbie");
+    std::fs::write(&changed, format!("{}    command(20, translate([0, 0, 1], 50)).\n{}", &text[..at], &text[at..])).unwrap();
+    assert_eq!(robbie_at(&store, &["load", "--replace", changed.to_str().unwrap()]).code, 0);
+    let changed = why(&store);
+    assert_eq!(changed["explanation"], "recomputed");
+    assert_eq!(changed["needed"], true, "with a rise after it, the open keeps the goal: {changed}");
+}

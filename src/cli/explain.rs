@@ -60,7 +60,19 @@ pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<
             _ => Ok(()),
         }
     };
-    let x = explanation(store, target, which, check)?;
+    // the explanation `explain` stored, when the episode and library are unchanged
+    let reader = open_reader(store)?;
+    let (ep, file) = resolve_episode(&reader, target, which)?;
+    check(&ep)?;
+    let lib = reader.library(file.as_ref())?;
+    let (x, source) = match reader.stored_explanation(&ep, &lib)? {
+        Some(x) => (x, "stored"),
+        None => {
+            let x = super::progress::during(format!("explaining {}", ep.name), || reader.explain(&ep, &lib))?;
+            open(store)?.record(&x)?;
+            (x, "recomputed")
+        }
+    };
     let why = match (command, piece) {
         (Some(n), _) => x.why_command(n).ok_or_else(|| CliError::not_found(Missing::Command, n, format!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())))?,
         (None, Some(p)) => x.why_piece(p),
@@ -69,6 +81,7 @@ pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<
     if json {
         super::json::print(serde_json::json!({
             "episode": x.episode,
+            "explanation": source,
             "command": command,
             "piece": piece,
             "subject": why.subject,

@@ -17,6 +17,7 @@ mod joints;
 mod network;
 mod query;
 mod redundancy;
+mod stored;
 mod suggest;
 mod report;
 mod svg;
@@ -25,6 +26,7 @@ pub use network::{FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
 pub use redundancy::{Crucial, Redundant};
 pub use suggest::Event;
+pub use stored::{answers, digest, from_answers};
 pub use report::{Why, WhyStep};
 pub use svg::to_svg;
 
@@ -123,6 +125,13 @@ pub struct Explanation {
     /// The emulator's state facts after each step, untimed (index 0 = initial).
     #[serde(skip)]
     pub trace: Option<Trace>,
+    /// What each command did, in words (index 0: command 1), when read back from the store
+    /// without a trace; empty otherwise (the trace says it).
+    #[serde(skip)]
+    pub effects: Vec<String>,
+    /// The digest of the episode and library it was computed from ([`digest`]).
+    #[serde(skip)]
+    pub digest: String,
     /// Schemata that became rules for this episode.
     pub suggested_schemata: Vec<String>,
     /// The result's joints as mechanism schemata (hooks, variables, bounds), checked.
@@ -176,6 +185,8 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         redundant: Vec::new(),
         crucial: Vec::new(),
         trace: None,
+        effects: Vec::new(),
+        digest: stored::digest(ep, lib),
         suggested_schemata: selected.iter().map(|&i| lib.schemata()[i].id.0.clone()).collect(),
         joints: Vec::new(),
         goal_proof: None,
@@ -386,7 +397,7 @@ fn keepers(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Ato
 }
 
 /// The command named as the cause of a missed goal, with the emulator's event for it.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Failure {
     pub command: u32,
     /// The command as written.

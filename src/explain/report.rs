@@ -303,7 +303,10 @@ impl Explanation {
     }
 
     /// What command t changed, from the emulator's states.
-    fn effect_of(&self, t: u32) -> String {
+    pub(crate) fn effect_of(&self, t: u32) -> String {
+        if let Some(e) = t.checked_sub(1).and_then(|i| self.effects.get(i as usize)) {
+            return e.clone();
+        }
         let Some(trace) = &self.trace else { return "(no trace)".into() };
         let before: &[crate::lang::ast::Atom] = if t == 1 { &trace.initial } else { &trace.steps[t as usize - 2].facts };
         let Some(step) = trace.steps.get(t as usize - 1) else { return "(no such step)".into() };
