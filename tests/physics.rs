@@ -161,6 +161,8 @@ mod random_worlds {
             let text = world_text((ax, ay, turn), flipped, (cx, cy), (dx, dy));
             kb.load(&[robbie::Doc::parse("random.robbie", &text).unwrap()], true).unwrap();
             let ep = kb.episode("random").unwrap().unwrap();
+            // A start with pieces in each other is no world: `load` refuses it (checks.rs).
+            prop_assume!(robbie::check_start(&ep.world).is_ok());
             let p = plan_world(&kb, &ep, &lib);
             prop_assert_eq!(&p.stop, &robbie::StopReason::Verified, "{}", text);
             let cmds: Vec<Command> = p.commands.iter().map(|c| c.command.clone()).collect();
