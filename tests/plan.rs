@@ -283,6 +283,23 @@ fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world
     assert!(p.commands.len() <= o.commands.unwrap().len());
 }
 
+/// The pinned plate: the holder starts upside down, so its socket is turned up (the
+/// learned subgoal that merely held in training) before the plate is stacked on it; no longer
+/// than the exhaustive optimum over the same generators.
+#[test]
+fn a_pinned_plate_whose_holder_starts_upside_down_is_planned() {
+    let (kb, ep, lib) = setup("facts/worlds/pinned-plate.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    replays(&ep, &lib, &p);
+    let turn = p.commands.iter().position(|c| c.reason.contains("OrientFeatureUp(Holder, socket)")).unwrap_or_else(|| panic!("{p:#?}"));
+    let stack = p.commands.iter().position(|c| c.reason.contains("StackAligned(Plate, bore, Holder, socket)")).unwrap_or_else(|| panic!("{p:#?}"));
+    assert!(turn < stack, "{p:#?}");
+    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 500, ..Budget::default() });
+    assert_eq!(o.stop, StopReason::Verified, "{:?} after {} nodes", o.stop, o.nodes);
+    assert!(p.commands.len() <= o.commands.unwrap().len());
+}
+
 /// Retrieval through concept definitions and conjunctive goals, from the CLI: the joint itself
 /// (`RevoluteJoint(A, C)`) finds the schema learned for the concept defined as it, and two
 /// assemblies asked for with `--goal "X, Y"` are planned with the single-assembly schema.

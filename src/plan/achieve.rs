@@ -1,4 +1,4 @@
-//! The geometric generators the schemata's `by(..)` name (the only geometry the planner gets from Rust), the fluents that hold in an emulator state, and every generator application a state allows (the exhaustive planner's moves).
+//! The geometric generators the schemata's `by(..)` name (the only geometry the planner gets from Rust), and the fluents that hold in an emulator state.
 //!
 //! A generator is named in facts (`by(orient_feature_up(?p, ?f))` in a task schema, with the
 //! schema's `needs(..)` made true first) and certifies that schema's effects: it turns a
@@ -10,12 +10,9 @@
 use super::{Operators, PlanFailure};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
-use crate::lang::term::match_term;
-use crate::solid::Model;
-use crate::vocab::relations::{COAXIAL, FACING, ON};
+use crate::vocab::relations::ON;
 use crate::vocab::untimed_term;
 use crate::world::{Command, PieceId, World};
-use std::collections::HashMap;
 
 /// The derived fluent `clear(p)`: nothing rests on p.
 pub const CLEAR: &str = "clear";
@@ -33,11 +30,6 @@ pub fn fluents(emu: &Emulator, world: &World) -> Vec<Term> {
         }
     }
     out
-}
-
-/// Does a fluent (free variables match anything) hold now?
-pub fn holds(emu: &Emulator, world: &World, f: &Term) -> bool {
-    fluents(emu, world).iter().any(|g| match_term(f, g, &mut HashMap::new()))
 }
 
 /// The geometric generators a schema's `by(..)` may name, with what each argument is: a
@@ -117,68 +109,4 @@ pub fn generate_run(ops: &Operators, emu: &Emulator, world: &World, call: &Term)
         _ => return Err(GenError::Unknown(name.to_string())),
     };
     Ok(run)
-}
-
-/// Every operator application that succeeds in this state: move a piece resting on another
-/// aside, turn a hole up, stack a piece on another with two holes aligned (unless it is so
-/// already), insert a shaft into a hole or through two stacked coaxial holes.
-pub fn applications(ops: &Operators, emu: &Emulator, world: &World, model: &Model) -> Vec<Vec<Command>> {
-    let mut out = Vec::new();
-    let ids: Vec<PieceId> = world.piece_ids().collect();
-    let name = |p: PieceId| Term::sym(world.name(p));
-    let holes = |p: PieceId| -> Vec<String> { model.piece(p).map(|m| m.holes().iter().map(|h| h.name.clone()).collect()).unwrap_or_default() };
-    let shafts = |p: PieceId| -> Vec<String> { model.piece(p).map(|m| m.shafts().iter().map(|s| s.name.clone()).collect()).unwrap_or_default() };
-    let stacked = |c: PieceId, hc: &str, a: PieceId, ha: &str| {
-        holds(emu, world, &Term::app(ON, vec![name(c), name(a)]))
-            && holds(emu, world, &Term::app(COAXIAL, vec![name(c), Term::sym(hc), name(a), Term::sym(ha)]))
-    };
-    for &x in &ids {
-        let rests_on_piece = ids.iter().any(|&y| y != x && holds(emu, world, &Term::app(ON, vec![name(x), name(y)])));
-        if rests_on_piece {
-            if let Ok(c) = ops.move_aside(emu, x) {
-                out.push(c);
-            }
-        }
-        for h in holes(x) {
-            if !holds(emu, world, &Term::app(FACING, vec![name(x), Term::sym(&h), Term::sym("up")])) {
-                if let Ok(c) = ops.orient_feature_up(emu, x, &h) {
-                    out.push(c);
-                }
-            }
-        }
-    }
-    for &c in &ids {
-        for &a in ids.iter().filter(|&&a| a != c) {
-            for hc in holes(c) {
-                for ha in holes(a) {
-                    if !stacked(c, &hc, a, &ha) {
-                        if let Ok(cmds) = ops.stack_aligned(emu, c, &hc, a, &ha) {
-                            out.push(cmds);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    for &p in &ids {
-        for s in shafts(p) {
-            for &q in ids.iter().filter(|&&q| q != p) {
-                for h in holes(q) {
-                    if let Ok(c) = ops.insert(emu, p, &s, q, &h) {
-                        out.push(c);
-                    }
-                    for &r in ids.iter().filter(|&&r| r != p && r != q) {
-                        for g in holes(r) {
-                            if stacked(q, &h, r, &g) {
-                                if let Ok(c) = ops.insert_through(emu, p, &s, &[(q, h.as_str()), (r, g.as_str())]) {
-                                    out.push(c);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    out
 }

@@ -37,7 +37,7 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
-pub use achieve::{applications, fluents, generate, generate_run, Arg, GenError, CLEAR, GENERATORS};
+pub use achieve::{fluents, generate, generate_run, Arg, GenError, CLEAR, GENERATORS};
 pub use count::{command_count, count_args};
 pub use space::Footprint;
 
