@@ -57,7 +57,7 @@ fn bench(c: &mut Criterion) {
         let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 60, time: Duration::from_secs(120) });
         let ex_time = t.elapsed();
         println!(
-            "one_shot/{n}_pieces: schema planner {} commands, {} binding(s), {:.3} s; built-in only (exhaustive) {} after {} node(s), {:.3} s",
+            "one_shot/{n}_pieces: schema planner {} commands, {} node(s), {:.3} s; built-in only (exhaustive) {} after {} node(s), {:.3} s",
             p.commands.len(),
             p.nodes,
             schema_time.as_secs_f64(),

@@ -154,7 +154,7 @@ fn a_peg_too_long_for_the_travel_is_refused_naming_the_travel_condition() {
     // with a stub that fits as well, the stub is the only binding tried, and it verifies
     let p = check("facts/worlds/long-and-stub.robbie", 9, 0);
     assert!(p.bindings.contains(&("p1".to_string(), "Stub".to_string())), "{:?}", p.bindings);
-    assert_eq!(p.nodes, 1, "the long pin is not even tried");
+    assert_eq!(p.bindings_tried, 1, "the long pin is not even tried");
     // the travel the emulator measures at the end is the one InsertThrough's effect predicts
     let (_, ep, _) = setup("facts/worlds/long-and-stub.robbie");
     let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();

@@ -212,7 +212,7 @@ pub enum Cmd {
         /// Write the plan as an episode (world + commands) to this file.
         #[arg(long, value_name = "FILE")]
         save: Option<PathBuf>,
-        /// Budget: role bindings tried at most.
+        /// Budget: expansion nodes at most (role bindings tried and schema instances carried out).
         #[arg(long, default_value_t = 10_000)]
         nodes: usize,
     },

@@ -34,7 +34,8 @@ use crate::world::{Command, World};
 /// Limits of a planning run.
 #[derive(Clone, Copy, Debug)]
 pub struct Budget {
-    /// Role bindings (and, for the exhaustive planner, search nodes) at most.
+    /// Expansion nodes at most: role bindings tried and schema instances carried out (for
+    /// the exhaustive planner, states expanded).
     pub nodes: usize,
     pub time: std::time::Duration,
 }
@@ -75,8 +76,11 @@ pub struct Plan {
     pub commands: Vec<PlannedCommand>,
     pub verified: bool,
     pub stop: StopReason,
-    /// Bindings tried.
+    /// Expansion nodes: role bindings tried and schema instances carried out (what the
+    /// budget's `nodes` counts).
     pub nodes: usize,
+    /// Role bindings of the goal's schemata tried.
+    pub bindings_tried: usize,
     /// Subgoals found already true and skipped.
     pub skipped: Vec<String>,
 }
@@ -92,13 +96,14 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
 /// (distinct roles bind distinct pieces), and every conjunct must hold at the end.
 pub fn plan_all(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> Plan {
     let text = goals.iter().map(|(g, _)| g.to_string()).collect::<Vec<_>>().join(", ");
-    let mut out = Plan { goal: text, schema: None, bindings: Vec::new(), commands: Vec::new(), verified: false, stop: StopReason::Refused("no goal".into()), nodes: 0, skipped: Vec::new() };
+    let mut out = Plan { goal: text, schema: None, bindings: Vec::new(), commands: Vec::new(), verified: false, stop: StopReason::Refused("no goal".into()), nodes: 0, bindings_tried: 0, skipped: Vec::new() };
     let mut used: BTreeSet<String> = BTreeSet::new();
     let mut state: Option<State> = None;
     let mut names: Vec<String> = Vec::new();
     for (i, (goal, schemata)) in goals.iter().enumerate() {
         let (p, st) = plan_from(world, state.take(), &used, goal, lib, schemata, budget);
         out.nodes += p.nodes;
+        out.bindings_tried += p.bindings_tried;
         if p.stop != StopReason::Verified {
             out.stop = match p.stop {
                 StopReason::Refused(why) => StopReason::Refused(format!("conjunct {} ({goal}): {why}", i + 1)),
@@ -147,6 +152,7 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
         verified: false,
         stop: StopReason::Refused(why),
         nodes,
+        bindings_tried: nodes,
         skipped: Vec::new(),
     };
     let model = match Model::build(world) {
@@ -180,10 +186,12 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
                 continue;
             }
             nodes += 1;
-            if nodes > budget.nodes || started.elapsed() > budget.time {
+            ctx.nodes.set(ctx.nodes.get() + 1);
+            if ctx.nodes.get() > budget.nodes || started.elapsed() > budget.time {
                 let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
-                p.stop = StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() };
-                p.nodes = nodes;
+                p.stop = StopReason::OutOfBudget { nodes: ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
+                p.nodes = ctx.nodes.get();
+                p.bindings_tried = nodes;
                 return (p, st);
             }
             match plan_binding(&ctx, &model, &rules, start.clone(), s, &b, goal) {
@@ -198,16 +206,18 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
                             verified,
                             stop: if verified { StopReason::Verified } else { StopReason::Refused("the goal does not hold at the end of the plan".into()) },
                             nodes,
+                            bindings_tried: nodes,
                             skipped,
                         }, st));
                     }
                 }
                 Err(Fail::Refused(why)) => reasons.push(format!("with {}: {why}", binding_text(&b))),
-                Err(Fail::Invalid(why)) => return (refuse(why, nodes + ctx.nodes.get()), None),
+                Err(Fail::Invalid(why)) => return (refuse(why, ctx.nodes.get()), None),
                 Err(Fail::Budget) => {
                     let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
-                    p.stop = StopReason::OutOfBudget { nodes: nodes + ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
-                    p.nodes = nodes + ctx.nodes.get();
+                    p.stop = StopReason::OutOfBudget { nodes: ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
+                    p.nodes = ctx.nodes.get();
+                    p.bindings_tried = nodes;
                     return (p, st);
                 }
             }
@@ -215,7 +225,8 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
     }
     match best {
         Some((mut p, st)) => {
-            p.nodes = nodes;
+            p.nodes = ctx.nodes.get();
+            p.bindings_tried = nodes;
             if p.verified {
                 // the proof: the whole plan replayed from the world's start
                 if let Err(why) = replay(world, &model, &rules, &p.commands, goal) {
@@ -225,7 +236,11 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal:
             }
             (p, Some(st))
         }
-        None => (refuse(reasons.join("; "), nodes), None),
+        None => {
+            let mut p = refuse(reasons.join("; "), nodes);
+            p.nodes = ctx.nodes.get();
+            (p, None)
+        }
     }
 }
 
