@@ -380,3 +380,27 @@ fn every_saved_plan_replays_as_written() {
     }
     assert!(planned.contains(&"upturned-rider.robbie") && planned.contains(&"twin-fresh.robbie") && planned.contains(&"thin-washer.robbie") && planned.len() >= 8, "planned: {planned:?}");
 }
+
+/// A demonstration of our own: robbie's plan for `upturned-rider.robbie`, saved, where the base
+/// had to be cleared before it was turned over. The schema learned from it has `clear(?a)` as a
+/// subgoal, a means to turning the base; stacking the wheel on the base undoes it, as it must.
+/// Regression: every world was refused, "clear(A) undone again by later subgoals".
+#[test]
+fn a_subgoal_that_is_a_means_to_a_later_one_may_be_undone_by_it() {
+    let dir = scratch();
+    let teacher = dir.path().join("teacher");
+    assert_eq!(robbie_at(&teacher, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let demo = dir.path().join("demo.robbie").display().to_string();
+    let run = robbie_at(&teacher, &["plan", "facts/worlds/upturned-rider.robbie", "--save", &demo]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let store = dir.path().join("store");
+    let learned = robbie_at(&store, &["learn", &demo]);
+    assert_eq!(learned.code, 0, "{}", learned.stderr);
+    assert!(learned.stdout.contains("clear(?a), MoveAside("), "{}", learned.stdout);
+    for world in ["facts/paper/fig5.robbie", "facts/paper/fig6.robbie", "facts/worlds/buried.robbie"] {
+        let saved = dir.path().join("plan.robbie").display().to_string();
+        let run = robbie_at(&store, &["plan", world, "--save", &saved]);
+        assert_eq!(run.code, 0, "{world}: {}", run.stderr);
+        assert_eq!(robbie_at(&store, &["simulate", &saved]).code, 0, "{world}");
+    }
+}

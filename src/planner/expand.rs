@@ -235,7 +235,13 @@ impl Ctx<'_> {
                 self.achieve(st, f, how.as_ref(), &why, goals)?;
             }
         }
-        // re-achieve what a later condition undid
+        // re-achieve what a later condition undid, of what the steps need: the conditions, and
+        // the subgoals that held from the start in training (`any`); a subgoal made true by a
+        // named schema only as a means to a later one (the base cleared to be turned over,
+        // then the wheel stacked on it) may be undone by that later one
+        let pre: Vec<Term> = s.pre.iter().chain(&s.needs).map(|f| substitute(f, env)).collect();
+        let groups: Vec<(Vec<Term>, Option<Term>, bool)> =
+            groups.into_iter().filter(|(fs, how, record)| !*record || how.is_none() || fs.iter().any(|f| pre.contains(f))).collect();
         for _ in 0..REPAIR_ROUNDS {
             let undone: Vec<&(Vec<Term>, Option<Term>, bool)> = groups.iter().filter(|(fs, _, _)| !fs.iter().all(|f| self.holds(st, f))).collect();
             if undone.is_empty() {
