@@ -65,6 +65,29 @@ fn json_answers_carry_bindings_and_proofs() {
     assert_eq!(first["answers"][3]["proofs"][0]["fact"], "on(10, D, B)");
 }
 
+/// `--why-not --json` says the same as the text: the failing literal and, for a ground atom,
+/// each rule's closest failing condition; a query with answers has no `why_not`.
+#[test]
+fn why_not_in_json_names_the_literal_and_each_rules_failing_condition() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let f = dir.path().join("q.robbie");
+    std::fs::write(&f, "episode(fig4).\nstacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).\n?- stacked(B, A).\n?- piece(?p), stacked(?p, B).\n?- stacked(D, A).\n").unwrap();
+    let run = robbie_at(&store, &["query", &f.display().to_string(), "--why-not", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let q = &j["queries"];
+    assert_eq!(q[0]["why_not"]["literal"], "stacked(B, A)");
+    assert_eq!(q[0]["why_not"]["index"], 1);
+    assert_eq!(q[0]["why_not"]["rules"][0]["fails_at"], "on(19, B, A)");
+    assert_eq!(q[0]["why_not"]["rules"][0]["rule"], "stacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).");
+    assert_eq!(q[1]["why_not"]["index"], 2);
+    assert_eq!(q[1]["why_not"]["after_earlier"], true);
+    assert_eq!(q[2]["answers"].as_array().map(|a| a.len()), Some(1));
+    assert!(q[2]["why_not"].is_null());
+}
+
 #[test]
 fn an_unsafe_rule_in_a_query_file_is_located() {
     let dir = scratch();

@@ -141,7 +141,7 @@ pub enum Cmd {
         /// Print each answer's proof.
         #[arg(long)]
         why: bool,
-        /// Print JSON: {"episode", "queries": [{"query", "answers": [{"bindings", "proofs"}]}]}.
+        /// Print JSON: {"episode", "queries": [{"query", "answers": [{"bindings", "proofs"}], "why_not"}]}.
         #[arg(long)]
         json: bool,
         /// Print each answer's proof as a Graphviz digraph.
@@ -149,8 +149,8 @@ pub enum Cmd {
         dot: bool,
         /// For a query with no answers, say why not: its first literal, in the written order,
         /// that no answer satisfies, and for a ground atom the closest failing condition of
-        /// each rule that could derive it.
-        #[arg(long = "why-not", conflicts_with_all = ["json", "dot"])]
+        /// each rule that could derive it (with --json: each query's `why_not`).
+        #[arg(long = "why-not", conflicts_with = "dot")]
         why_not: bool,
     },
     /// Explain an episode, generalize the explanation into a task schema and store it by goal.

@@ -72,12 +72,15 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
                     serde_json::json!({ "bindings": super::json::bindings(a.bindings.iter().map(|(k, v)| (k, v))), "proofs": proofs })
                 })
                 .collect();
-            out.push(serde_json::json!({ "query": q.to_string(), "answers": rows }));
+            let wn = (why_not && answers.is_empty()).then(|| explain_why_not(&mut engine, q)).flatten();
+            out.push(serde_json::json!({ "query": q.to_string(), "answers": rows, "why_not": wn }));
         } else {
             println!("{q}  # {} answer(s){}", answers.len(), name.as_ref().map(|n| format!(" on episode {n}")).unwrap_or_default());
             if why_not && answers.is_empty() {
-                for line in why_not_lines(&mut engine, q) {
-                    println!("  {line}");
+                if let Some(w) = explain_why_not(&mut engine, q) {
+                    for line in why_not_lines(&w, q) {
+                        println!("  {line}");
+                    }
                 }
             }
             for a in &answers {
@@ -99,30 +102,59 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
 }
 
 /// Why a query has no answers: the first literal, in the written order, after which no
-/// binding is left; for a ground atom there, the closest failing condition of each rule.
-fn why_not_lines(engine: &mut robbie::Engine, q: &robbie::lang::ast::Query) -> Vec<String> {
-    let mut out = Vec::new();
+/// binding is left (`index` counts from 1); for a positive atom there, each rule that could
+/// derive it with its closest failing condition (`fails_at`, null when the rule's body holds).
+#[derive(serde::Serialize)]
+struct WhyNot {
+    index: usize,
+    literal: String,
+    /// Whether literals came before it (they had bindings; none survives this one).
+    after_earlier: bool,
+    /// `None` for a negated or non-ground literal (no rule is asked); otherwise every rule
+    /// that could derive it.
+    rules: Option<Vec<WhyNotRule>>,
+}
+
+#[derive(serde::Serialize)]
+struct WhyNotRule {
+    rule: String,
+    fails_at: Option<String>,
+}
+
+fn explain_why_not(engine: &mut robbie::Engine, q: &robbie::lang::ast::Query) -> Option<WhyNot> {
     for k in 1..=q.body.len() {
         let prefix = robbie::lang::ast::Query { body: q.body[..k].to_vec(), span: q.span };
         if engine.query(&prefix).map(|a| !a.is_empty()).unwrap_or(false) {
             continue;
         }
         let lit = &q.body[k - 1];
-        out.push(format!("why not: no binding satisfies `{lit}`{}", if k > 1 { " after the literals before it" } else { "" }));
-        if let robbie::lang::ast::Literal::Pos(a) = lit {
-            if let Ok(w) = engine.why_not(a) {
-                for c in &w.candidates {
-                    match &c.literal_text {
-                        Some(l) => out.push(format!("  by `{}`: fails at `{l}`", c.rule_text)),
-                        None => out.push(format!("  by `{}`: holds", c.rule_text)),
-                    }
-                }
-                if w.candidates.is_empty() {
-                    out.push(format!("  no rule derives `{}`", a.pred));
-                }
+        let rules = match lit {
+            robbie::lang::ast::Literal::Pos(a) => engine
+                .why_not(a)
+                .ok()
+                .map(|w| w.candidates.iter().map(|c| WhyNotRule { rule: c.rule_text.clone(), fails_at: c.literal_text.clone() }).collect()),
+            _ => None,
+        };
+        return Some(WhyNot { index: k, literal: lit.to_string(), after_earlier: k > 1, rules });
+    }
+    None
+}
+
+/// The text form of [`WhyNot`].
+fn why_not_lines(w: &WhyNot, q: &robbie::lang::ast::Query) -> Vec<String> {
+    let mut out = vec![format!("why not: no binding satisfies `{}`{}", w.literal, if w.after_earlier { " after the literals before it" } else { "" })];
+    if let Some(rules) = &w.rules {
+        for r in rules {
+            match &r.fails_at {
+                Some(l) => out.push(format!("  by `{}`: fails at `{l}`", r.rule)),
+                None => out.push(format!("  by `{}`: holds", r.rule)),
             }
         }
-        break;
+        if rules.is_empty() {
+            if let Some(robbie::lang::ast::Literal::Pos(a)) = q.body.get(w.index - 1) {
+                out.push(format!("  no rule derives `{}`", a.pred));
+            }
+        }
     }
     out
 }
