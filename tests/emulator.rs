@@ -248,3 +248,38 @@ fn the_nine_command_in_place_flip_of_figure_6_is_refused() {
     assert!(outcome(&j, 3).starts_with("refused: C rests loose"), "{}", outcome(&j, 3));
     check(&j, 9, &["on(A, table)", "on(C, A)"], &["facing(A, socket, up)", "inserted(D, shaft, A, socket, 20)"]);
 }
+
+/// A square shaft goes into a square socket only with its sides lined up: the key of a world of
+/// our own, carried over the socket turned by each angle and lowered, is inserted down to the
+/// floor at a multiple of the square's quarter turn and stopped on the base's top otherwise.
+#[test]
+fn a_square_shaft_enters_a_square_socket_only_lined_up() {
+    let world = |turn: i32| {
+        format!(
+            "shape(square_socket_block, difference(block(70, 50, 36), named(socket, at(block(16.4, 16.4, 22), pose([0, 0, 11]))))).\n\
+             shape(square_peg, union(named(shaft, at(block(16, 16, 40), pose([0, 0, 20]))), named(head, at(cylinder(17, 10), pose([0, 0, 45]))))).\n\
+             episode sq {{\n\
+                 piece(Plinth, square_socket_block).\n\
+                 piece(Key, square_peg).\n\
+                 place(Plinth, pose([0, 0, 18])).\n\
+                 place(Key, pose([120, 0, 0])).\n\
+                 command(1, move_to(pose([120, 0, 45], rot(x, 180)))).\n\
+                 command(2, close).\n\
+                 command(3, move_to(pose([0, 0, 91], rot(x, 180), rot(z, {turn})))).\n\
+                 command(4, translate([0, 0, -1], 28)).\n\
+             }}\n"
+        )
+    };
+    for (turn, lined_up) in [(0, true), (90, true), (-180, true), (30, false), (45, false), (-8, false)] {
+        let (j, code, err) = simulate_text(&world(turn));
+        assert_eq!(code, 0, "{err}");
+        if lined_up {
+            assert_eq!(outcome(&j, 4), "done", "turned {turn}");
+            check(&j, 4, &["inserted(Key, shaft, Plinth, socket, 18)", "fit(Key, shaft, Plinth, socket, snug)"], &[]);
+        } else {
+            // the tip, 10 mm above the top, stops on it
+            assert!(outcome(&j, 4).starts_with("stopped at contact with piece Plinth after 10.000 of 28"), "turned {turn}: {}", outcome(&j, 4));
+            check(&j, 4, &["holding(Key)", "coaxial(Key, shaft, Plinth, socket)"], &["inserted(Key, shaft, Plinth, socket, 18)"]);
+        }
+    }
+}

@@ -103,8 +103,9 @@ fn joints_are_activated_with_the_command_that_makes_them_true() {
         assert_eq!(kinds, ["CylindricalJoint", "RevoluteJoint", "RigidJoint"], "{f}: {joints:?}");
         assert!(joints.iter().all(|(t, _)| *t == insertion), "{f}: {joints:?}");
         assert_eq!(x.goal_first_held, Some(insertion), "{f}");
-        // nothing about a joint is cancelled while it holds
-        assert!(!x.timeline.iter().any(|e| e.event == "cancelled" && e.schema.ends_with("Joint")), "{f}: {}", x.trace_text());
+        // nothing about a joint is cancelled while it holds (a joint that never held, as the
+        // prismatic one a round shaft cannot make, is cancelled when the episode ends)
+        assert!(!x.timeline.iter().any(|e| e.event == "cancelled" && kinds.contains(&e.schema.as_str())), "{f}: {}", x.trace_text());
     }
 }
 
@@ -492,4 +493,26 @@ fn why_reads_the_stored_explanation_until_the_episode_or_library_changes() {
     let changed = why(&store);
     assert_eq!(changed["explanation"], "recomputed");
     assert_eq!(changed["needed"], true, "with a rise after it, the open keeps the goal: {changed}");
+}
+
+/// The joints' free variables follow from the shapes' symmetry: each episode's result has the
+/// joint named, with exactly these free variables, its observed pose fitting the transform,
+/// and none of the joints listed as absent (a square shaft loose in a square bore slides but
+/// cannot turn: prismatic, not cylindrical).
+#[test]
+fn joints_follow_from_the_shapes_symmetry() {
+    let cases: &[(&str, &str, &[&str], &[&str])] = &[
+        ("facts/examples/axle.robbie", "CylindricalJoint", &["tz", "rz"], &["PrismaticJoint"]),
+        ("tests/fixtures/square-slide.robbie", "PrismaticJoint", &["tz"], &["CylindricalJoint", "RigidJoint"]),
+    ];
+    for (rel, kind, free, absent) in cases {
+        let x = explain_file(rel);
+        assert!(x.achieved, "{rel}: {}", x.to_text());
+        let j = x.joints.iter().find(|j| j.kind == *kind).unwrap_or_else(|| panic!("{rel}: no {kind} in {:#?}", x.joints));
+        assert_eq!(j.free.iter().map(|(v, _)| v.name()).collect::<Vec<_>>(), *free, "{rel}");
+        assert!(j.holds.is_ok(), "{rel}: {:?}", j.holds);
+        for a in *absent {
+            assert!(x.joints.iter().all(|j| j.kind != *a), "{rel}: {a} in {:#?}", x.joints);
+        }
+    }
 }

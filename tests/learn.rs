@@ -29,8 +29,9 @@ fn the_papers_episode_teaches_a_wheel_and_peg_schema() {
     assert!(l.steps.iter().any(|s| s.starts_with("2. if clear(?c) does not hold: MoveAside(?x1, ?c, ?x2)")), "{:#?}", l.steps);
     assert!(l.steps.last().unwrap().contains("InsertMove (translate)"), "{:#?}", l.steps);
     // the constraints the proof relied on, the travel bound included (predicted by
-    // InsertThrough's effect from the shaft's length and the two holes' depths)
-    for c in ["shaft_fit(?p1, ?f1, ?c, ?f2, loose)", "shaft_fit(?p1, ?f1, ?a, ?f3, snug)", "?n1 >= ?n2 + ?n3", "shaft_stop(?p1, ?f1, ?n4)", "?n4 > ?n5", "graspable(?p1)", "revolute_max_travel(?n6)", "(?n1 - ?n2) - ?n3 <= ?n6"] {
+    // InsertThrough's effect from the shaft's length and the two holes' depths), and the shaft
+    // turning in the wheel's bore (its circumscribed radius under the bore's inscribed one)
+    for c in ["shaft_fit(?p1, ?f1, ?c, ?f2, loose)", "shaft_fit(?p1, ?f1, ?a, ?f3, snug)", "?n1 >= ?n2 + ?n3", "shaft_radius(?p1, ?f1, ?n4)", "hole_radius(?c, ?f2, ?n5)", "?n4 < ?n5", "shaft_stop(?p1, ?f1, ?n6)", "?n6 > ?n5", "graspable(?p1)", "revolute_max_travel(?n7)", "(?n1 - ?n2) - ?n3 <= ?n7"] {
         assert!(l.constraints.iter().any(|x| x == c), "{c} missing from {:#?}", l.constraints);
     }
     // the roles that stood for different pieces in training are said to be distinct, once each

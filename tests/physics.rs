@@ -113,6 +113,7 @@ fn every_plan_for_the_figures_and_the_worlds_is_physical() {
         "facts/worlds/buried.robbie",
         "facts/worlds/decoy.robbie",
         "facts/worlds/lying.robbie",
+        "facts/worlds/square-peg.robbie",
     ] {
         let (kb, ep, lib) = setup(rel);
         let p = plan_world(&kb, &ep, &lib);
@@ -134,6 +135,28 @@ fn the_checker_finds_a_gripper_in_a_piece() {
     assert_eq!(v.as_deref(), Some("the palm is in piece D"));
     let below = Pose::from_parts(Translation3::new(200.0, 0.0, 10.0), UnitQuaternion::identity());
     assert_eq!(violation(&emu, &below, Jaws::open(emu.gripper()), emu.poses()).as_deref(), Some("the approach points up"));
+}
+
+/// The checker is honest for prismatic shapes: the square shaft of `facts/worlds/square-peg.robbie`
+/// set down to the floor of the square socket is in the clear when its sides line up with the
+/// socket's (in any of the four quarter turns) and caught in the base when turned between them.
+#[test]
+fn the_checker_finds_a_square_shaft_turned_in_a_square_socket() {
+    let kb = memory_store(&["facts/worlds/square-peg.robbie"]);
+    let ep = kb.episode("square_peg").unwrap().unwrap();
+    let emu = Emulator::new(&ep.world).unwrap();
+    let (plinth, key) = (ep.world.find("Plinth").unwrap(), ep.world.find("Key").unwrap());
+    let base = emu.poses()[plinth.index()];
+    let home = Pose::from_parts(Translation3::new(300.0, 300.0, 300.0), UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::PI));
+    for (turn, caught) in [(0.0, false), (90.0, false), (270.0, false), (10.0, true), (45.0, true), (-20.0, true)] {
+        let mut poses = emu.poses().to_vec();
+        poses[key.index()] = base * UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), f64::to_radians(turn));
+        let v = violation(&emu, &home, Jaws::open(emu.gripper()), &poses);
+        assert_eq!(v.is_some(), caught, "turned {turn} degrees: {v:?}");
+        if caught {
+            assert_eq!(v.as_deref(), Some("pieces Plinth and Key interpenetrate"));
+        }
+    }
 }
 
 mod random_worlds {

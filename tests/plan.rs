@@ -127,6 +127,49 @@ fn a_world_whose_only_peg_does_not_fit_is_refused_with_the_reason() {
     assert!(p.commands.is_empty());
 }
 
+/// Differing shape, same function: the schema learned from the paper's round peg plans a world
+/// whose peg has a square shaft and whose base a square socket (each turned about Z, by
+/// different angles), no longer than the oracle's. The insertion turns the shaft to line its
+/// sides up with the socket's; the result's joints follow from the shapes: the square shaft
+/// is rigid in the square socket (rz fixed, at a multiple of the square's quarter turn) and
+/// the wheel still turns on it (its round bore clears the shaft's diagonal).
+#[test]
+fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
+    let rel = "facts/worlds/square-peg.robbie";
+    let p = check(rel, 9, 400);
+    assert!(p.bindings.contains(&("p1".to_string(), "Key".to_string())), "{:?}", p.bindings);
+    let (_, ep, lib) = setup(rel);
+    let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let planned = robbie::Episode {
+        name: String::from("square_plan"),
+        world: ep.world.clone(),
+        command_text: commands.iter().map(robbie::command_text).collect(),
+        commands,
+        goal: ep.goal.clone(),
+    };
+    let x = robbie::explain(&planned, &lib, robbie::ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    let joint = |kind: &str| x.joints.iter().find(|j| j.kind == kind).unwrap_or_else(|| panic!("no {kind}: {:#?}", x.joints));
+    let free = |kind: &str| joint(kind).free.iter().map(|(v, _)| v.name()).collect::<Vec<_>>();
+    assert_eq!(free("RigidJoint"), Vec::<&str>::new());
+    let rz = joint("RigidJoint").values.iter().find(|(v, _)| v.name() == "rz").map(|(_, x)| *x).unwrap();
+    assert!((rz / 90.0 - (rz / 90.0).round()).abs() < 1e-3, "the square shaft sits turned by {rz} degrees in the square socket");
+    assert_eq!(free("CylindricalJoint"), ["tz", "rz"]);
+    assert_eq!(free("RevoluteJoint"), ["rz"]);
+    assert!(x.joints.iter().all(|j| j.holds.is_ok()), "{:#?}", x.joints);
+}
+
+/// The same schema refuses a square peg whose shaft fits the square socket but whose diagonal
+/// is wider than the wheel's round bore, naming the fit it lacks.
+#[test]
+fn a_square_peg_too_big_for_the_round_bore_is_refused_by_name() {
+    let (kb, ep, lib) = setup("facts/worlds/square-too-big.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("no piece can be ?p1") && why.contains("Block fails shaft_fit(Block, shaft, Disc, bore, loose)") && why.contains("too_big"), "{why}");
+    assert!(p.commands.is_empty());
+}
+
 /// The learned rule says the peg is neither the base nor the wheel (they were different pieces
 /// in training): a world whose only fitting shaft is a stud on the base itself is refused
 /// naming that distinctness condition, for the base and the wheel alike.

@@ -40,7 +40,7 @@ fn which_piece_rests_on_which_after_command_10() {
 fn upright_pieces_with_their_proofs() {
     check(
         &["queries/upright.robbie", "--why"],
-        &["?p = A", "upright_at_end(A)  [rule 22: upright_at_end(?p) :- last(?n), upright(?n, ?p).]", "upright(19, A)  [fact]", "?- upright_at_start(?p).  # 3 answer(s) on episode fig4"],
+        &["?p = A", "upright_at_end(A)  [rule 23: upright_at_end(?p) :- last(?n), upright(?n, ?p).]", "upright(19, A)  [fact]", "?- upright_at_start(?p).  # 3 answer(s) on episode fig4"],
     );
 }
 

@@ -122,18 +122,32 @@ fn a_piece_hidden_behind_another_draws_no_edge_and_no_label() {
     assert!(piece_group(&side, "Small").contains(r#"<path class="edges""#));
 }
 
+/// The same block with a square socket (16 x 16, cut by a block) facing -Y.
+const SQUARE_SOCKET: &str = "
+shape(square_cup, difference(block(40, 40, 40), named(socket, at(block(16, 16, 24), pose([0, 0, 12]))))).
+episode square_socket_front {
+    piece(S, square_cup).
+    place(S, pose([0, 0, 20], rot(x, 90))).
+    command(1, open).
+}
+";
+
 #[test]
 fn a_socket_opening_toward_the_viewer_is_drawn() {
-    let dir = scratch();
-    let socket = fixture(dir.path(), "socket.robbie", SOCKET);
-    let front = render_svg(dir.path(), &[&socket, "--view", "front"]);
-    let g = piece_group(&front, "S");
-    let features = g.split(r#"<path class="features""#).nth(1).unwrap_or_else(|| panic!("no features drawn:\n{g}"));
-    // rim and floor, each a full circle of four arcs
-    assert_eq!(features.matches('C').count(), 8, "{features}");
-    // seen from behind (the side view looks at +X; the socket faces -Y) nothing of it shows
-    let side = render_svg(dir.path(), &[&socket, "--view", "side"]);
-    assert!(!piece_group(&side, "S").contains("features"));
+    // (scene, arcs, lines): a round socket's rim and floor are each a full circle of four
+    // arcs; a square socket's rim and floor each four sides (its walls, seen end-on, are points)
+    for (text, arcs, lines) in [(SOCKET, 8, 0), (SQUARE_SOCKET, 0, 8)] {
+        let dir = scratch();
+        let socket = fixture(dir.path(), "socket.robbie", text);
+        let front = render_svg(dir.path(), &[&socket, "--view", "front"]);
+        let g = piece_group(&front, "S");
+        let features = g.split(r#"<path class="features""#).nth(1).unwrap_or_else(|| panic!("no features drawn:\n{g}"));
+        let features = &features[..features.find("/>").unwrap_or(features.len())];
+        assert_eq!((features.matches('C').count(), features.matches('L').count()), (arcs, lines), "{features}");
+        // seen from behind (the side view looks at +X; the socket faces -Y) nothing of it shows
+        let side = render_svg(dir.path(), &[&socket, "--view", "side"]);
+        assert!(!piece_group(&side, "S").contains("features"));
+    }
 }
 
 #[test]

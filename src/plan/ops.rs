@@ -6,8 +6,37 @@ use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use super::space::{extent_piece_dir, footprint_piece};
 use super::{require, run_commands, run_rest, Operators, PlanFailure, Run};
 use crate::emulator::{Blocker, Emulator, Outcome};
-use crate::solid::{coaxial_axis_axis, Hole, HoleKind, Obstacle};
+use crate::solid::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, turn_shaft_hole, Hole, HoleKind, Obstacle, Shaft};
 use crate::world::{Command, PieceId, Pose};
+
+/// The turn about the insertion axis `u` that the shaft (held at rotation `rot`, its tip to go
+/// down `u`) needs to enter every hole of `frames` whose shape locks it (a prismatic shaft in a
+/// prismatic hole it fits but cannot turn in): the smallest that lines its sides up with the
+/// first such hole's, in any of the four quarter turns, and enters them all. The identity when
+/// no hole needs it; `None` when no turn enters them all.
+fn align_about_axis(s: &Shaft, rot: &UnitQuaternion<f64>, frames: &[(PieceId, Hole, Pose)], u: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
+    let locking: Vec<&(PieceId, Hole, Pose)> =
+        frames.iter().filter(|(_, h, _)| clearance_shaft_hole(s, h) >= 0.0 && !turn_shaft_hole(s, h)).collect();
+    let Some(first) = locking.first() else { return Some(UnitQuaternion::identity()) };
+    let axis = Unit::new_normalize(*u);
+    let flat = |v: Vector3<f64>| v - *u * v.dot(u);
+    let sx = flat(rot * s.axis.rotation * Vector3::x());
+    let hx = flat(first.2.rotation * Vector3::x());
+    let theta = hx.cross(&sx).dot(u).atan2(hx.dot(&sx));
+    let mut turns: Vec<f64> = (0..4)
+        .map(|k| {
+            let d = f64::from(k) * std::f64::consts::FRAC_PI_2 - theta;
+            (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+        })
+        .collect();
+    turns.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    turns.into_iter().map(|d| UnitQuaternion::from_axis_angle(&axis, d)).find(|turn| {
+        locking.iter().all(|(_, h, f)| {
+            let tip = Pose::from_parts(f.translation, turn * rot * s.axis.rotation);
+            enter_shaft_hole(s, &tip, h, f, 0.0)
+        })
+    })
+}
 
 /// The world frame of a hole's opening that faces up most (a bore has two), Z out of the solid.
 fn up_opening(hole: &Hole, pose: &Pose) -> Pose {
@@ -235,9 +264,11 @@ impl Operators<'_> {
     /// of the coaxial `holes` (listed from the top), `MoveTo` the tip `approach` above the
     /// top-most of the holes' pieces along the axis, `Translate` along the axis by the
     /// distance from there to the last hole's floor (the guarded move stops at contact), and
-    /// `Open`. A translate stopped short names the blocker and, for a piece with one of the
-    /// holes, the clearance (hole radius - shaft radius). Verified: `inserted(peg, shaft, q,
-    /// h, _)` for every hole.
+    /// `Open`. A prismatic shaft bound for a prismatic hole it cannot turn in is first turned
+    /// about the axis to line its sides up with the hole's (the smallest such turn). A
+    /// translate stopped short names the blocker and, for a piece with one of the holes, the
+    /// clearance ([`clearance_shaft_hole`]). Verified: `inserted(peg, shaft, q, h, _)` for
+    /// every hole.
     pub fn insert_through(&self, emu: &Emulator, peg: PieceId, shaft: &str, holes: &[(PieceId, &str)]) -> Result<Vec<Command>, PlanFailure> {
         self.insert_through_at(emu, peg, shaft, holes).map(|r| r.0)
     }
@@ -324,6 +355,9 @@ impl Operators<'_> {
         let u = *u;
         let (mut cmds, sim, pending) = self.pick_turned(emu, peg, tip_dir, &-u, at)?;
         let rot = pending * sim.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?.rotation;
+        let rot = align_about_axis(s, &rot, frames, &u).ok_or_else(|| PlanFailure::NotAligned {
+            holes: frames.iter().map(|(q, h, _)| format!("{}.{}", emu.name(*q), h.name)).collect(),
+        })? * rot;
         let model = emu.model();
         let a0 = first.2.translation.vector;
         let top = frames
@@ -347,7 +381,7 @@ impl Operators<'_> {
             // The guarded move ends backed off by the contact tolerance from what it touches.
             if needed - travelled > 2.0 * self.world.tolerances.contact {
                 let clearance = match blocker {
-                    Blocker::Piece { id, .. } => frames.iter().find(|f| f.0 == *id).map(|f| f.1.radius - s.radius),
+                    Blocker::Piece { id, .. } => frames.iter().find(|f| f.0 == *id).map(|f| clearance_shaft_hole(s, &f.1)),
                     Blocker::Table => None,
                 };
                 return Err(PlanFailure::InsertionStopped {

@@ -116,24 +116,30 @@ fn cylinder_edges(p: &Prim, radius: f64, z0: f64, z1: f64, cam: &Camera) -> Vec<
     out
 }
 
-/// The edges a hole cuts into a base primitive. A cylindrical hole: the rim circles where
-/// its axis leaves the base (openings) or where it ends inside (a socket's floor), and its
-/// wall's silhouettes between them. A block-shaped hole: its twelve edges (the visibility
-/// test keeps the parts inside the base).
+/// The edges a hole cuts into a base primitive, over the part of its own Z axis that runs
+/// inside the base. A cylindrical hole: the rim circles where its axis leaves the base
+/// (openings) or where it ends inside (a socket's floor), and its wall's silhouettes between
+/// them. A block-shaped (prismatic) hole: its rim rectangles there and its four wall edges
+/// between them (the visibility test keeps what lies inside the base).
 fn hole_edges(base: &Prim, h: &Prim, cam: &Camera) -> Vec<Curve> {
+    let height = match &h.shape {
+        Primitive::Block { size } => size.z,
+        Primitive::Cylinder { height, .. } => *height,
+    };
+    let o = h.pose * Point3::origin();
+    let a = h.pose.rotation * Vector3::z();
+    let Some((lo, hi)) = clip_prim_line(base, &o, &a, 0.0) else { return Vec::new() };
+    let z0 = lo.max(-height / 2.0);
+    let z1 = hi.min(height / 2.0);
+    if z0 >= z1 {
+        return Vec::new();
+    }
     match &h.shape {
-        Primitive::Block { size } => block_edges(h, size),
-        Primitive::Cylinder { radius, height } => {
-            let o = h.pose * Point3::origin();
-            let a = h.pose.rotation * Vector3::z();
-            let Some((lo, hi)) = clip_prim_line(base, &o, &a, 0.0) else { return Vec::new() };
-            let z0 = lo.max(-height / 2.0);
-            let z1 = hi.min(height / 2.0);
-            if z0 >= z1 {
-                return Vec::new();
-            }
-            cylinder_edges(h, *radius, z0, z1, cam)
+        Primitive::Block { size } => {
+            let clipped = Prim { shape: h.shape.clone(), pose: h.pose * nalgebra::Translation3::new(0.0, 0.0, (z0 + z1) / 2.0) };
+            block_edges(&clipped, &Vector3::new(size.x, size.y, z1 - z0))
         }
+        Primitive::Cylinder { radius, .. } => cylinder_edges(h, *radius, z0, z1, cam),
     }
 }
 

@@ -5,7 +5,7 @@ use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::csg::Normal;
 use super::prim::{self, Prim};
-use super::{Hole, HoleKind, Shaft, Surface};
+use super::{Hole, HoleKind, Profile, Shaft, Surface};
 use crate::world::{Pose, Primitive};
 
 /// How far beyond an end cap we look for another primitive covering it (mm).
@@ -80,11 +80,36 @@ fn numbered(base: &str, k: usize) -> String {
     }
 }
 
+/// The cross-section of a primitive across its own Z axis, and its length along it.
+fn profile_of(shape: &Primitive) -> (Profile, f64) {
+    match *shape {
+        Primitive::Cylinder { radius, height } => (Profile::Round { radius }, height),
+        Primitive::Block { size } => (Profile::Rect { half_x: size.x / 2.0, half_y: size.y / 2.0 }, size.z),
+    }
+}
+
+/// Points on a profile's boundary at height `z` of its frame: eight around a circle, the
+/// corners and side midpoints of a rectangle.
+fn wall_points(profile: &Profile, z: f64) -> Vec<Point3<f64>> {
+    match *profile {
+        Profile::Round { radius } => (0..8)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::FRAC_PI_4;
+                Point3::new(radius * a.cos(), radius * a.sin(), z)
+            })
+            .collect(),
+        Profile::Rect { half_x, half_y } => [(1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (-1.0, 1.0), (-1.0, 0.0), (-1.0, -1.0), (0.0, -1.0), (1.0, -1.0)]
+            .iter()
+            .map(|(sx, sy)| Point3::new(sx * half_x, sy * half_y, z))
+            .collect(),
+    }
+}
+
 fn holes(n: &Normal) -> Vec<Hole> {
     let mut out = Vec::new();
     let (mut sockets, mut bores) = (0, 0);
     for (ni, neg) in n.negs.iter().enumerate() {
-        let Primitive::Cylinder { radius, height } = neg.shape else { continue };
+        let (profile, height) = profile_of(&neg.shape);
         let bases: Vec<&Prim> = n
             .cells
             .iter()
@@ -111,9 +136,8 @@ fn holes(n: &Normal) -> Vec<Hole> {
         }
         // A side cut: the hole's wall is not all inside the solid halfway down.
         let mid = (lo + hi) / 2.0;
-        let wall_inside = (0..8).all(|k| {
-            let a = k as f64 * std::f64::consts::FRAC_PI_4;
-            let x = neg.pose * Point3::new(radius * a.cos(), radius * a.sin(), mid);
+        let wall_inside = wall_points(&profile, mid).iter().all(|p| {
+            let x = neg.pose * p;
             bases.iter().any(|b| prim::depth_at(&b.shape, &b.pose, &x) > -EPS)
         });
         if !wall_inside {
@@ -140,7 +164,7 @@ fn holes(n: &Normal) -> Vec<Hole> {
                 numbered("bore", bores)
             }
         };
-        out.push(Hole { name, kind, axis: frame(centre.coords, r), radius, depth: hi - lo });
+        out.push(Hole { name, kind, axis: frame(centre.coords, r), radius: profile.inscribed(), profile, depth: hi - lo });
     }
     out
 }
@@ -149,7 +173,7 @@ fn shafts(n: &Normal) -> Vec<Shaft> {
     let mut out = Vec::new();
     let mut unnamed = 0;
     for (i, p) in n.prims.iter().enumerate() {
-        let Primitive::Cylinder { radius, height } = p.shape else { continue };
+        let (profile, height) = profile_of(&p.shape);
         let covered = |z: f64| {
             let x = p.pose * Point3::new(0.0, 0.0, z);
             n.prims
@@ -160,6 +184,14 @@ fn shafts(n: &Normal) -> Vec<Shaft> {
         let top_free = !covered(height / 2.0 + COVER_PROBE);
         let bottom_free = !covered(-height / 2.0 - COVER_PROBE);
         let tip_at_bottom = bottom_free && !top_free;
+        // A block is a shaft only where it stands out of another primitive of the piece (one
+        // end cap covered, the other free), at least as long along its Z as it is wide: a
+        // square peg's shaft under its head, not a lone box nor a flat cap.
+        if let Primitive::Block { size } = p.shape {
+            if top_free == bottom_free || size.z < size.x.max(size.y) {
+                continue;
+            }
+        }
         let (z, r) = if tip_at_bottom {
             (-height / 2.0, p.pose.rotation * rot(Vector3::x(), 180.0))
         } else {
@@ -176,7 +208,8 @@ fn shafts(n: &Normal) -> Vec<Shaft> {
         out.push(Shaft {
             name,
             axis: frame(centre.coords, r),
-            radius,
+            radius: profile.circumscribed(),
+            profile,
             length: height,
             two_ended: top_free && bottom_free,
         });

@@ -221,7 +221,7 @@ pub fn hull_points_prim(shape: &Primitive, world: &Pose) -> Vec<Point3<f64>> {
 }
 
 /// The centre of mass of a normalised solid: each cell's primitive volume and centroid, less
-/// each hole's volume inside the primitive (the hole cylinder clipped along its axis by the
+/// each hole's volume inside the primitive (the hole cylinder or block clipped along its axis by the
 /// primitive), at the clipped hole's centroid. Cells are taken not to overlap.
 pub(crate) fn centre_of_mass(prims: &[prim::Prim], negs: &[prim::Prim], cells: &[super::csg::Cell]) -> Point3<f64> {
     let mut m = 0.0;
@@ -232,7 +232,11 @@ pub(crate) fn centre_of_mass(prims: &[prim::Prim], negs: &[prim::Prim], cells: &
         m += v;
         s += p.pose.translation.vector * v;
         for h in c.holes.iter().filter_map(|&i| negs.get(i)) {
-            let Primitive::Cylinder { radius, .. } = h.shape else { continue };
+            // the hole's cross-section area (a cylinder's or a block's along its own Z)
+            let area = match h.shape {
+                Primitive::Cylinder { radius, .. } => std::f64::consts::PI * radius * radius,
+                Primitive::Block { size } => size.x * size.y,
+            };
             let o = h.pose * Point3::origin();
             let axis = h.pose * Vector3::z();
             let Some((a0, a1)) = prim::clip_line(&p.shape, &p.pose, &o, &axis) else { continue };
@@ -241,7 +245,7 @@ pub(crate) fn centre_of_mass(prims: &[prim::Prim], negs: &[prim::Prim], cells: &
             if hi <= lo {
                 continue;
             }
-            let hv = std::f64::consts::PI * radius * radius * (hi - lo);
+            let hv = area * (hi - lo);
             m -= hv;
             s -= (o + axis * ((lo + hi) / 2.0)).coords * hv;
         }

@@ -41,7 +41,7 @@ pub(crate) mod tests;
 use crate::world::{PieceId, Pose, Tolerances, World};
 
 pub use gripper::{gripper_parts, hull_points_prim, aabb_prim, overlap_aabb_aabb, Aabb, GripperPart, Jaws};
-pub use query::{coaxial_axis_axis, facing_frame, fit_shaft_hole};
+pub use query::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, facing_frame, fit_shaft_hole, turn_shaft_hole};
 pub(crate) use prim::clip_line;
 pub(crate) use query::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP};
 
@@ -102,34 +102,89 @@ pub enum HoleKind {
     Bore,
 }
 
-/// A hole feature, from a negative cylinder of a difference.
+/// The cross-section of a hole or a shaft across its axis, in its frame's XY plane: round (a
+/// cylinder) or prismatic (a block, cut or built along its own Z axis: a rectangle, a square
+/// when both sides are equal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Profile {
+    /// A circle of this radius.
+    Round { radius: f64 },
+    /// A rectangle of these half-widths along the feature frame's X and Y.
+    Rect { half_x: f64, half_y: f64 },
+}
+
+impl Profile {
+    /// The radius of the largest circle inside it (a hole's: the largest round shaft that enters).
+    pub fn inscribed(&self) -> f64 {
+        match *self {
+            Profile::Round { radius } => radius,
+            Profile::Rect { half_x, half_y } => half_x.min(half_y),
+        }
+    }
+
+    /// The radius of the smallest circle around it (a shaft's: the smallest round hole it enters).
+    pub fn circumscribed(&self) -> f64 {
+        match *self {
+            Profile::Round { radius } => radius,
+            Profile::Rect { half_x, half_y } => half_x.hypot(half_y),
+        }
+    }
+
+    /// The smallest turn about the axis (radians) that maps it onto itself: `None` for a
+    /// circle (every turn), a quarter turn for a square, a half turn for a rectangle.
+    pub fn symmetry(&self) -> Option<f64> {
+        match *self {
+            Profile::Round { .. } => None,
+            Profile::Rect { half_x, half_y } if (half_x - half_y).abs() <= 1e-9 => Some(std::f64::consts::FRAC_PI_2),
+            Profile::Rect { .. } => Some(std::f64::consts::PI),
+        }
+    }
+
+    /// The word facts use: `round`, `square` or `rectangle`.
+    pub fn symbol(&self) -> &'static str {
+        match self.symmetry() {
+            None => "round",
+            Some(s) if s < 3.0 => "square",
+            Some(_) => "rectangle",
+        }
+    }
+}
+
+/// A hole feature, from a negative cylinder or block of a difference (a block's hole runs
+/// along the block's own Z axis).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hole {
     pub name: String,
     pub kind: HoleKind,
-    /// Frame at the opening's centre (for a bore, the opening at the hole cylinder's +Z end),
-    /// Z pointing out of the solid along the axis.
+    /// Frame at the opening's centre (for a bore, the opening at the hole primitive's +Z end),
+    /// Z pointing out of the solid along the axis; X and Y along a prismatic hole's sides.
     pub axis: Pose,
+    /// The inscribed radius of the profile (a round hole's radius).
     pub radius: f64,
+    pub profile: Profile,
     /// Length of the hole inside the solid, along the axis.
     pub depth: f64,
 }
 
-/// A shaft candidate: a positive cylinder primitive.
+/// A shaft candidate: a positive cylinder primitive, or a block that stands out of another
+/// positive primitive of its piece along its own Z axis (one end cap covered, the other free)
+/// and is at least as long along Z as it is wide.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shaft {
     pub name: String,
     /// Frame at the centre of the shaft's tip (its end cap not covered by another positive
     /// primitive of the piece; the +Z cap when both or neither are free), Z pointing out of
-    /// the tip along the axis.
+    /// the tip along the axis; X and Y along a prismatic shaft's sides.
     pub axis: Pose,
+    /// The circumscribed radius of the profile (a round shaft's radius).
     pub radius: f64,
+    pub profile: Profile,
     pub length: f64,
     /// Both end caps are free (a plain cylinder): the shaft points both ways.
     pub two_ended: bool,
 }
 
-/// How a shaft fits a hole (clearance = hole radius - shaft radius).
+/// How a shaft fits a hole, by its clearance ([`clearance_shaft_hole`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Fit {
     /// clearance in [0, snug_clearance]: friction fit.

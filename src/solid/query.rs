@@ -5,7 +5,7 @@ use nalgebra::{Point3, Translation3, Unit, Vector3};
 
 use super::csg::Cell;
 use super::prim::{self, Prim};
-use super::{Aabb, BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Shaft, Sweep, Travel};
+use super::{Aabb, BoundKind, Facing, Fit, Hole, Holes, Model, Obstacle, PieceModel, Profile, Shaft, Sweep, Travel};
 use crate::world::{PieceId, Pose, Primitive, Tolerances};
 
 /// Interior sampling grid: (N + 1)^3 points.
@@ -89,10 +89,32 @@ pub fn coaxial_axis_axis(a: &Pose, b: &Pose, tol: &Tolerances) -> bool {
     off(&oa, &ob, &za).max(off(&ob, &oa, &zb)) <= tol.align_offset
 }
 
-/// How a shaft fits a hole: clearance = hole radius - shaft radius; < 0 too big,
+/// The clearance of a shaft in a hole, turned about the axis as best it can be: a round hole
+/// against what the shaft sweeps as it turns (hole radius - the shaft's circumscribed
+/// radius), a prismatic hole against a round shaft by its inscribed radius, and a prismatic
+/// shaft in a prismatic hole aligned side to side (the smaller gap between matching sides,
+/// in the better of the two quarter turns). Negative: the shaft does not go in.
+pub fn clearance_shaft_hole(shaft: &Shaft, hole: &Hole) -> f64 {
+    match (shaft.profile, hole.profile) {
+        (Profile::Rect { half_x: sx, half_y: sy }, Profile::Rect { half_x: hx, half_y: hy }) => {
+            (hx - sx).min(hy - sy).max((hx - sy).min(hy - sx))
+        }
+        (s, h) => h.inscribed() - s.circumscribed(),
+    }
+}
+
+/// Whether a shaft that goes in a hole can also turn in it about the axis: its circumscribed
+/// radius is less than the hole's inscribed one (a round shaft in a round hole it clears, a
+/// square shaft in a round bore wider than its diagonal); otherwise the shapes lock the turn
+/// (a square shaft in a square socket) or the shaft does not go in.
+pub fn turn_shaft_hole(shaft: &Shaft, hole: &Hole) -> bool {
+    shaft.profile.circumscribed() < hole.profile.inscribed()
+}
+
+/// How a shaft fits a hole by its clearance ([`clearance_shaft_hole`]): < 0 too big,
 /// <= snug_clearance snug, >= loose_clearance loose, otherwise uncertain.
 pub fn fit_shaft_hole(shaft: &Shaft, hole: &Hole, tol: &Tolerances) -> Fit {
-    let c = hole.radius - shaft.radius;
+    let c = clearance_shaft_hole(shaft, hole);
     if c < 0.0 {
         Fit::TooBig
     } else if c <= tol.snug_clearance {
@@ -346,7 +368,9 @@ impl Model {
     }
 
     /// How deep shaft `shaft` of the piece at `pose_p` sits in hole `hole` of the piece at
-    /// `pose_q`: when the axes are coaxial and the shaft is not too big, the length of the
+    /// `pose_q`: when the axes are coaxial and the shaft's cross-section lies inside the
+    /// hole's (a round shaft in a round hole: not too big; otherwise where the shaft stands,
+    /// turned as it is about the axis, within the contact tolerance), the length of the
     /// overlap of the shaft's and the hole's axial segments, if more than the contact tolerance.
     pub fn inserted_shaft_hole(
         &self,
@@ -356,7 +380,7 @@ impl Model {
         pose_q: &Pose,
     ) -> Option<f64> {
         let (sa, ha) = (pose_p * shaft.axis, pose_q * hole.axis);
-        if !coaxial_axis_axis(&sa, &ha, &self.tol) || shaft.radius > hole.radius + self.tol_contact() {
+        if !coaxial_axis_axis(&sa, &ha, &self.tol) || !section_inside(&shaft.profile, &sa, &hole.profile, &ha, self.tol_contact()) {
             return None;
         }
         let (h0, h1) = hole_interval(&sa, hole, &ha);
@@ -402,15 +426,53 @@ impl Model {
     }
 }
 
-/// Whether a cylinder `shaft` (at `ws`) overlaps primitive `base` (at `wb`) minus the
-/// cylindrical hole `hole` (at `wh`) by more than `tol`, exactly, when the shaft lies
-/// radially inside the hole on a parallel axis: the parts of the shaft beyond the hole's two
-/// ends are measured against the base (each overlaps by at most its own length, since it can
-/// be pulled back into the hole). `None` when that does not apply.
-fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, hole: &Prim, wh: &Pose, tol: f64) -> Option<bool> {
-    let (Primitive::Cylinder { radius: rs, height: hs }, Primitive::Cylinder { radius: rh, height: hh }) = (&shaft.shape, &hole.shape) else {
-        return None;
+/// Whether shaft `shaft`, its tip frame at world `ws`, would enter hole `hole` whose opening
+/// frame is at world `wh`, as it is turned about the axis: its cross-section inside the
+/// hole's within `slack` (the axes taken as parallel).
+pub fn enter_shaft_hole(shaft: &Shaft, ws: &Pose, hole: &Hole, wh: &Pose, slack: f64) -> bool {
+    section_inside(&shaft.profile, ws, &hole.profile, wh, slack)
+}
+
+/// Whether the cross-section of a shaft (profile `s` in its frame `ws`) lies inside that of a
+/// hole (profile `h` in its frame `wh`) within `slack`, the axes taken as parallel: a round
+/// shaft in a round hole by radii alone; otherwise where the shaft stands in the hole's frame,
+/// turned as it is (its corners, or its centre and radius against a rectangle's sides).
+pub(super) fn section_inside(s: &Profile, ws: &Pose, h: &Profile, wh: &Pose, slack: f64) -> bool {
+    let inside = |x: f64, y: f64, r: f64| match *h {
+        Profile::Round { radius } => x.hypot(y) + r <= radius + slack,
+        Profile::Rect { half_x, half_y } => x.abs() + r <= half_x + slack && y.abs() + r <= half_y + slack,
     };
+    let rel = wh.inv_mul(ws);
+    match (*s, *h) {
+        (Profile::Round { radius: rs }, Profile::Round { radius: rh }) => rs <= rh + slack,
+        (Profile::Round { radius }, _) => {
+            let c = rel.translation.vector;
+            inside(c.x, c.y, radius)
+        }
+        (Profile::Rect { half_x, half_y }, _) => [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)].iter().all(|(a, b)| {
+            let c = rel * Point3::new(a * half_x, b * half_y, 0.0);
+            inside(c.x, c.y, 0.0)
+        }),
+    }
+}
+
+/// The cross-section of a primitive across its own Z axis and its length along it.
+fn section(shape: &Primitive) -> (Profile, f64) {
+    match *shape {
+        Primitive::Cylinder { radius, height } => (Profile::Round { radius }, height),
+        Primitive::Block { size } => (Profile::Rect { half_x: size.x / 2.0, half_y: size.y / 2.0 }, size.z),
+    }
+}
+
+/// Whether a `shaft` primitive (cylinder or block, at `ws`) overlaps primitive `base` (at
+/// `wb`) minus the hole `hole` (cylinder or block, at `wh`) by more than `tol`, exactly, when
+/// the shaft runs parallel to the hole's axis with its cross-section inside the hole's: the
+/// parts of the shaft beyond the hole's two ends are measured against the base (each
+/// overlaps by at most its own length, since it can be pulled back into the hole). `None`
+/// when that does not apply (a prismatic shaft turned against a prismatic hole's sides is
+/// left to sampling).
+pub(super) fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, hole: &Prim, wh: &Pose, tol: f64) -> Option<bool> {
+    let ((ps, hs), (ph, hh)) = (section(&shaft.shape), section(&hole.shape));
     let zh = wh.rotation * Vector3::z();
     let zs = ws.rotation * Vector3::z();
     if zs.dot(&zh).abs() < 1.0 - 1e-12 {
@@ -418,8 +480,11 @@ fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, ho
     }
     let d = ws.translation.vector - wh.translation.vector;
     let c = d.dot(&zh);
-    let offset = (d - zh * c).norm();
-    if offset + rs > rh + tol / 2.0 {
+    let inside = match (ps, ph) {
+        (Profile::Round { radius: rs }, Profile::Round { radius: rh }) => (d - zh * c).norm() + rs <= rh + tol / 2.0,
+        _ => section_inside(&ps, ws, &ph, wh, tol / 2.0),
+    };
+    if !inside {
         return None;
     }
     let (s0, s1) = (c - hs / 2.0, c + hs / 2.0);
@@ -429,7 +494,10 @@ fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, ho
             continue;
         }
         let centre = ws.translation.vector + zh * ((lo + hi) / 2.0 - c);
-        let piece = Primitive::Cylinder { radius: *rs, height: hi - lo };
+        let piece = match shaft.shape {
+            Primitive::Cylinder { radius, .. } => Primitive::Cylinder { radius, height: hi - lo },
+            Primitive::Block { size } => Primitive::Block { size: Vector3::new(size.x, size.y, hi - lo) },
+        };
         let at = Pose::from_parts(Translation3::from(centre), ws.rotation);
         // The part ends at the hole: pulled back into it by its length it is free, so its
         // overlap is at most that length.
@@ -455,7 +523,7 @@ fn hole_interval(sa: &Pose, hole: &Hole, ha: &Pose) -> (f64, f64) {
 
 /// Sampled decision of whether cells `a` (with holes `ha`) and `b` (with holes `hb`) share a
 /// point at least `t` inside both positives and at least `t` outside every hole.
-fn sample_overlap(
+pub(super) fn sample_overlap(
     a: &Prim,
     wa: &Pose,
     b: &Prim,

@@ -467,3 +467,109 @@ fn sweeps_stop_at_contact() {
     let s = m.sweep_piece_pieces(id(&w, "B"), &poses, &down, 50.0);
     assert_eq!(s, Sweep { travelled: 50.0, blocker: None });
 }
+
+// ---- prismatic features ---------------------------------------------------------------
+
+/// A block with a square (or rectangular) socket `sx` x `sy` cut 20 deep into its top.
+fn square_socket(sx: f64, sy: f64) -> Solid {
+    minus(block(60.0, 60.0, 40.0), vec![at(named("socket", block(sx, sy, 24.0)), 0.0, 0.0, 12.0)])
+}
+/// A peg whose shaft is a `sx` x `sy` block, 45 long, under a round head.
+fn square_peg(sx: f64, sy: f64) -> Solid {
+    Solid::Union(vec![at(named("shaft", block(sx, sy, 45.0)), 0.0, 0.0, 22.5), at(named("head", cyl(18.0, 10.0)), 0.0, 0.0, 50.0)])
+}
+
+fn features_of(solid: Solid) -> PieceModel {
+    let m = Model::build(&world_of(vec![("X1", solid, pos(0.0, 0.0, 0.0))])).expect("builds");
+    m.piece(PieceId(0)).expect("piece").clone()
+}
+
+#[test]
+fn blocks_cut_and_built_are_prismatic_holes_and_shafts() {
+    let h = features_of(square_socket(20.0, 20.0)).hole("socket").cloned().expect("a square socket");
+    assert_eq!((h.kind, h.profile, h.radius, h.depth), (HoleKind::Socket, Profile::Rect { half_x: 10.0, half_y: 10.0 }, 10.0, 20.0));
+    assert_eq!(h.profile.symbol(), "square");
+    let bore = features_of(minus(cyl(30.0, 10.0), vec![named("slot", block(20.0, 8.0, 14.0))])).hole("slot").cloned().expect("a bore");
+    assert_eq!((bore.kind, bore.radius, bore.profile.symbol()), (HoleKind::Bore, 4.0, "rectangle"));
+    let peg = features_of(square_peg(16.0, 16.0));
+    let s = peg.shaft("shaft").expect("a square shaft");
+    assert!((s.radius - 8.0 * 2f64.sqrt()).abs() < 1e-12 && s.length == 45.0 && !s.two_ended);
+    assert!((s.axis.translation.vector - Vector3::zeros()).norm() < 1e-9 && (s.axis.rotation * Vector3::z()).z < -0.99, "tip at the bottom, pointing down");
+    // a lone box and a flat cap on a stem are no shafts
+    assert!(features_of(block(20.0, 20.0, 60.0)).shafts().is_empty());
+    assert_eq!(features_of(pin()).shafts().iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["stem"]);
+}
+
+/// (shaft profile, hole profile, clearance, fit, turns) for round and prismatic pairs.
+#[test]
+fn fits_and_turns_follow_from_inscribed_and_circumscribed_sizes() {
+    let round = |r: f64| Profile::Round { radius: r };
+    let rect = |x: f64, y: f64| Profile::Rect { half_x: x, half_y: y };
+    let shaft = |p: Profile| Shaft { name: "s".into(), axis: Pose::identity(), radius: p.circumscribed(), profile: p, length: 40.0, two_ended: false };
+    let hole = |p: Profile| Hole { name: "h".into(), kind: HoleKind::Socket, axis: Pose::identity(), radius: p.inscribed(), profile: p, depth: 20.0 };
+    let s2 = 2f64.sqrt();
+    let cases = [
+        (round(10.0), round(10.2), 0.2, Fit::Snug, true),
+        (round(10.0), round(12.0), 2.0, Fit::Loose, true),
+        (rect(8.0, 8.0), round(13.0), 13.0 - 8.0 * s2, Fit::Loose, true),
+        (rect(10.0, 10.0), round(13.0), 13.0 - 10.0 * s2, Fit::TooBig, false),
+        (rect(8.0, 8.0), rect(8.2, 8.2), 0.2, Fit::Snug, false),
+        (rect(8.0, 8.0), rect(9.0, 9.0), 1.0, Fit::Loose, false),
+        (rect(8.0, 8.0), rect(12.0, 12.0), 4.0, Fit::Loose, true),
+        (rect(4.0, 10.0), rect(10.2, 4.2), 0.2, Fit::Snug, false),
+        (rect(4.0, 10.0), rect(10.2, 10.2), 0.2, Fit::Snug, false),
+        (rect(4.0, 10.0), rect(9.0, 9.0), -1.0, Fit::TooBig, false),
+        (round(6.0), rect(6.3, 9.0), 0.3, Fit::Snug, true),
+    ];
+    let tol = tolerances();
+    for (sp, hp, clearance, fit, turns) in cases {
+        let (s, h) = (shaft(sp), hole(hp));
+        assert!((clearance_shaft_hole(&s, &h) - clearance).abs() < 1e-12, "{sp:?} in {hp:?}: {}", clearance_shaft_hole(&s, &h));
+        assert_eq!(fit_shaft_hole(&s, &h, &tol), fit, "{sp:?} in {hp:?}");
+        assert_eq!(turn_shaft_hole(&s, &h), turns, "{sp:?} in {hp:?}");
+    }
+}
+
+/// The exact decision for a shaft standing in a hole (its parts beyond the hole's ends against
+/// the base) agrees with sampling, for square and round shafts in square and round holes, at
+/// random places along the axis and turns about it that keep the cross-section inside.
+#[test]
+fn prismatic_shaft_in_hole_exact_agrees_with_sampling() {
+    use super::prim::Prim;
+    let base = Prim { shape: Primitive::Block { size: Vector3::new(60.0, 60.0, 40.0) }, pose: Pose::identity(), name: None };
+    let holes = [
+        Prim { shape: Primitive::Block { size: Vector3::new(20.4, 20.4, 24.0) }, pose: pos(0.0, 0.0, 12.0), name: None },
+        Prim { shape: Primitive::Cylinder { radius: 15.0, height: 24.0 }, pose: pos(0.0, 0.0, 12.0), name: None },
+    ];
+    let shafts = [Primitive::Block { size: Vector3::new(20.0, 20.0, 30.0) }, Primitive::Cylinder { radius: 9.9, height: 30.0 }];
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let tol = 0.05;
+    let mut exact_cases = 0;
+    for hole in &holes {
+        for shape in &shafts {
+            for _ in 0..40 {
+                // the shaft's bottom between 6 mm above the floor and 6 mm below it, avoiding
+                // the last half millimetre either side of it; a small turn about the axis
+                let mut bottom = 6.0 - 12.0 * next();
+                if bottom.abs() < 0.5 {
+                    bottom = bottom.signum() * (bottom.abs() + 0.5);
+                }
+                let turn = if matches!(shape, Primitive::Block { .. }) && matches!(hole.shape, Primitive::Block { .. }) { 0.4 * next() - 0.2 } else { 90.0 * next() };
+                let ws = rot_pose(0.1 * next(), 0.1 * next(), bottom + 15.0, Vector3::z(), turn);
+                let shaft = Prim { shape: shape.clone(), pose: Pose::identity(), name: None };
+                let Some(exact) = super::query::interpenetrate_shaft_hole(&shaft, &ws, &base, &base.pose, hole, &hole.pose, tol) else { continue };
+                exact_cases += 1;
+                let sampled = super::query::sample_overlap(&shaft, &ws, &base, &base.pose, &[], &[(hole, hole.pose)], tol / 2.0);
+                assert_eq!(exact, sampled, "{shape:?} in {:?} with its bottom at {bottom:.3} (floor 0), turned {turn:.3}", hole.shape);
+                assert_eq!(exact, bottom < 0.0, "{shape:?} at {bottom:.3}");
+            }
+        }
+    }
+    assert!(exact_cases >= 120, "{exact_cases} cases decided exactly");
+}

@@ -6,7 +6,7 @@ use crate::solid::{fit_shaft_hole, HoleKind, Model, Shaft};
 use crate::world::{Command, Primitive, Solid, World};
 use nalgebra::{Point3, Vector3};
 
-use super::relations::{COMMAND, GRASPABLE, HOLDS, HOLE, HOLE_DEPTH, HOLE_KIND, HOLE_RADIUS, LAST, NEXT, PIECE, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, SHAFT_STOP, STEP};
+use super::relations::{COMMAND, GRASPABLE, HOLDS, HOLE, HOLE_DEPTH, HOLE_KIND, HOLE_RADIUS, HOLE_SHAPE, LAST, NEXT, PIECE, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, SHAFT_SHAPE, SHAFT_STOP, STEP};
 
 /// `last(n)`, for the analyzer's final step.
 pub fn last_fact(n: u32) -> Atom {
@@ -45,11 +45,13 @@ pub fn static_facts(world: &World, model: &Model) -> Vec<Atom> {
             for h in pm.holes() {
                 out.push(Atom::new(HOLE_DEPTH, vec![name.clone(), Term::sym(&h.name), num(h.depth)]));
                 out.push(Atom::new(HOLE_RADIUS, vec![name.clone(), Term::sym(&h.name), num(h.radius)]));
+                out.push(Atom::new(HOLE_SHAPE, vec![name.clone(), Term::sym(&h.name), Term::sym(h.profile.symbol())]));
             }
             for s in pm.shafts() {
                 out.push(Atom::new(SHAFT, vec![name.clone(), Term::sym(&s.name)]));
                 out.push(Atom::new(SHAFT_LENGTH, vec![name.clone(), Term::sym(&s.name), num(s.length)]));
                 out.push(Atom::new(SHAFT_RADIUS, vec![name.clone(), Term::sym(&s.name), num(s.radius)]));
+                out.push(Atom::new(SHAFT_SHAPE, vec![name.clone(), Term::sym(&s.name), Term::sym(s.profile.symbol())]));
                 if let Some(r) = stop_radius(s, pm.shafts()) {
                     out.push(Atom::new(SHAFT_STOP, vec![name.clone(), Term::sym(&s.name), num(r)]));
                 }
@@ -77,7 +79,8 @@ fn num(x: f64) -> Term {
     Term::num(round6(x))
 }
 
-/// The radius of a wider coaxial cylinder that `s`'s root end rests against, if any.
+/// The circumscribed radius of a wider coaxial shaft (a cylinder, or a prismatic shaft) that
+/// `s`'s root end rests against, if any.
 fn stop_radius(s: &Shaft, all: &[Shaft]) -> Option<f64> {
     let z = s.axis.rotation * Vector3::z();
     let root = s.axis * Point3::new(0.0, 0.0, -s.length);

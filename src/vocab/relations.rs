@@ -83,6 +83,8 @@ pub const SHAFT_LENGTH: &str = "shaft_length";
 pub const SHAFT_RADIUS: &str = "shaft_radius";
 pub const HOLE_DEPTH: &str = "hole_depth";
 pub const HOLE_RADIUS: &str = "hole_radius";
+pub const HOLE_SHAPE: &str = "hole_shape";
+pub const SHAFT_SHAPE: &str = "shaft_shape";
 pub const SHAFT_STOP: &str = "shaft_stop";
 pub const GRASPABLE: &str = "graspable";
 // Causality.
@@ -152,22 +154,49 @@ pub const RELATIONS: &[Relation] = &[
     Relation { name: PIECE, args: &[Piece], kind: Static, doc: "piece(p): p is a piece of the episode" },
     Relation { name: HOLE, args: &[Piece, Feature], kind: Static, doc: "hole(p, h): p has a hole (socket or bore) named h" },
     Relation { name: HOLE_KIND, args: &[Piece, Feature, Word], kind: Static, doc: "hole_kind(p, h, socket|bore): the kind of hole h of p" },
-    Relation { name: SHAFT, args: &[Piece, Feature], kind: Static, doc: "shaft(p, s): p has a cylinder s that can serve as a shaft" },
+    Relation {
+        name: SHAFT,
+        args: &[Piece, Feature],
+        kind: Static,
+        doc: "shaft(p, s): p has a cylinder s, or a block s standing out of the piece along its own Z (at least as long as it is wide), that can serve as a shaft",
+    },
     Relation {
         name: SHAFT_FIT,
         args: &[Piece, Feature, Piece, Feature, Word],
         kind: Static,
-        doc: "shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q)",
+        doc: "shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q), by the clearance turned as best it can be (a round hole against the shaft's circumscribed radius, a prismatic hole against a round shaft's radius, prismatic in prismatic side to side when aligned)",
     },
     Relation { name: SHAFT_LENGTH, args: &[Piece, Feature, Number], kind: Static, doc: "shaft_length(p, s, l): shaft s of p is l mm long" },
-    Relation { name: SHAFT_RADIUS, args: &[Piece, Feature, Number], kind: Static, doc: "shaft_radius(p, s, r): shaft s of p has radius r mm" },
+    Relation {
+        name: SHAFT_RADIUS,
+        args: &[Piece, Feature, Number],
+        kind: Static,
+        doc: "shaft_radius(p, s, r): shaft s of p has circumscribed radius r mm (a round shaft's radius; the smallest round hole it enters)",
+    },
     Relation { name: HOLE_DEPTH, args: &[Piece, Feature, Number], kind: Static, doc: "hole_depth(q, h, d): hole h of q is d mm deep" },
-    Relation { name: HOLE_RADIUS, args: &[Piece, Feature, Number], kind: Static, doc: "hole_radius(q, h, r): hole h of q has radius r mm" },
+    Relation {
+        name: HOLE_RADIUS,
+        args: &[Piece, Feature, Number],
+        kind: Static,
+        doc: "hole_radius(q, h, r): hole h of q has inscribed radius r mm (a round hole's radius; the largest round shaft that enters)",
+    },
+    Relation {
+        name: HOLE_SHAPE,
+        args: &[Piece, Feature, Word],
+        kind: Static,
+        doc: "hole_shape(q, h, round|square|rectangle): the cross-section of hole h of q across its axis",
+    },
+    Relation {
+        name: SHAFT_SHAPE,
+        args: &[Piece, Feature, Word],
+        kind: Static,
+        doc: "shaft_shape(p, s, round|square|rectangle): the cross-section of shaft s of p across its axis",
+    },
     Relation {
         name: SHAFT_STOP,
         args: &[Piece, Feature, Number],
         kind: Static,
-        doc: "shaft_stop(p, s, r): shaft s of p ends, at its root, against a coaxial cylinder of p of radius r > s's (a head)",
+        doc: "shaft_stop(p, s, r): shaft s of p ends, at its root, against a coaxial cylinder (or prismatic shaft) of p of circumscribed radius r > s's (a head)",
     },
     Relation {
         name: GRASPABLE,
