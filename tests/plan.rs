@@ -142,10 +142,9 @@ fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
     let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
     let planned = robbie::Episode {
         name: String::from("square_plan"),
-        world: ep.world.clone(),
         command_text: commands.iter().map(robbie::command_text).collect(),
         commands,
-        goal: ep.goal.clone(),
+        ..ep.clone()
     };
     let x = robbie::explain(&planned, &lib, robbie::ExplainConfig::default()).unwrap();
     assert!(x.achieved, "{}", x.to_text());
