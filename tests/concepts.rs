@@ -39,8 +39,8 @@ fn learning_the_papers_example_gives_the_peg_role_its_concepts() {
     assert_eq!(peg["kind"], "absolute");
     // alone: a graspable piece with a shaft and a stop (wider than the shaft, by shaft_stop's meaning)
     let alone = conditions(&peg);
-    for c in [format!("graspable(?{role})"), format!("shaft(?{role}, ?f1)"), format!("shaft_stop(?{role}, ?f1, ?n4)")] {
-        assert!(alone.contains(&c), "{c} missing from {alone:?}");
+    for c in [format!("graspable(?{role})"), format!("shaft(?{role}, ?f1)"), format!("shaft_stop(?{role}, ?f1, ?")] {
+        assert!(alone.iter().any(|a| a.starts_with(&c)), "{c} missing from {alone:?}");
     }
     // and nothing about another piece
     for other in ["?a", "?c", "?f2", "?f3"] {
@@ -59,7 +59,10 @@ fn learning_the_papers_example_gives_the_peg_role_its_concepts() {
         "shaft_fit(?p1, ?f1, ?a, ?f3, snug)",
         "?n1 >= ?n2 + ?n3",
         "hole_radius(?c, ?f2, ?n5)",
-        "?n4 > ?n5",
+        // the shaft turns in the wheel's bore (circumscribed under inscribed), the stop does not pass it
+        "shaft_radius(?p1, ?f1, ?n4)",
+        "?n4 < ?n5",
+        "?n6 > ?n5",
     ] {
         assert!(tied.iter().any(|x| x == c), "{c} missing from {tied:?}");
     }
@@ -71,7 +74,7 @@ fn learning_the_papers_example_gives_the_peg_role_its_concepts() {
     assert!(text.lines().any(|l| l.starts_with("Peg(?p1, ?f1) := ") && l.ends_with('.')), "{text}");
     let shown = robbie_at(&store, &["concepts", "show", "Peg"]);
     assert_eq!(shown.code, 0, "{}", shown.stderr);
-    assert!(shown.stdout.contains("shaft_stop(?p1, ?f1, ?n4).   # shaft ?f1 of ?p1 ends"), "{}", shown.stdout);
+    assert!(shown.stdout.contains("shaft_stop(?p1, ?f1, ?n6).   # shaft ?f1 of ?p1 ends"), "{}", shown.stdout);
     let missing = robbie_at(&store, &["concepts", "show", "Pge"]);
     assert_eq!(missing.code, 2);
     assert!(missing.stderr.contains("did you mean `Peg`"), "{}", missing.stderr);
@@ -130,7 +133,7 @@ fn classify_says_which_peg_fits_and_why_the_others_do_not() {
             ("p1", "Bare", Expect::Fails(&["its shaft has no stop"])),
             // the travel bound of the learned `applicable`: the disc would slide 33 mm
             ("p1", "Lanky", Expect::Fails(&["its shaft length 60 - the wheel Disc's bore depth 12 - the base block Plinth's socket depth 15 (= 33) is not <= revolute_max_travel 10"])),
-            ("p1", "Plinth", Expect::Fails(&["Plinth has a cylinder s that can serve as a shaft"])),
+            ("p1", "Plinth", Expect::Fails(&["Plinth has a cylinder s", "that can serve as a shaft"])),
             ("a", "Plinth", Expect::Fits),
             ("a", "Disc", Expect::Fails(&["it is the wheel Disc already"])),
             ("c", "Disc", Expect::Fits),

@@ -136,7 +136,11 @@ fn a_world_whose_only_peg_does_not_fit_is_refused_with_the_reason() {
 #[test]
 fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
     let rel = "facts/worlds/square-peg.robbie";
-    let p = check(rel, 9, 400);
+    // No oracle here: the exhaustive planner applies no InsertThrough (its conditions leave the
+    // shaft open, see planner/exhaustive.rs), and a single-hole insert lines the square shaft
+    // up with the round bore only, so it stops on the square socket. 9 commands was the
+    // oracle's length before it moved to the library's generators (a865fb4).
+    let p = check(rel, 9, 0);
     assert!(p.bindings.contains(&("p1".to_string(), "Key".to_string())), "{:?}", p.bindings);
     let (_, ep, lib) = setup(rel);
     let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
