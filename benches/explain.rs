@@ -24,6 +24,16 @@ fn bench(c: &mut Criterion) {
     let fig4 = std::fs::read_to_string(format!("{root}/facts/paper/fig4.robbie")).unwrap();
     let mut group = c.benchmark_group("explain_fig4_with_distractors");
     group.sample_size(20);
+    // the built-in library's size, so the distractors are counted on top of it
+    let builtin = {
+        let kb = Kb::in_memory();
+        let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
+        for (f, t) in robbie::embedded::SCHEMATA {
+            docs.push(Doc::parse(f, t).unwrap());
+        }
+        kb.load(&docs, false).unwrap();
+        Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap().schemata().len()
+    };
     for n in [10usize, 100, 1_000, 10_000] {
         let kb = Kb::in_memory();
         let mut docs = vec![Doc::parse(robbie::embedded::DOMAIN.0, robbie::embedded::DOMAIN.1).unwrap()];
@@ -35,7 +45,7 @@ fn bench(c: &mut Criterion) {
         kb.load(&docs, false).unwrap();
         let ep = kb.episode("fig4").unwrap().unwrap();
         let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
-        assert_eq!(lib.schemata().len(), n + 13);
+        assert_eq!(lib.schemata().len(), n + builtin);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| {
                 let x = explain(&ep, &lib, ExplainConfig::default()).unwrap();
