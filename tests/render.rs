@@ -266,6 +266,17 @@ fn run_with_timeout(cmd: &mut std::process::Command, limit: Duration) -> (String
     (t_out.join().unwrap(), t_err.join().unwrap())
 }
 
+/// Headless Chromium dumping the DOM of `url`, with a profile of its own and no network
+/// chatter; `extra` flags before the URL.
+fn headless(chromium: &std::path::Path, profile: &std::path::Path, url: &str, extra: &[&str]) -> std::process::Command {
+    let mut c = std::process::Command::new(chromium);
+    c.args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"])
+        .args(extra)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(["--dump-dom", url]);
+    c
+}
+
 #[test]
 fn the_storyboard_steps_in_headless_chromium_without_errors() {
     let chromium = PathBuf::from("/usr/bin/chromium");
@@ -280,20 +291,7 @@ fn the_storyboard_steps_in_headless_chromium_without_errors() {
     let page = dir.path().join("story.html");
     let profile = dir.path().join("profile");
     let (dom, stderr) = run_with_timeout(
-        std::process::Command::new(&chromium).args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-            "--enable-logging=stderr",
-            "--v=0",
-            &format!("--user-data-dir={}", profile.display()),
-            "--dump-dom",
-            &format!("file://{}#selftest", page.display()),
-        ]),
+        &mut headless(&chromium, &profile, &format!("file://{}#selftest", page.display()), &["--enable-logging=stderr", "--v=0"]),
         Duration::from_secs(120),
     );
     let report = dom
@@ -315,18 +313,7 @@ fn the_storyboard_steps_in_headless_chromium_without_errors() {
     assert!(report.ends_with("end"), "{report}");
     // a deep link opens the state after command 7, and only it
     let (deep, stderr) = run_with_timeout(
-        std::process::Command::new(&chromium).args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-            &format!("--user-data-dir={}", profile.display()),
-            "--dump-dom",
-            &format!("file://{}#step=7", page.display()),
-        ]),
+        &mut headless(&chromium, &profile, &format!("file://{}#step=7", page.display()), &[]),
         Duration::from_secs(120),
     );
     let shown: Vec<&str> = deep

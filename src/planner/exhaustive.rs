@@ -123,21 +123,18 @@ fn moves(lib: &Library, statics: &[Term], now: &[Term]) -> Vec<Move> {
             if s.pre_not.iter().any(|f| holds(&substitute(f, &env), now)) {
                 continue;
             }
-            let full = vec![env];
-            for env in full {
-                let effects: Vec<Term> = s.effects.iter().map(|f| substitute(f, &env)).collect();
-                if effects.iter().all(|f| holds(f, now)) {
-                    continue;
-                }
-                let call = substitute(by, &env);
-                if has_var(&call) {
-                    // the schema's conditions leave an argument open: not applied blindly
-                    continue;
-                }
-                match out.iter_mut().find(|m| m.call == call) {
-                    Some(m) => m.effects.extend(effects),
-                    None => out.push(Move { call, effects }),
-                }
+            let effects: Vec<Term> = s.effects.iter().map(|f| substitute(f, &env)).collect();
+            if effects.iter().all(|f| holds(f, now)) {
+                continue;
+            }
+            let call = substitute(by, &env);
+            if has_var(&call) {
+                // the schema's conditions leave an argument open: not applied blindly
+                continue;
+            }
+            match out.iter_mut().find(|m| m.call == call) {
+                Some(m) => m.effects.extend(effects),
+                None => out.push(Move { call, effects }),
             }
         }
     }
