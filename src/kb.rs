@@ -262,7 +262,9 @@ impl Kb {
         let mut all_docs: Vec<&Doc> = vec![&stored.doc];
         all_docs.extend(docs.iter().copied());
         let globals = knowledge_srcs(&all_docs);
-        check_shapes(&globals)?;
+        for d in &docs {
+            check_shapes(&globals, d)?;
+        }
         for f in files {
             f.check_forms()?;
         }
@@ -344,13 +346,22 @@ impl Kb {
         }
         let mut episodes = Vec::new();
         for (name, (d, b)) in &incoming {
-            let text = crate::lang::print(&Module { items: vec![Item::Block((*b).clone())] });
+            let block_text = crate::lang::print(&Module { items: vec![Item::Block((*b).clone())] });
+            let text = crate::lang::print(&episode_module(d, b));
             let old = self.episode_record(name)?;
             let own: Vec<Src<'_>> = block_srcs(d, b);
             let ep = read_episode(name, &globals, &own)?;
             match old {
                 Some(rec) if rec.text == text => {
                     report.episodes_unchanged.push(name.clone());
+                    continue;
+                }
+                // the same episode, stored by an earlier robbie without its shapes: kept
+                // unchanged, rewritten with them
+                Some(rec) if rec.text == block_text => {
+                    report.episodes_unchanged.push(name.clone());
+                    reread_episode(d, b, &text)?;
+                    batch.put(format!("e/{name}"), record_bytes(&EpisodeRecord { name: name.clone(), file: d.file.clone(), text })?);
                     continue;
                 }
                 Some(rec) if !replace => {
@@ -364,7 +375,7 @@ impl Kb {
                 Some(_) => report.episodes_replaced.push(name.clone()),
                 None => report.episodes_added.push(name.clone()),
             }
-            reread_block(d, b, &text)?;
+            reread_episode(d, b, &text)?;
             let rec = EpisodeRecord { name: name.clone(), file: d.file.clone(), text };
             batch.put(format!("e/{name}"), record_bytes(&rec)?);
             // the episode's own document: its block only (the file's text is shared, not copied)
@@ -534,6 +545,10 @@ pub(crate) fn chunk_seq(key: &[u8]) -> Option<u64> {
 
 /// The knowledge text: each `k/` key's clause on its line, each chunk's clauses, then each
 /// schema record's text.
+/// The comment line the stored knowledge's text gives each chunk: `# from FILE`, the file its
+/// clauses were loaded from (errors name it beside the line in the stored text).
+pub const FROM_MARK: &str = "# from ";
+
 fn knowledge_text<K: AsRef<[u8]>, V: AsRef<[u8]>>(k: &[(K, V)], c: &[(K, V)], s: &[(K, V)]) -> Result<String, StoreError> {
     let mut text = String::new();
     for (key, _) in k {
@@ -544,6 +559,9 @@ fn knowledge_text<K: AsRef<[u8]>, V: AsRef<[u8]>>(k: &[(K, V)], c: &[(K, V)], s:
     for (_, v) in c {
         let rec: ChunkRecord = serde_json::from_slice(v.as_ref())
             .map_err(|e| StoreError::Corrupt { dir: "the store".into(), detail: format!("a knowledge chunk is unreadable: {e}") })?;
+        text.push_str(FROM_MARK);
+        text.push_str(&rec.file.replace(['\n', '\r'], " "));
+        text.push('\n');
         text.push_str(&rec.text);
     }
     for (_, v) in s {
@@ -561,6 +579,53 @@ fn reread_block(d: &Doc, b: &crate::lang::ast::Block, text: &str) -> Result<(), 
         Ok(_) => Err(d.error(b.span, format!("{} {} would be stored in a form that reads back as something else", b.kind, b.name))),
         Err(e) => Err(d.error(b.span, format!("{} {} would be stored in a form that does not read back: {}", b.kind, b.name, e.message))),
     }
+}
+
+/// `text`, the stored form of episode `b` of `d` (with its shapes), must parse back to them.
+fn reread_episode(d: &Doc, b: &crate::lang::ast::Block, text: &str) -> Result<(), LangError> {
+    let m = episode_module(d, b);
+    match crate::lang::parse(text, &d.file) {
+        Ok(back) if back == m => Ok(()),
+        Ok(_) => Err(d.error(b.span, format!("episode {} would be stored in a form that reads back as something else", b.name))),
+        Err(e) => Err(d.error(b.span, format!("episode {} would be stored in a form that does not read back: {}", b.name, e.message))),
+    }
+}
+
+/// Episode `b` of `d` as the store keeps it: the `shape(..)` facts of `d` its pieces use
+/// (directly or through other shapes of `d`), in the file's order, then the block. Shapes
+/// belong to the file that defines them, so a stored episode keeps its own; a shape it
+/// names that `d` does not define comes from the stored knowledge when read.
+fn episode_module(d: &Doc, b: &crate::lang::ast::Block) -> Module {
+    use crate::lang::ast::Term;
+    fn names<'t>(t: &'t Term, out: &mut Vec<&'t str>) {
+        match t {
+            Term::Sym(n, _) => out.push(n),
+            Term::Compound(_, args, _) | Term::List(args, _) => args.iter().for_each(|a| names(a, out)),
+            _ => {}
+        }
+    }
+    let shapes: Vec<&crate::lang::ast::Clause> = d.clauses().filter(|c| c.head.pred == "shape" && c.head.args.len() == 2).collect();
+    let mut wanted: Vec<&str> = Vec::new();
+    for c in block_srcs(d, b).iter().map(|s| s.clause).filter(|c| c.head.pred == "piece" && c.head.args.len() == 2) {
+        names(&c.head.args[1], &mut wanted);
+    }
+    let mut used: std::collections::BTreeSet<&str> = std::collections::BTreeSet::new();
+    while let Some(n) = wanted.pop() {
+        if used.contains(n) {
+            continue;
+        }
+        for c in shapes.iter().filter(|c| matches!(&c.head.args[0], Term::Sym(s, _) if s == n)) {
+            used.insert(n);
+            names(&c.head.args[1], &mut wanted);
+        }
+    }
+    let mut items: Vec<Item> = shapes
+        .iter()
+        .filter(|c| matches!(&c.head.args[0], Term::Sym(s, _) if used.contains(s.as_str())))
+        .map(|c| Item::Clause((*c).clone()))
+        .collect();
+    items.push(Item::Block(b.clone()));
+    Module { items }
 }
 
 /// A record as stored (JSON).
@@ -591,7 +656,8 @@ pub fn episode_of(doc: &Doc, globals: &[Src<'_>], name: &str) -> Result<Episode,
     };
     let mut g: Vec<Src<'_>> = globals.to_vec();
     for c in doc.clauses() {
-        if !g.iter().any(|s| s.clause == c) {
+        // the doc's own shapes always (they take precedence over the same names elsewhere)
+        if c.head.pred == "shape" || !g.iter().any(|s| s.clause == c) {
             g.push(Src { doc, clause: c });
         }
     }

@@ -18,7 +18,7 @@
 //! | `gripper_reach(r)` | " (optional) | the hotspot stays within r mm of the world origin |
 //! | `gripper_home(POSE)` | " | hotspot pose at the start of an episode |
 //! | `table(x_min, x_max, y_min, y_max)` | " | usable table area at z = 0 |
-//! | `shape(NAME, SOLID)` | top level | a named solid that pieces may use |
+//! | `shape(NAME, SOLID)` | top level | a named solid that the pieces of the same file use (a name the file does not define comes from the other files) |
 //! | `piece(NAME, SOLID)` | episode | a piece; SOLID may be a shape's name |
 //! | `place(NAME, POSE)` | episode | initial pose of a piece |
 //! | `gripper_start(POSE, open or closed)` | episode | overrides `gripper_home` |
@@ -189,7 +189,7 @@ pub fn read_episode(name: &str, globals: &[Src<'_>], own: &[Src<'_>]) -> Result<
     let all: Vec<Src<'_>> = globals.iter().chain(own.iter()).copied().collect();
     let params = Params::read(&all, own)?;
 
-    let shapes = read_shapes(globals)?;
+    let shapes = read_shapes(globals, own.first().map(|s| s.doc))?;
     let mut pieces: Vec<PieceDef> = Vec::new();
     let mut piece_src: Vec<Src<'_>> = Vec::new();
     let mut piece_shapes: Vec<(String, String)> = Vec::new();
@@ -465,40 +465,84 @@ impl Params {
     }
 }
 
-/// `shape(NAME, SOLID)` facts by name, unread (they are read where used).
-fn read_shapes<'a>(globals: &[Src<'a>]) -> Result<BTreeMap<String, (Src<'a>, &'a Term)>, LangError> {
-    let mut shapes: BTreeMap<String, (Src<'a>, &'a Term)> = BTreeMap::new();
-    for s in globals.iter().filter(|s| s.clause.head.pred == "shape") {
+/// A shape name as an episode sees it: one definition, or two that disagree (from two other
+/// files) and so cannot be used without its own.
+#[derive(Clone, Copy)]
+enum ShapeDef<'a> {
+    One(Src<'a>, &'a Term),
+    Ambiguous(Src<'a>, Src<'a>),
+}
+
+/// Shapes are the file's: the `shape(NAME, SOLID)` facts of `scope` (the document of the
+/// episode that uses them) come first, those of the other documents serve the names `scope`
+/// does not define. Unread (they are read where used). Two different definitions in `scope`
+/// are an error; two different ones elsewhere make the name [`ShapeDef::Ambiguous`].
+fn read_shapes<'a>(globals: &[Src<'a>], scope: Option<&Doc>) -> Result<BTreeMap<String, ShapeDef<'a>>, LangError> {
+    let mut shapes: BTreeMap<String, ShapeDef<'a>> = BTreeMap::new();
+    let in_scope = |s: &Src<'_>| scope.is_some_and(|d| std::ptr::eq(s.doc, d));
+    // the scope's own definitions first, so that they take the name whatever the order
+    let (own, other): (Vec<&Src<'a>>, Vec<&Src<'a>>) = globals.iter().filter(|s| s.clause.head.pred == "shape").partition(|s| in_scope(s));
+    for (mine, s) in own.into_iter().map(|s| (true, s)).chain(other.into_iter().map(|s| (false, s))) {
         let args = args_n(s, 2, "shape(NAME, SOLID)")?;
         let name = sym(s, &args[0], "a shape name")?;
-        if let Some((first, t)) = shapes.get(name) {
-            if *t != &args[1] {
-                let (l, c) = crate::lang::line_col(&first.doc.text, first.clause.span.start);
-                return Err(s.err(args[0].span(), format!("shape `{name}` is defined twice, differently (first in {} at line {l}, column {c})", first.doc.file)));
+        let def = ShapeDef::One(*s, &s.clause.head.args[1]);
+        match shapes.get(name).copied() {
+            None => {
+                shapes.insert(name.to_string(), def);
             }
+            Some(ShapeDef::One(first, t)) if t != &args[1] => {
+                if mine {
+                    let (l, c) = crate::lang::line_col(&first.doc.text, first.clause.span.start);
+                    return Err(s.err(args[0].span(), format!("shape `{name}` is defined twice, differently (first in {} at line {l}, column {c})", first.doc.file)));
+                }
+                if !in_scope(&first) {
+                    shapes.insert(name.to_string(), ShapeDef::Ambiguous(first, *s));
+                }
+            }
+            Some(_) => {}
         }
-        shapes.insert(name.to_string(), (*s, &s.clause.head.args[1]));
     }
     Ok(shapes)
 }
 
-/// Check every shape of the global knowledge (used at load time).
-pub fn check_shapes(globals: &[Src<'_>]) -> Result<(), LangError> {
-    let shapes = read_shapes(globals)?;
-    for (s, t) in shapes.values() {
-        read_solid(s, t, &shapes, 0)?;
+/// Where a shape definition was written: its document, line and column, and for the stored
+/// knowledge the file it was loaded from (the `# from FILE` line its chunk starts with).
+fn origin(s: &Src<'_>) -> String {
+    let (l, c) = crate::lang::line_col(&s.doc.text, s.clause.span.start);
+    let from = s.doc.text[..s.clause.span.start.min(s.doc.text.len())]
+        .rfind(crate::kb::FROM_MARK)
+        .and_then(|i| s.doc.text[i + crate::kb::FROM_MARK.len()..].lines().next())
+        .map(|f| format!(" (loaded from {f})"))
+        .unwrap_or_default();
+    format!("{} at line {l}, column {c}{from}", s.doc.file)
+}
+
+/// Check the shapes `scope` defines, each read as its episodes would read it (used at load
+/// time).
+pub fn check_shapes(globals: &[Src<'_>], scope: &Doc) -> Result<(), LangError> {
+    let shapes = read_shapes(globals, Some(scope))?;
+    for def in shapes.values() {
+        if let ShapeDef::One(s, t) = def {
+            if std::ptr::eq(s.doc, scope) {
+                read_solid(s, t, &shapes, 0)?;
+            }
+        }
     }
     Ok(())
 }
 
-fn read_solid(s: &Src<'_>, t: &Term, shapes: &BTreeMap<String, (Src<'_>, &Term)>, depth: usize) -> Result<Solid, LangError> {
+fn read_solid(s: &Src<'_>, t: &Term, shapes: &BTreeMap<String, ShapeDef<'_>>, depth: usize) -> Result<Solid, LangError> {
     if depth > 64 {
         return Err(s.err(t.span(), "solid nested too deeply (or a shape refers to itself)"));
     }
     let form = "a solid: block(DX, DY, DZ), cylinder(R, H), at(SOLID, POSE), union(S, ...), difference(S, H, ...), named(NAME, SOLID) or a shape name";
     match t {
         Term::Sym(name, sp) => match shapes.get(name) {
-            Some((ss, st)) => read_solid(ss, st, shapes, depth + 1),
+            Some(ShapeDef::One(ss, st)) => read_solid(ss, st, shapes, depth + 1),
+            Some(ShapeDef::Ambiguous(a, b)) => Err(s.err(
+                *sp,
+                format!("shape `{name}` is defined differently in {} and in {}; define it in this file to say which", origin(a), origin(b)),
+            )),
             None => Err(s.err(*sp, format!("unknown shape `{name}`{}; expected {form}", crate::did_you_mean(name, shapes.keys().map(String::as_str))))),
         },
         Term::Compound(f, args, sp) => match f.as_str() {

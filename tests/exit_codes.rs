@@ -193,3 +193,24 @@ fn a_spinner_shows_on_a_terminal_only_and_never_with_quiet() {
     let quiet = on_a_terminal(&store, "--quiet plan facts/paper/fig6.robbie").expect("the same run with --quiet");
     assert!(!quiet.contains("planning"), "a spinner despite --quiet: {quiet}");
 }
+
+#[test]
+fn export_pddl_refuses_as_plan_does() {
+    // (world, store learned from fig4?) -> `plan` and `export pddl` both exit 6 (refused)
+    let dir = scratch();
+    let learned = paper_store(dir.path());
+    let bare = dir.path().join("bare");
+    assert_eq!(robbie_at(&bare, &["load", "facts/paper/fig6.robbie"]).code, 0);
+    let out = dir.path().join("pddl").display().to_string();
+    for (store, world, says) in [
+        (&learned, "facts/worlds/fat-only.robbie", "cannot be used with"),
+        (&learned, "facts/worlds/long-pin.robbie", "cannot be used with"),
+        (&bare, "facts/paper/fig6.robbie", "no schema in the library achieves"),
+    ] {
+        for args in [vec!["plan", world], vec!["export", "pddl", world, "-o", out.as_str()]] {
+            let run = robbie_raw(store, &args);
+            assert_eq!(run.code, 6, "robbie {}: {}", args.join(" "), run.stderr);
+            assert!(run.stderr.contains(says), "robbie {}: {}", args.join(" "), run.stderr);
+        }
+    }
+}

@@ -254,3 +254,45 @@ fn a_file_read_lean_for_a_load_stores_what_the_whole_file_would() {
     assert!(shown(&a).contains("size(k2999, 999)."));
     assert_eq!(a.episode("lean").unwrap(), b.episode("lean").unwrap());
 }
+
+#[test]
+fn shapes_belong_to_the_file_that_defines_them() {
+    // two worlds define `lug` differently; each is placed so that only its own solid rests on
+    // the table (the other would float or sink), so each stored episode must keep its own
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let (block, drum, unsaid) = ("tests/fixtures/shapes/crate-block.robbie", "tests/fixtures/shapes/crate-drum.robbie", "tests/fixtures/shapes/crate-unsaid.robbie");
+    for files in [vec![block, drum], vec![drum], vec![block]] {
+        let run = robbie_at(&store, &[&["load"], &files[..]].concat());
+        assert_eq!(run.code, 0, "load {files:?}: {}", run.stderr);
+    }
+    for (episode, own) in [("crate_block", "shape(lug, block(40, 30, 20))."), ("crate_drum", "shape(lug, cylinder(15, 50)).")] {
+        let shown = robbie_raw(&store, &["facts", "--episode", episode]);
+        assert!(shown.stdout.contains(own), "{episode} is stored without its shape:\n{}", shown.stdout);
+        let sim = robbie_raw(&store, &["simulate", episode]);
+        assert_eq!(sim.code, 0, "{episode}: {}", sim.stderr);
+        // and as a file read against the store holding the other definition
+        let file = if episode == "crate_block" { block } else { drum };
+        assert_eq!(robbie_raw(&store, &["simulate", file]).code, 0, "{file}");
+    }
+    assert_eq!(robbie_raw(&store, &["store", "check"]).code, 0);
+    // a file naming `lug` without defining it cannot tell which: both definitions named
+    let run = robbie_at(&store, &["load", unsaid]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(run.stderr.contains("crate-unsaid.robbie:3:14: shape `lug` is defined differently in"), "{}", run.stderr);
+    for f in [block, drum] {
+        assert!(run.stderr.contains(&format!("(loaded from {f})")), "{f} not named: {}", run.stderr);
+    }
+}
+
+#[test]
+fn a_world_plans_after_another_world_with_its_shape_names_was_stored() {
+    // README order: the twin-rotors lesson stores an `axle`; buried.robbie has its own
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    assert_eq!(robbie_at(&store, &["load", "facts/examples/twin-rotors.robbie"]).code, 0);
+    let run = robbie_raw(&store, &["plan", "facts/worlds/buried.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("verified in the emulator"), "{}", run.stdout);
+}

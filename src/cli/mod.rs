@@ -373,6 +373,8 @@ impl From<robbie::RobbieError> for CliError {
             robbie::RobbieError::Store(s) => CliError::Store(s),
             robbie::RobbieError::Load(l) => CliError::from(l),
             robbie::RobbieError::Explain { episode, source: robbie::ExplainError::Stopped(e) } => CliError::RulesStopped(format!("cannot explain {episode}: {e}")),
+            // no schema or no binding for the goal: the planner's refusal, as `plan` gives it
+            robbie::RobbieError::Pddl(p @ (robbie::PddlError::NoSchema(_) | robbie::PddlError::NoBinding(_))) => CliError::Refused(p.to_string()),
             other => CliError::Other(anyhow::anyhow!(other.to_string())),
         }
     }
