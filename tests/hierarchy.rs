@@ -1,7 +1,7 @@
 //! The hierarchical planner over the library: a task schema written only in a fixture, a subgoal naming no schema, the generators on their own, clutter at any depth (stacking aside when the table is full).
 
 use crate::support::*;
-use robbie::{exhaustive_plan, Budget, Doc, Library, Plan, StopReason};
+use robbie::{Budget, Doc, Library, Plan, StopReason};
 
 /// The plan's commands replay in a fresh emulator and the goal holds at the end.
 fn replays(ep: &robbie::Episode, lib: &Library, plan: &Plan) {
@@ -33,10 +33,8 @@ fn a_task_schema_written_only_in_a_fixture_is_retrieved_and_planned() {
     replays(&ep, &lib, &p);
     // the top block comes off the bottom one before the middle one goes there
     assert!(p.commands[0].reason.contains("MoveAside(Top, Bottom"), "{:#?}", p.commands);
-    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 300, ..Budget::default() });
-    if let Some(oc) = o.commands {
-        assert!(p.commands.len() <= oc.len() + 4, "{} against the oracle's {}", p.commands.len(), oc.len());
-    }
+    // the oracle knows no BuildTower: it stacks with the library's generators alone
+    assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Exact, 300), "{p:#?}");
 }
 
 /// The schema learned from the paper's training episode, as text.
@@ -157,7 +155,7 @@ fn clutter_world(n: usize, deep: usize, h: usize) -> String {
     t
 }
 
-fn clutter_plan(n: usize, deep: usize, h: usize) -> (Plan, robbie::Episode, Library) {
+pub(crate) fn clutter_plan(n: usize, deep: usize, h: usize) -> (Plan, robbie::Episode, Library) {
     let kb = memory_store(&["facts/paper/fig4.robbie"]);
     let lib = library(&kb);
     let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
@@ -274,11 +272,14 @@ fn a_hundred_extra_blocks_plan_and_verify() {
     assert!(p.commands.len() <= 20 * 4 + 4 + 5, "{} commands", p.commands.len());
 }
 
+/// Where the exhaustive planner can still run (it stacks any clear piece on any other, so its
+/// states grow fast with the blocks: three extra blocks take it about 1,500 nodes): blocks over
+/// the base, and over both the base and the wheel, cost the oracle's optimum.
 #[test]
 fn with_blocks_stacked_over_the_needed_pieces_the_plan_is_the_exhaustive_optimum() {
-    let (p, ep, lib) = clutter_plan(6, 3, 0);
-    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
-    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
-    assert_eq!(o.stop, StopReason::Verified, "{:?} after {} nodes", o.stop, o.nodes);
-    assert_eq!(p.commands.len(), o.commands.unwrap().len());
+    for (n, deep) in [(2, 2), (2, 1)] {
+        let (p, ep, lib) = clutter_plan(n, deep, 0);
+        assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+        assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 1_000), "{n} blocks, {deep} deep: {p:#?}");
+    }
 }

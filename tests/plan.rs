@@ -1,7 +1,7 @@
 //! The planner: the paper's figures 5 and 6 with only the learned schema, the exhaustive oracle, worlds of our own, refusals, the CLI.
 
 use crate::support::*;
-use robbie::{exhaustive_plan, Budget, Doc, Kb, Library, Plan, StopReason};
+use robbie::{exhaustive_plan, exhaustive_plan_with, Budget, Doc, ExhaustiveConfig, ExhaustiveResult, Kb, Library, Merge, Plan, StopReason};
 
 /// A store in memory holding the built-in library, the schema learned from the paper's
 /// training episode, and the facts file `rel`; returns the world's episode and the library.
@@ -50,44 +50,52 @@ fn figure_5_takes_five_commands_and_no_fewer() {
     assert_eq!(p.skipped.len(), 5, "{:?}", p.skipped);
     assert!(p.skipped.iter().any(|s| s == "on(C, A) and coaxial(C, bore, A, socket)"), "{:?}", p.skipped);
     replays(&ep, &lib, &p);
-    let oracle = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
-    assert_eq!(oracle.stop, StopReason::Verified);
-    assert_eq!(p.commands.len(), oracle.commands.unwrap().len());
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Exact, 200), "{p:#?}");
+}
+
+/// The exhaustive oracle's shortest plan for the world's goal (merging states as `merge`
+/// says, within `nodes`): its length, after checking that it replays and reaches the goal.
+pub fn optimum(ep: &robbie::Episode, lib: &Library, merge: Merge, nodes: usize) -> usize {
+    let o: ExhaustiveResult = exhaustive_plan_with(&ep.world, ep.goal.as_ref().unwrap(), lib, ExhaustiveConfig { budget: Budget { nodes, ..Budget::default() }, merge });
+    assert_eq!(o.stop, StopReason::Verified, "{}: oracle ({merge:?}) after {} nodes", ep.name, o.nodes);
+    let cmds = o.commands.unwrap();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map(|s| s.facts.clone()).unwrap_or(trace.initial.clone());
+    assert!(robbie::goal_holds(&robbie::goal_rules(lib), &ep.world, &model, &last, ep.goal.as_ref().unwrap()).unwrap(), "{}: the oracle's plan {:?}", ep.name, o.calls);
+    cmds.len()
 }
 
 /// Figure 6 under the physical arm: the paper's 22 commands (and the point gripper's 21)
 /// turned A over by approaching from below; the side grasp, lift and rotate that replace it
-/// cost two more commands. The oracle, with the same operators, decides the length.
+/// cost two more commands. The oracle, with the same generators and no state merged but
+/// equal ones, decides the length.
 #[test]
-fn figure_6_takes_no_more_commands_than_the_oracle() {
+fn figure_6_takes_as_many_commands_as_the_exact_oracle() {
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");
     let p = plan_world(&kb, &ep, &lib);
     assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
     replays(&ep, &lib, &p);
-    let oracle = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 5_000, ..Budget::default() });
-    assert_eq!(oracle.stop, StopReason::Verified, "{:?} after {} nodes", oracle.stop, oracle.nodes);
-    assert_eq!(p.commands.len(), oracle.commands.unwrap().len());
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Exact, 2_000), "{p:#?}");
 }
 
-/// A world of our own: a verified plan that replays, and (when `oracle_nodes` > 0) no longer
-/// than the exhaustive planner's.
-fn check(rel: &str, max_len: usize, oracle_nodes: usize) -> Plan {
+/// A world of our own: a verified plan that replays, and (when `oracle` gives a merge and a
+/// node budget) as long as the exhaustive planner's optimum.
+fn check(rel: &str, max_len: usize, oracle: Option<(Merge, usize)>) -> Plan {
     let (kb, ep, lib) = setup(rel);
     let p = plan_world(&kb, &ep, &lib);
     assert_eq!(p.stop, StopReason::Verified, "{rel}: {p:#?}");
     assert!(p.commands.len() <= max_len, "{rel}: {} commands", p.commands.len());
     replays(&ep, &lib, &p);
-    if oracle_nodes > 0 {
-        let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: oracle_nodes, ..Budget::default() });
-        assert_eq!(o.stop, StopReason::Verified, "{rel}: oracle {:?} after {} nodes", o.stop, o.nodes);
-        assert!(p.commands.len() <= o.commands.unwrap().len(), "{rel}: longer than the oracle's");
+    if let Some((merge, nodes)) = oracle {
+        assert_eq!(p.commands.len(), optimum(&ep, &lib, merge, nodes), "{rel}: not the oracle's optimum: {p:#?}");
     }
     p
 }
 
 #[test]
 fn other_names_and_sizes_with_the_wheel_buried_under_two_crates() {
-    let p = check("facts/worlds/buried.robbie", 17, 0);
+    let p = check("facts/worlds/buried.robbie", 17, Some((Merge::Fluents, 600)));
     // the crates come off the disc top first, the upper one first
     let first: Vec<&str> = p.commands.iter().map(|c| c.reason.as_str()).take(8).collect();
     assert!(first[0].contains("Crate2") && first[4].contains("Crate1"), "{first:#?}");
@@ -95,7 +103,7 @@ fn other_names_and_sizes_with_the_wheel_buried_under_two_crates() {
 
 #[test]
 fn of_two_candidate_pegs_the_one_that_fits_is_chosen() {
-    let p = check("facts/worlds/decoy.robbie", 9, 400);
+    let p = check("facts/worlds/decoy.robbie", 9, Some((Merge::Fluents, 400)));
     assert!(p.bindings.contains(&("p1".to_string(), "Thin".to_string())), "{:?}", p.bindings);
 }
 
@@ -103,7 +111,7 @@ fn of_two_candidate_pegs_the_one_that_fits_is_chosen() {
 /// would end in the table; it is grasped higher, the tips just above the table.
 #[test]
 fn a_washer_thinner_than_the_fingertips_reach_is_grasped_above_its_middle() {
-    let p = check("facts/worlds/thin-washer.robbie", 9, 0);
+    let p = check("facts/worlds/thin-washer.robbie", 9, Some((Merge::Exact, 300)));
     let (_, ep, _) = setup("facts/worlds/thin-washer.robbie");
     let washer = ep.world.placements[1].translation.vector;
     let grasp = p.commands.iter().find_map(|c| match &c.command {
@@ -115,7 +123,7 @@ fn a_washer_thinner_than_the_fingertips_reach_is_grasped_above_its_middle() {
 
 #[test]
 fn a_peg_and_a_base_lying_on_their_sides() {
-    check("facts/worlds/lying.robbie", 13, 0);
+    check("facts/worlds/lying.robbie", 13, Some((Merge::Fluents, 300)));
 }
 
 #[test]
@@ -129,18 +137,16 @@ fn a_world_whose_only_peg_does_not_fit_is_refused_with_the_reason() {
 
 /// Differing shape, same function: the schema learned from the paper's round peg plans a world
 /// whose peg has a square shaft and whose base a square socket (each turned about Z, by
-/// different angles), no longer than the oracle's. The insertion turns the shaft to line its
+/// different angles), as long as the exact oracle's optimum (a stack and one insertion through
+/// both holes: a single-hole insert lines the square shaft up with the round bore only and
+/// stops on the square socket). The insertion turns the shaft to line its
 /// sides up with the socket's; the result's joints follow from the shapes: the square shaft
 /// is rigid in the square socket (rz fixed, at a multiple of the square's quarter turn) and
 /// the wheel still turns on it (its round bore clears the shaft's diagonal).
 #[test]
 fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
     let rel = "facts/worlds/square-peg.robbie";
-    // No oracle here: the exhaustive planner applies no InsertThrough (its conditions leave the
-    // shaft open, see planner/exhaustive.rs), and a single-hole insert lines the square shaft
-    // up with the round bore only, so it stops on the square socket. 9 commands was the
-    // oracle's length before it moved to the library's generators (a865fb4).
-    let p = check(rel, 9, 0);
+    let p = check(rel, 9, Some((Merge::Exact, 300)));
     assert!(p.bindings.contains(&("p1".to_string(), "Key".to_string())), "{:?}", p.bindings);
     let (_, ep, lib) = setup(rel);
     let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
@@ -198,7 +204,7 @@ fn a_peg_too_long_for_the_travel_is_refused_naming_the_travel_condition() {
     assert!(why.contains("no piece can be ?p1") && why.contains("Spike fails (52 - 14) - 16 <= 10 (from shaft_length(Spike, stem, 52), hole_depth(Disc, eye, 14), hole_depth(Anvil, pit, 16), revolute_max_travel(10))"), "{why}");
     assert!(p.commands.is_empty() && p.nodes == 0, "{p:#?}");
     // with a stub that fits as well, the stub is the only binding tried, and it verifies
-    let p = check("facts/worlds/long-and-stub.robbie", 9, 0);
+    let p = check("facts/worlds/long-and-stub.robbie", 9, Some((Merge::Fluents, 300)));
     assert!(p.bindings.contains(&("p1".to_string(), "Stub".to_string())), "{:?}", p.bindings);
     assert_eq!(p.bindings_tried, 1, "the long pin is not even tried");
     // the travel the emulator measures at the end is the one InsertThrough's effect predicts
@@ -324,14 +330,12 @@ fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world
     assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
     assert!(p.commands.iter().any(|c| c.reason.contains("MoveAside(Lid, ")), "{p:#?}");
     replays(&ep, &lib, &p);
-    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 200, ..Budget::default() });
-    assert_eq!(o.stop, StopReason::Verified);
-    assert!(p.commands.len() <= o.commands.unwrap().len());
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Fluents, 300), "{p:#?}");
 }
 
 /// The pinned plate: the holder starts upside down, so its socket is turned up (the
-/// learned subgoal that merely held in training) before the plate is stacked on it; no longer
-/// than the exhaustive optimum over the same generators.
+/// learned subgoal that merely held in training) before the plate is stacked on it; as long
+/// as the exact optimum over the same generators.
 #[test]
 fn a_pinned_plate_whose_holder_starts_upside_down_is_planned() {
     let (kb, ep, lib) = setup("facts/worlds/pinned-plate.robbie");
@@ -341,9 +345,24 @@ fn a_pinned_plate_whose_holder_starts_upside_down_is_planned() {
     let turn = p.commands.iter().position(|c| c.reason.contains("OrientFeatureUp(Holder, socket)")).unwrap_or_else(|| panic!("{p:#?}"));
     let stack = p.commands.iter().position(|c| c.reason.contains("StackAligned(Plate, bore, Holder, socket)")).unwrap_or_else(|| panic!("{p:#?}"));
     assert!(turn < stack, "{p:#?}");
-    let o = exhaustive_plan(&ep.world, ep.goal.as_ref().unwrap(), &lib, Budget { nodes: 500, ..Budget::default() });
-    assert_eq!(o.stop, StopReason::Verified, "{:?} after {} nodes", o.stop, o.nodes);
-    assert!(p.commands.len() <= o.commands.unwrap().len());
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Exact, 600), "{p:#?}");
+}
+
+/// The base upside down with the spindle standing on it, the gear under a crate on a tray:
+/// the plan is the oracle's optimum.
+#[test]
+fn an_upturned_base_carrying_the_peg_is_planned_at_the_optimum() {
+    check("facts/worlds/upturned-rider.robbie", 23, Some((Merge::Fluents, 1_000)));
+}
+
+/// Merging states by their fluents, poses aside, loses nothing on these worlds: the exact
+/// search (only equal emulator states merged) finds a plan of the same length.
+#[test]
+fn merging_states_by_fluents_keeps_the_exact_optimum() {
+    for (rel, nodes) in [("facts/paper/fig5.robbie", 100), ("facts/worlds/square-peg.robbie", 300), ("facts/worlds/decoy.robbie", 600)] {
+        let (_, ep, lib) = setup(rel);
+        assert_eq!(optimum(&ep, &lib, Merge::Fluents, nodes), optimum(&ep, &lib, Merge::Exact, nodes), "{rel}");
+    }
 }
 
 /// Retrieval through concept definitions and conjunctive goals, from the CLI: the joint itself

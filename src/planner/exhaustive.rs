@@ -2,23 +2,36 @@
 //!
 //! A node is an emulator state and the commands that led to it. Its moves are the library's
 //! schemata that name a generator (`by(..)`, the declarations the hierarchical planner
-//! expands to), with every binding of their roles the state allows: `when` conditions against
-//! the world's static facts, `pre` conditions against the state's fluents (they must hold),
-//! `pre_not` ones must not; a generator call the conditions leave an argument of open is not
-//! made (Stack's `place_on(?p, ?q)` binds only `?q`: it would stack anything on anything, and
-//! the search would drown in equal-cost towers). A move whose effects all hold already is not tried; a child is kept only when
-//! the generator (`plan::generate_run`, the one the hierarchical planner calls) succeeds and
-//! one of the schema's effects that did not hold before holds after it. The cost is the
-//! number of commands, so the first state where the goal holds gives a shortest plan over
-//! these generators. States are told apart by their fluents but the poses (where a piece stands on the table
-//! is not a state of its own). No fluent,
-//! schema or generator is named here.
+//! expands to), with every binding of the generator call that the schema's conditions allow:
+//! `when` conditions against the world's static facts, `pre` and `needs` against the state's
+//! fluents (they must hold: the hierarchical planner makes them true before it runs the
+//! generator), `pre_not` ones must not; an argument the conditions leave open takes, by the
+//! generator's argument kinds (`plan::GENERATORS`), every piece (distinct from the call's
+//! other pieces) or every feature of the piece before it (InsertThrough's peg and shaft;
+//! PDDL's grounding does the same, `pddl.rs`). A call whose schema's effects all hold already
+//! is not made (the hierarchical planner only achieves what does not hold). So every
+//! generator call the hierarchical planner makes is a move here, and the oracle's optimum is
+//! never longer than its plans (within the budget). A child is kept when the generator
+//! (`plan::generate_run`, the one the hierarchical planner calls) succeeds. The cost is the
+//! number of commands, so the first state popped where the goal holds ends a shortest plan.
+//!
+//! What the optimum is over ([`Merge`]): with [`Merge::Exact`] a state is the emulator's
+//! whole state (every fluent with the pieces' and the hotspot's poses, numbers at 1e-6), so
+//! only equal states merge and the result is the exact shortest sequence of generator
+//! applications (a generator is a function of the state; Dijkstra over that graph); it is
+//! close to a tree search, so it runs only on worlds of a few pieces. [`Merge::Fluents`]
+//! (the default) tells states apart by their fluents but the poses, so two orders of
+//! independent moves that reach the same relations count as one: the same optimum unless
+//! two states with equal fluents differ in cost to go by where a piece stands (checked equal
+//! to the exact one in tests/plan.rs on the worlds where both run). Raw command sequences
+//! are not enumerated: a `MoveTo` takes any pose, so the optimum is over the generators'
+//! choices of grasp and spot. No fluent, schema or generator is named here.
 
 use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::{match_term, substitute};
-use crate::plan::{fluents, generate_run, Operators};
+use crate::plan::{fluents, generate_run, Arg as GenArg, Operators, GENERATORS};
 use crate::solid::Model;
 use crate::vocab::goal::{goal_holds, goal_rules};
 use crate::vocab::relations::{relation, Arg as RelArg};
@@ -26,13 +39,35 @@ use crate::vocab::Library;
 use crate::world::{Command, World};
 use std::collections::{BinaryHeap, HashMap, HashSet};
 
+/// Which states the search takes for one (what its optimum is over).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Merge {
+    /// Equal fluents but the poses: fast, the optimum unless a pose changes the cost to go.
+    #[default]
+    Fluents,
+    /// Equal emulator states only (the poses and the hotspot too): the exact optimum over
+    /// generator applications.
+    Exact,
+}
+
+/// How the exhaustive planner runs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExhaustiveConfig {
+    pub budget: Budget,
+    pub merge: Merge,
+}
+
 /// What the exhaustive search found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExhaustiveResult {
     /// A shortest command sequence, if one was found within the budget.
     pub commands: Option<Vec<Command>>,
-    /// Nodes expanded.
+    /// The generator calls of that sequence, in order (`insert(D, shaft, C, bore)`).
+    pub calls: Vec<String>,
+    /// Nodes expanded (states whose moves were generated).
     pub nodes: usize,
+    /// Generator calls made (each runs its commands in an emulator), failed ones included.
+    pub generated: usize,
     pub stop: StopReason,
 }
 
@@ -41,6 +76,7 @@ struct Node {
     order: usize,
     emu: Emulator,
     commands: Vec<Command>,
+    calls: Vec<String>,
 }
 
 impl PartialEq for Node {
@@ -60,12 +96,13 @@ impl Ord for Node {
     }
 }
 
-/// A state's key: its fluents but those of a pose (sorted, numbers as printed), so that two
-/// orders of independent moves that reach the same relations count as one state.
-fn key(now: &[Term]) -> String {
+/// A state's key (sorted, numbers as printed): its fluents, without those of a pose unless
+/// `merge` is exact, so that two orders of independent moves that reach the same relations
+/// count as one state.
+fn key(now: &[Term], merge: Merge) -> String {
     let mut fs: Vec<String> = now
         .iter()
-        .filter(|f| !matches!(f, Term::Compound(p, _, _) if relation(p).is_some_and(|r| r.args.contains(&RelArg::Pose))))
+        .filter(|f| merge == Merge::Exact || !matches!(f, Term::Compound(p, _, _) if relation(p).is_some_and(|r| r.args.contains(&RelArg::Pose))))
         .map(|f| f.to_string())
         .collect();
     fs.sort();
@@ -74,10 +111,9 @@ fn key(now: &[Term]) -> String {
 
 type Env = HashMap<String, Term>;
 
-/// One application of a generator: the call and the effects its schema(ta) claim for it.
+/// One application of a generator: the call, every argument bound.
 struct Move {
     call: Term,
-    effects: Vec<Term>,
 }
 
 fn has_var(t: &Term) -> bool {
@@ -111,74 +147,153 @@ fn extend(envs: Vec<Env>, conds: &[Term], pool: &[Term]) -> Vec<Env> {
     envs
 }
 
+/// The world's pieces and the features of each, from the static facts: a relation whose
+/// signature has a feature right after a piece (`hole(p, f)`, `shaft(p, s)`).
+struct Domain {
+    pieces: Vec<Term>,
+    features: HashMap<String, Vec<Term>>,
+}
+
+impl Domain {
+    fn new(world: &World, statics: &[Term]) -> Domain {
+        let pieces: Vec<Term> = world.piece_ids().map(|id| Term::sym(world.name(id))).collect();
+        let mut features: HashMap<String, Vec<Term>> = HashMap::new();
+        for f in statics {
+            let Term::Compound(name, args, _) = f else { continue };
+            let Some(r) = relation(name) else { continue };
+            for j in 1..r.args.len().min(args.len()) {
+                if let (RelArg::Piece, RelArg::Feature, Term::Sym(p, _), feat @ Term::Sym(..)) = (r.args[j - 1], r.args[j], &args[j - 1], &args[j]) {
+                    let fs = features.entry(p.clone()).or_default();
+                    if !fs.contains(feat) {
+                        fs.push(feat.clone());
+                    }
+                }
+            }
+        }
+        Domain { pieces, features }
+    }
+
+    /// Every grounding of `call`'s open arguments by the generator's argument kinds: a piece
+    /// argument takes every piece, a feature argument every feature of the piece before it;
+    /// the pieces of a call are distinct.
+    fn ground(&self, call: &Term, env: &Env) -> Vec<Env> {
+        let Term::Compound(name, args, _) = call else { return vec![env.clone()] };
+        let Some((_, kinds)) = GENERATORS.iter().find(|g| g.0 == name) else { return vec![env.clone()] };
+        let mut envs = vec![env.clone()];
+        let mut piece_at: Option<usize> = None;
+        for (i, (a, k)) in args.iter().zip(kinds.iter()).enumerate() {
+            let mut next = Vec::new();
+            for e in &envs {
+                match substitute(a, e) {
+                    Term::Var(v, _) => {
+                        let values: &[Term] = match (k, piece_at) {
+                            (GenArg::Piece, _) => &self.pieces,
+                            (GenArg::Feature, Some(j)) => match substitute(&args[j], e) {
+                                Term::Sym(p, _) => self.features.get(&p).map(|v| v.as_slice()).unwrap_or(&[]),
+                                _ => &[],
+                            },
+                            (GenArg::Feature, None) => &[],
+                        };
+                        for x in values {
+                            let mut e = e.clone();
+                            e.insert(v.clone(), x.clone());
+                            next.push(e);
+                        }
+                    }
+                    _ => next.push(e.clone()),
+                }
+            }
+            envs = next;
+            if *k == GenArg::Piece {
+                piece_at = Some(i);
+            }
+        }
+        // distinct pieces
+        envs.retain(|e| {
+            let ps: Vec<Term> = args.iter().zip(kinds.iter()).filter(|(_, k)| **k == GenArg::Piece).map(|(a, _)| substitute(a, e)).collect();
+            ps.iter().enumerate().all(|(i, p)| !ps[..i].contains(p))
+        });
+        envs
+    }
+}
+
 /// The generator applications the library's schemata allow in the state whose fluents are
-/// `now`, one per distinct call (their effects merged), in the library's order.
-fn moves(lib: &Library, statics: &[Term], now: &[Term]) -> Vec<Move> {
+/// `now`, one per distinct call, in the library's order.
+fn moves(lib: &Library, statics: &[Term], domain: &Domain, now: &[Term]) -> Vec<Move> {
     let mut out: Vec<Move> = Vec::new();
     for s in lib.schemata() {
         let Some(by) = &s.by else { continue };
         let when: Vec<Term> = s.when.iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
-        let envs = extend(extend(vec![Env::new()], &when, statics), &s.pre, now);
+        let state: Vec<Term> = s.pre.iter().chain(&s.needs).cloned().collect();
+        let envs = extend(extend(vec![Env::new()], &when, statics), &state, now);
         for env in envs {
-            if s.pre_not.iter().any(|f| holds(&substitute(f, &env), now)) {
-                continue;
-            }
-            let effects: Vec<Term> = s.effects.iter().map(|f| substitute(f, &env)).collect();
-            if effects.iter().all(|f| holds(f, now)) {
-                continue;
-            }
-            let call = substitute(by, &env);
-            if has_var(&call) {
-                // the schema's conditions leave an argument open: not applied blindly
-                continue;
-            }
-            match out.iter_mut().find(|m| m.call == call) {
-                Some(m) => m.effects.extend(effects),
-                None => out.push(Move { call, effects }),
+            for env in domain.ground(&substitute(by, &env), &env) {
+                let call = substitute(by, &env);
+                if has_var(&call) {
+                    // an argument of a kind no generator has: nothing to bind it to
+                    continue;
+                }
+                if s.pre_not.iter().any(|f| holds(&substitute(f, &env), now)) {
+                    continue;
+                }
+                if s.effects.iter().all(|f| holds(&substitute(f, &env), now)) {
+                    continue;
+                }
+                if !out.iter().any(|m| m.call == call) {
+                    out.push(Move { call });
+                }
             }
         }
     }
     out
 }
 
-/// A shortest plan for `goal` over all applications of the library's generators, within `budget` nodes.
+/// A shortest plan for `goal` over all applications of the library's generators, within
+/// `budget` nodes, states merged by their fluents ([`Merge::Fluents`]).
 pub fn exhaustive_plan(world: &World, goal: &Atom, lib: &Library, budget: Budget) -> ExhaustiveResult {
+    exhaustive_plan_with(world, goal, lib, ExhaustiveConfig { budget, merge: Merge::Fluents })
+}
+
+/// [`exhaustive_plan`] with the states merged as `config.merge` says.
+pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: ExhaustiveConfig) -> ExhaustiveResult {
     let started = std::time::Instant::now();
+    let budget = config.budget;
     let (Ok(model), Ok(start)) = (Model::build(world), Emulator::new(world)) else {
-        return ExhaustiveResult { commands: None, nodes: 0, stop: StopReason::Refused("the world's solids are not valid".into()) };
+        return ExhaustiveResult { commands: None, calls: Vec::new(), nodes: 0, generated: 0, stop: StopReason::Refused("the world's solids are not valid".into()) };
     };
     let rules = goal_rules(lib);
     let ops = Operators::new(world);
     let statics: Vec<Term> = crate::vocab::static_facts(world, &model).iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
+    let domain = Domain::new(world, &statics);
     let mut heap = BinaryHeap::new();
     let mut seen = HashSet::new();
     let mut order = 0;
-    heap.push(Node { cost: 0, order, emu: start, commands: Vec::new() });
+    heap.push(Node { cost: 0, order, emu: start, commands: Vec::new(), calls: Vec::new() });
     let mut nodes = 0;
+    let mut generated = 0;
     while let Some(n) = heap.pop() {
         let now = fluents(&n.emu, world);
-        if !seen.insert(key(&now)) {
+        if !seen.insert(key(&now, config.merge)) {
             continue;
         }
         let state = n.emu.state_facts(0);
         if goal_holds(&rules, world, &model, &state, goal).unwrap_or(false) {
-            return ExhaustiveResult { commands: Some(n.commands), nodes, stop: StopReason::Verified };
+            return ExhaustiveResult { commands: Some(n.commands), calls: n.calls, nodes, generated, stop: StopReason::Verified };
         }
         nodes += 1;
         if nodes > budget.nodes || started.elapsed() > budget.time {
-            return ExhaustiveResult { commands: None, nodes, stop: StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() } };
+            return ExhaustiveResult { commands: None, calls: Vec::new(), nodes, generated, stop: StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() } };
         }
-        for m in moves(lib, &statics, &now) {
+        for m in moves(lib, &statics, &domain, &now) {
+            generated += 1;
             let Ok((cmds, emu)) = generate_run(&ops, &n.emu, world, &m.call) else { continue };
-            let after = fluents(&emu, world);
-            if !m.effects.iter().any(|f| !holds(f, &now) && holds(f, &after)) {
-                continue;
-            }
             order += 1;
             let mut commands = n.commands.clone();
             commands.extend(cmds);
-            heap.push(Node { cost: commands.len(), order, emu, commands });
+            let mut calls = n.calls.clone();
+            calls.push(m.call.to_string());
+            heap.push(Node { cost: commands.len(), order, emu, commands, calls });
         }
     }
-    ExhaustiveResult { commands: None, nodes, stop: StopReason::Refused("no sequence of generator applications reaches the goal".into()) }
+    ExhaustiveResult { commands: None, calls: Vec::new(), nodes, generated, stop: StopReason::Refused("no sequence of generator applications reaches the goal".into()) }
 }

@@ -18,7 +18,7 @@ mod exhaustive;
 mod expand;
 
 pub use bind::{bindings, goal_binding, Binding};
-pub use exhaustive::{exhaustive_plan, ExhaustiveResult};
+pub use exhaustive::{exhaustive_plan, exhaustive_plan_with, ExhaustiveConfig, ExhaustiveResult, Merge};
 pub use crate::vocab::goal::{goal_holds, goal_rules, unfold};
 
 use crate::emulator::Emulator;
