@@ -31,8 +31,9 @@ fn setup_world(text: &str, name: &str) -> (Kb, robbie::Episode, Library) {
     docs.push(Doc::parse("fig4.robbie", &fig4).unwrap());
     kb.load(&docs, false).unwrap();
     let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, ExplainConfig::default()).unwrap();
-    kb.store_learned(&generalize(&x, &lib).unwrap()).unwrap();
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, ExplainConfig::default()).unwrap();
+    kb.store_learned(&generalize(&x, &ep, &lib).unwrap()).unwrap();
     kb.load(&[Doc::parse("world.robbie", text).unwrap()], true).unwrap();
     let ep = kb.episode(name).unwrap().unwrap();
     let lib = Library::from_docs(&[&kb.knowledge().unwrap()]).unwrap();

@@ -196,7 +196,7 @@ impl Robbie {
         let fresh = lib.without_learned_for(&concept);
         let x = self.explain(ep, &fresh)?;
         self.kb.put_explanation(&x)?;
-        let learned = crate::concepts::with_concepts(generalize(&x, &fresh)?, &x, ep, &fresh)?;
+        let learned = crate::concepts::with_concepts(generalize(&x, ep, &fresh)?, &x, ep, &fresh)?;
         let stored = self.kb.store_learned(&learned)?;
         self.kb.flush()?;
         Ok((x, learned, stored))

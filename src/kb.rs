@@ -481,14 +481,14 @@ impl Kb {
     }
 
     /// Store a schema under its goal, from `file` (`learned from ...`). The same schema stored
-    /// again (the same block but for its `doc` and `learned_from`) is not stored twice; a
+    /// again (the same block but for its provenance: `doc`, `learned_from`, `replaced`) is not stored twice; a
     /// different one for the same goal gets the next free name (`MakeGoal_2`, ...).
     pub fn store_schema(&self, schema: &Schema, file: String) -> Result<StoredSchema, LoadError> {
         let concept = schema.goal_concept().unwrap_or_default();
         let essence = |b: &crate::lang::ast::Block| -> Vec<Item> {
             b.items
                 .iter()
-                .filter(|i| !matches!(i, Item::Clause(c) if c.head.pred == "doc" || c.head.pred == "learned_from"))
+                .filter(|i| !matches!(i, Item::Clause(c) if c.head.pred == "doc" || c.head.pred == "learned_from" || c.head.pred == "replaced"))
                 .cloned()
                 .collect()
         };

@@ -15,8 +15,22 @@
 //! fluent does not already hold. Fluents the steps needed that were simply true from the start
 //! of the training episode become subgoals too (`subgoal(K, FLUENT, any)`: whatever makes
 //! such a fluent true), since another world may not offer them.
+//!
+//! The generalizer uses the explanation's redundancy ([`Explanation::redundant`]): a run of
+//! training commands that one `move_to` (or nothing) replaces is not part of what the schema
+//! learned. Each such run becomes a `replaced(STEP, PART, COMMANDS, BY, "why")` declaration
+//! of the block (the step or subgoal achiever it was inside, the innermost schema whose
+//! commands they were, `move_to` or `nothing`), and the steps in words name the replacement.
+//! The claim is checked before it is written: the training episode as the schema does it (the
+//! needed commands, each redundant run replaced) is replayed in a fresh emulator, and only
+//! when every command is carried out and the goal holds at its end are the replacements
+//! declared ([`Reduced`]). The declarations are provenance, like `learned_from`: the same
+//! goal learned from an episode with other redundant runs is the same schema.
 
+use crate::emulator::{pose_term, simulate, Outcome};
 use crate::explain::{Explanation, InstanceId, Source};
+use crate::knowledge::Episode;
+use crate::solid::Model;
 use crate::lang::ast::{ArithOp, Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Module, Span, Term};
 use crate::lang::term::{atom_term, literal_vars, match_term, rename, rename_apart, rename_literal, term_atom, var, vars_of, Unifier};
 use crate::rules::Proof;
@@ -35,6 +49,9 @@ pub enum LearnError {
     NoProof { episode: String },
     #[error("the generalized schema does not read back: {0}")]
     Invalid(String),
+    /// The training episode could not be replayed to check the replacements.
+    #[error("the training episode {episode} cannot be replayed: {detail}")]
+    Replay { episode: String, detail: String },
 }
 
 /// A learned schema and its parts as text.
@@ -48,6 +65,40 @@ pub struct Learned {
     pub roles: Vec<String>,
     pub constraints: Vec<String>,
     pub steps: Vec<String>,
+    /// The training runs the schema does without, each replaced by one command or none.
+    pub replaced: Vec<Replaced>,
+    /// The training episode as the schema does it, replayed.
+    pub reduced: Reduced,
+}
+
+/// A run of training commands inside a schema step that one cheaper command (or none)
+/// replaced: the explanation's [`crate::explain::Redundant`], placed in the learned schema.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replaced {
+    /// The schema's step or subgoal achiever the run was part of (`MoveAside(?x1, ?c, ?x2)`).
+    pub step: String,
+    /// The innermost schema whose commands they were (`Carry`).
+    pub part: String,
+    pub commands: Vec<u32>,
+    /// The commands as written in training.
+    pub was: Vec<String>,
+    /// The replacing command as training would run it (`move_to(pose(..))`), or `None`.
+    pub replacement: Option<String>,
+    pub why: String,
+}
+
+/// The training episode as the learned schema does it: its needed commands, each replaced
+/// run as its replacement, replayed in a fresh emulator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reduced {
+    /// The commands, as text.
+    pub commands: Vec<String>,
+    /// How many commands the training episode had.
+    pub observed: usize,
+    /// Every command was carried out and the goal holds after the last.
+    pub reaches_goal: bool,
+    /// When not: what went wrong (the command the emulator did not carry out, or the goal).
+    pub failure: Option<String>,
 }
 
 struct Achiever {
@@ -86,8 +137,8 @@ struct Ebg<'a> {
     values: Vec<(Term, Term)>,
 }
 
-/// Generalize an explanation into a learned schema named `Make<Concept>`.
-pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError> {
+/// Generalize the explanation `x` of episode `ep` into a learned schema named `Make<Concept>`.
+pub fn generalize(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Learned, LearnError> {
     if !x.achieved {
         return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
     }
@@ -124,7 +175,59 @@ pub fn generalize(x: &Explanation, lib: &Library) -> Result<Learned, LearnError>
         at_time.insert(0, t);
     }
     g.node(proof, &Term::app(concept.clone(), at_time), true);
-    g.finish(&concept, &goal)
+    let reduced = reduce(x, ep, lib)?;
+    g.finish(&concept, &goal, reduced)
+}
+
+/// The training episode without the commands it did not need and with each redundant run
+/// replaced (`move_to` the hotspot's pose after the run, or nothing), replayed from the
+/// world's start: carried out command by command, and the goal tested after the last.
+fn reduce(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Reduced, LearnError> {
+    let replay_err = |detail: String| LearnError::Replay { episode: ep.name.clone(), detail };
+    let trace = match &x.trace {
+        Some(t) => t.clone(),
+        None => simulate(&ep.world, &ep.commands).map_err(|e| replay_err(e.to_string()))?,
+    };
+    let n = ep.commands.len() as u32;
+    let mut commands = Vec::new();
+    let mut texts = Vec::new();
+    for t in 1..=n {
+        let run = x.redundant.iter().find(|r| r.commands.contains(&t));
+        match run {
+            Some(r) if r.replacement.is_none() => continue,
+            Some(r) => {
+                // one move_to, where the run ends: to the hotspot's pose after it
+                if r.commands.last() == Some(&t) {
+                    let Some(step) = trace.steps.get(t as usize - 1) else { continue };
+                    let m = crate::world::Command::MoveTo(step.gripper.hotspot);
+                    texts.push(format!("move_to({})", pose_term(&step.gripper.hotspot)));
+                    commands.push(m);
+                }
+            }
+            None if x.needed.contains(&t) => {
+                commands.push(ep.commands[t as usize - 1].clone());
+                texts.push(x.commands.get(t as usize - 1).cloned().unwrap_or_default());
+            }
+            None => {}
+        }
+    }
+    let replay = simulate(&ep.world, &commands).map_err(|e| replay_err(e.to_string()))?;
+    let mut failure = replay
+        .steps
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.report.outcome != Outcome::Done)
+        .map(|(i, s)| format!("its command {} ({}) was not carried out: {}", i + 1, texts[i], s.report.outcome));
+    if failure.is_none() {
+        let goal = ep.goal.as_ref().ok_or_else(|| replay_err("it has no goal".into()))?;
+        let model = Model::build(&ep.world).map_err(|e| replay_err(e.to_string()))?;
+        let last = replay.steps.last().map_or(&replay.initial, |s| &s.facts);
+        let rules = crate::vocab::goal::goal_rules(lib);
+        if !crate::vocab::goal::goal_holds(&rules, &ep.world, &model, last, goal).map_err(|e| replay_err(e.to_string()))? {
+            failure = Some(format!("the goal {goal} does not hold after its last command"));
+        }
+    }
+    Ok(Reduced { commands: texts, observed: ep.commands.len(), reaches_goal: failure.is_none(), failure })
 }
 
 impl<'a> Ebg<'a> {
@@ -327,7 +430,7 @@ impl<'a> Ebg<'a> {
     }
 
     /// The learned schema: roles, operational conditions, canonical names, then the block.
-    fn finish(mut self, concept: &str, goal: &Term) -> Result<Learned, LearnError> {
+    fn finish(mut self, concept: &str, goal: &Term, reduced: Reduced) -> Result<Learned, LearnError> {
         self.achievers.sort_by_key(|a| a.start);
         let goal = self.resolve(goal);
         let mains: Vec<usize> = (0..self.achievers.len()).filter(|&i| self.achievers[i].for_joint).collect();
@@ -343,13 +446,24 @@ impl<'a> Ebg<'a> {
         let goal_t = named.term(&goal);
         let main_heads: Vec<Term> = mains.iter().map(|&m| named.term(&self.untimed_head(&self.achievers[m].head))).collect();
         let constraints: Vec<Literal> = kept.iter().map(|l| named.literal(l)).collect();
-        let (items, hows, subgoals) = self.schema_items(&named, &mains, &main_heads, &goal_t, &role_names, &constraints);
+        let (mut items, hows, subgoals) = self.schema_items(&named, &mains, &main_heads, &goal_t, &role_names, &constraints);
+        // the runs the schema does without, declared only when the reduced training reaches
+        // the goal
+        let placed = if reduced.reaches_goal { self.replaced(&named) } else { Vec::new() };
+        for (step, r) in &placed {
+            let by = if r.replacement.is_some() { "move_to" } else { "nothing" };
+            items.push(Item::Clause(Clause::fact(Atom::new(
+                "replaced",
+                vec![step.clone(), Term::sym(r.part.clone()), Term::list(r.commands.iter().map(|&c| Term::num(c as f64)).collect()), Term::sym(by), Term::Str(r.why.clone(), Span::default())],
+            ))));
+        }
+        let replaced: Vec<Replaced> = placed.into_iter().map(|(_, r)| r).collect();
         let block = Block { kind: "schema".into(), name: name.clone(), items, span: Span::default() };
         let text = crate::lang::print(&Module { items: vec![Item::Block(block.clone())] });
         let doc = crate::knowledge::Doc::parse(&format!("learned:{name}"), &text).map_err(|e| LearnError::Invalid(e.to_string()))?;
         let b = doc.schema_blocks().next().cloned().ok_or_else(|| LearnError::Invalid("no schema block".into()))?;
         let schema = Schema::read(&doc, &b).map_err(|e| LearnError::Invalid(e.to_string()))?;
-        let steps = self.step_lines(&hows, &subgoals, &main_heads);
+        let steps = self.step_lines(&hows, &subgoals, &main_heads, &replaced);
         Ok(Learned {
             schema,
             text,
@@ -357,7 +471,45 @@ impl<'a> Ebg<'a> {
             roles: role_names.iter().map(|r| format!("?{r}")).collect(),
             constraints: constraints.iter().map(|l| l.to_string()).collect(),
             steps,
+            replaced,
+            reduced,
         })
+    }
+
+    /// The explanation's redundant runs, each placed in the achiever (a step or a subgoal's
+    /// achiever of the schema) whose commands hold it, the innermost one if several do, with
+    /// the innermost instance whose commands they were.
+    fn replaced(&self, named: &Named) -> Vec<(Term, Replaced)> {
+        let net = &self.x.network;
+        let covers = |iv: Option<(u32, u32)>, cmds: &[u32]| iv.is_some_and(|(a, e)| cmds.iter().all(|c| (a..=e).contains(c)));
+        let width = |iv: Option<(u32, u32)>| iv.map_or(u32::MAX, |(a, e)| e.saturating_sub(a));
+        let mut out = Vec::new();
+        for r in &self.x.redundant {
+            let Some(a) = self
+                .achievers
+                .iter()
+                .filter(|a| covers(net.get(a.id).interval, &r.commands))
+                .min_by_key(|a| width(net.get(a.id).interval))
+            else {
+                continue;
+            };
+            let part = net
+                .instances
+                .iter()
+                .filter(|i| !i.joint && i.parts.is_empty() && covers(i.interval, &r.commands))
+                .min_by_key(|i| width(i.interval))
+                .map_or_else(|| net.get(a.id).schema.0.clone(), |i| i.schema.0.clone());
+            let step = named.term(&self.untimed_head(&a.head));
+            out.push((step.clone(), Replaced {
+                step: step.to_string(),
+                part,
+                commands: r.commands.clone(),
+                was: r.commands.iter().map(|&c| self.x.commands.get(c as usize - 1).cloned().unwrap_or_default()).collect(),
+                replacement: r.replacement.clone(),
+                why: r.why.clone(),
+            }));
+        }
+        out
     }
 
     /// The variables that stand for steps (command numbers), resolved.
@@ -691,7 +843,7 @@ impl<'a> Ebg<'a> {
     }
 
     /// The steps in words: each subgoal's achiever (or `make it true`), then the main steps.
-    fn step_lines(&self, hows: &[Term], subgoals: &[(Term, Term)], main_heads: &[Term]) -> Vec<String> {
+    fn step_lines(&self, hows: &[Term], subgoals: &[(Term, Term)], main_heads: &[Term], replaced: &[Replaced]) -> Vec<String> {
         let mut steps: Vec<String> = Vec::new();
         for how in hows {
             if let Term::Compound(a, f, _) = how {
@@ -702,10 +854,10 @@ impl<'a> Ebg<'a> {
             }
             let fl: Vec<String> = subgoals.iter().filter(|(_, h)| h == how).map(|(f, _)| f.to_string()).collect();
             let verb = if fl.len() > 1 { "do not hold" } else { "does not hold" };
-            steps.push(format!("{}. if {} {verb}: {}", steps.len() + 1, fl.join(" and "), self.describe_step(how)));
+            steps.push(format!("{}. if {} {verb}: {}", steps.len() + 1, fl.join(" and "), self.describe_step(how, replaced)));
         }
         for h in main_heads {
-            steps.push(format!("{}. {}", steps.len() + 1, self.describe_step(h)));
+            steps.push(format!("{}. {}", steps.len() + 1, self.describe_step(h, replaced)));
         }
         steps
     }
@@ -730,8 +882,9 @@ impl<'a> Ebg<'a> {
         })
     }
 
-    /// A main step with the primitive skeleton of its schema (steps, or the parts it had).
-    fn describe_step(&self, h: &Term) -> String {
+    /// A main step with the primitive skeleton of its schema (steps, or the parts it had), a
+    /// part whose training commands were replaced saying by what.
+    fn describe_step(&self, h: &Term, replaced: &[Replaced]) -> String {
         let Some(a) = term_atom(h) else { return h.to_string() };
         let Some(s) = self.lib.schema(&a.pred) else { return h.to_string() };
         fn expand(lib: &Library, name: &str, depth: usize, out: &mut Vec<String>) {
@@ -768,15 +921,33 @@ impl<'a> Ebg<'a> {
         let kinds = crate::vocab::base::COMMAND_KINDS;
         let shown: Vec<String> = skeleton
             .iter()
-            .map(|n| match self.lib.schema(n).and_then(|s| s.suggested_by.iter().find(|k| kinds.contains(&k.as_str()))) {
-                Some(k) => format!("{n} ({k})"),
-                None => n.clone(),
+            .map(|n| {
+                let mut notes: Vec<String> = self.lib.schema(n).and_then(|s| s.suggested_by.iter().find(|k| kinds.contains(&k.as_str()))).map(|k| k.to_string()).into_iter().collect();
+                let here: Vec<&Replaced> = replaced.iter().filter(|r| r.part == *n && r.step == h.to_string()).collect();
+                for r in &here {
+                    notes.push(describe_replaced(r));
+                }
+                if notes.is_empty() {
+                    n.clone()
+                } else {
+                    format!("{n} ({})", notes.join("; "))
+                }
             })
             .collect();
         if shown.is_empty() {
             return h.to_string();
         }
-        format!("{h}: {}", shown.join(", then "))
+        // runs replaced inside parts the skeleton does not show (a learned unit's own steps)
+        let deeper: Vec<String> = replaced
+            .iter()
+            .filter(|r| r.step == h.to_string() && !skeleton.contains(&r.part))
+            .map(|r| format!("in its {}: {}", r.part, describe_replaced(r)))
+            .collect();
+        if deeper.is_empty() {
+            format!("{h}: {}", shown.join(", then "))
+        } else {
+            format!("{h}: {} ({})", shown.join(", then "), deeper.join("; "))
+        }
     }
 
     /// The variable names of the goal concept's definition head.
@@ -787,6 +958,21 @@ impl<'a> Ebg<'a> {
             .find(|c| c.head.pred == concept && c.kind != ClauseKind::Fact)
             .map(|c| c.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect())
             .unwrap_or_default()
+    }
+}
+
+/// A replaced run in words: `one move_to for training's 3 translates 7-9`.
+fn describe_replaced(r: &Replaced) -> String {
+    let kinds: BTreeSet<&str> = r.was.iter().map(|c| c.split('(').next().unwrap_or(c)).collect();
+    let kind = match kinds.iter().next() {
+        Some(k) if kinds.len() == 1 && r.commands.len() == 1 => k.to_string(),
+        Some(k) if kinds.len() == 1 => format!("{k}s"),
+        _ => "motions".to_string(),
+    };
+    let run = format!("training's {} {kind} {}", r.commands.len(), crate::explain::command_list(&r.commands));
+    match r.replacement {
+        Some(_) => format!("one move_to for {run}"),
+        None => format!("nothing for {run}, there and back"),
     }
 }
 

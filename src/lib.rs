@@ -40,7 +40,7 @@ pub mod embedded {
     pub use crate::embedded_files::{DOMAIN, PAPER, SCHEMATA};
 }
 
-pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, Kb, LoadError, LoadReport, PreparedLoad, StoredSchema};
+pub use kb::{block_srcs, episode_of, knowledge_srcs, EpisodeRecord, ExplanationRecord, Kb, LoadError, LoadReport, PreparedLoad, StoredSchema};
 pub use load_doc::LoadDoc;
 pub use knowledge::{check_doc, read_episode, read_pose, Doc, Episode, Src, MAX_LENGTH};
 pub use lang::{LangError, LangErrorKind};
@@ -53,20 +53,20 @@ pub use checks::{check_rules, check_solids};
 pub use concepts::{classify, concepts, Classification, ClassifyError, Concept, Failing, RoleClass, Verdict};
 pub use suggest::did_you_mean;
 pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
-pub use explain::{answers as explanation_answers, digest as explanation_digest, from_answers as explanation_from_answers, episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
+pub use explain::{answers as explanation_answers, command_list as explanation_command_list, digest as explanation_digest, digest_by as explanation_digest_by, Build as ExplanationBuild, from_answers as explanation_from_answers, episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
 pub use vocab::{GoalRules, Library};
 pub use rules::{
     Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalBudget, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS,
 };
-pub use learn::{generalize, LearnError, Learned};
+pub use learn::{generalize, LearnError, Learned, Reduced, Replaced};
 pub use planner::{
     bindings, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
 };
 pub use pddl::{export as export_pddl, Pddl, PddlError};
 pub use plan::{command_count, count_args, command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
-pub use schema::{read_schemata, ConceptRole, Schema, SchemaId, SchemaKind};
+pub use schema::{read_schemata, ConceptRole, Replacement, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, approach_up, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, GripperState, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};
 pub use solid::{
     clearance_shaft_hole, coaxial_axis_axis, facing_frame, fit_shaft_hole, gripper_parts, turn_shaft_hole, BoundKind, Facing, Fit, GripperPart, Hole, HoleKind, Holes, Jaws, Model,

@@ -66,6 +66,10 @@ pub struct Schema {
     pub applicable: Vec<Clause>,
     /// `learned_from(EPISODE)`: the episode a learned schema was generalized from.
     pub learned_from: Option<String>,
+    /// `replaced(STEP, PART, [COMMANDS], BY, "why")`: training commands of a learned schema's
+    /// step that it does without, `BY` one `move_to` or `nothing` (provenance, as
+    /// `learned_from`; `src/learn.rs` checks them by replaying the training before it writes them).
+    pub replaced: Vec<Replacement>,
     /// `achieves(GOAL)`: the goal concept a learned schema builds, as a term.
     pub achieves: Option<Term>,
     /// `subgoal(K, FLUENT, HOW)`: the K-th fluent to make true before the steps, if it does not
@@ -86,6 +90,20 @@ pub struct Schema {
     pub block: Block,
 }
 
+/// A `replaced(..)` declaration of a learned schema.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replacement {
+    /// The step or subgoal achiever (`MoveAside(?x1, ?c, ?x2)`).
+    pub step: Term,
+    /// The schema whose training commands they were (`Carry`).
+    pub part: String,
+    /// The training command numbers.
+    pub commands: Vec<u32>,
+    /// `move_to` or `nothing`.
+    pub by: String,
+    pub why: String,
+}
+
 /// A role's object concepts: what it must be alone, and relative to the other roles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConceptRole {
@@ -97,7 +115,7 @@ pub struct ConceptRole {
 
 const DECLS: &[&str] = &[
     "doc", "kind", "roles", "suggested_by", "steps", "pre", "pre_not", "effect", "when", "transform", "offset", "bounds", "learned_from",
-    "achieves", "subgoal", "by", "needs", "concept",
+    "replaced", "achieves", "subgoal", "by", "needs", "concept",
 ];
 
 impl Schema {
@@ -121,6 +139,7 @@ impl Schema {
             rules: Vec::new(),
             applicable: Vec::new(),
             learned_from: None,
+            replaced: Vec::new(),
             achieves: None,
             subgoals: Vec::new(),
             by: None,
@@ -254,6 +273,16 @@ impl Schema {
                     }
                 }
             }
+            "replaced" => match args.as_slice() {
+                [step, Term::Sym(part, _), Term::List(cs, _), Term::Sym(by, _), Term::Str(why, _)]
+                    if matches!(step, Term::Compound(..) | Term::Sym(..))
+                        && (by == "move_to" || by == "nothing") && cs.iter().all(|c| matches!(c, Term::Num(x, _) if *x >= 1.0 && x.fract() == 0.0)) =>
+                {
+                    let commands = cs.iter().filter_map(|c| if let Term::Num(x, _) = c { Some(*x as u32) } else { None }).collect();
+                    s.replaced.push(Replacement { step: step.clone(), part: part.clone(), commands, by: by.clone(), why: why.clone() })
+                }
+                _ => return Err(err(c.head.span, "expected replaced(STEP(..), PART, [COMMAND, ..], move_to or nothing, \"why\")".into())),
+            },
             "bounds" => match args.as_slice() {
                 [Term::Sym(v, _), pat @ Term::Compound(f, fa, _)] if f == "travel" && fa.len() == 8 => s.bounds.push((v.clone(), pat.clone())),
                 _ => return Err(err(c.head.span, "expected bounds(VARIABLE, travel(?q, ?h, ?p, ?s, ?lo, ?lo_kind, ?hi, ?hi_kind))".into())),

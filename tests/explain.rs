@@ -446,7 +446,7 @@ fn a_reached_goal_names_no_failure() {
 /// The explanation as stored for `why` answers every command and piece as the one computed.
 #[test]
 fn the_stored_answers_agree_with_the_explanation_on_every_command_and_piece() {
-    for f in ["facts/paper/fig4.robbie", "facts/paper/fig4-noisy.robbie", "facts/examples/wiggle.robbie", "facts/examples/axle.robbie", "facts/examples/headless.robbie"] {
+    for f in ["facts/paper/fig4.robbie", "facts/paper/fig4-noisy.robbie", "facts/examples/wiggle.robbie", "facts/examples/spindle.robbie", "facts/examples/axle.robbie", "facts/examples/headless.robbie"] {
         let x = explain_file(f);
         let back = robbie::explanation_from_answers(&robbie::explanation_answers(&x), &x.digest).expect("reads back");
         assert!(back.trace.is_none());
@@ -515,4 +515,108 @@ fn joints_follow_from_the_shapes_symmetry() {
             assert!(x.joints.iter().all(|j| j.kind != *a), "{rel}: {a} in {:#?}", x.joints);
         }
     }
+}
+
+/// The stored explanation's digest covers the robbie that computed it: another version, or the
+/// same version built with other built-in facts (a rule of the schema library changed), gives
+/// another digest, and `why` recomputes rather than read back the older build's answers.
+#[test]
+fn a_stored_explanation_from_another_build_is_not_read_back() {
+    use robbie::{explanation_digest, explanation_digest_by, ExplanationBuild};
+    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let lib = library(&kb);
+    let this = ExplanationBuild::current();
+    assert_eq!(explanation_digest(&ep, &lib), explanation_digest_by(this, &ep, &lib));
+    let older = ExplanationBuild { version: "0.0.0-older", ..this };
+    assert_ne!(explanation_digest_by(older, &ep, &lib), explanation_digest(&ep, &lib), "the version is covered");
+    // one built-in file changed by one character (a comparison of a task schema's rule)
+    let mut files: Vec<(&str, String)> = this.builtin.iter().map(|(f, t)| (*f, t.to_string())).collect();
+    let tasks = files.iter_mut().find(|(f, _)| f.ends_with("tasks.robbie")).expect("the task schemata are built in");
+    assert!(tasks.1.contains("next(?e, ?s)"));
+    tasks.1 = tasks.1.replacen("next(?e, ?s)", "next(?s, ?e)", 1);
+    let refs: Vec<(&str, &str)> = files.iter().map(|(f, t)| (*f, t.as_str())).collect();
+    let edited = ExplanationBuild { builtin: &refs, ..this };
+    assert_ne!(explanation_digest_by(edited, &ep, &lib), explanation_digest(&ep, &lib), "the built-in facts are covered");
+    // a record an older build stored is recomputed by this one
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    assert_eq!(robbie_at(&store, &["explain", "fig4"]).code, 0);
+    let why = |store: &std::path::Path| -> serde_json::Value {
+        let run = robbie_at(store, &["why", "fig4", "8", "--json"]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        serde_json::from_str(&run.stdout).unwrap()
+    };
+    let fresh = why(&store);
+    assert_eq!(fresh["explanation"], "stored");
+    {
+        let kb = Kb::open(&store).unwrap();
+        let ep = kb.episode("fig4").unwrap().unwrap();
+        let lib = library(&kb);
+        let mut rec: robbie::ExplanationRecord = kb.explanation_record("fig4").unwrap().unwrap();
+        assert_eq!(rec.digest, explanation_digest(&ep, &lib));
+        rec.digest = explanation_digest_by(older, &ep, &lib);
+        // the older build's answer, which this build must not repeat
+        rec.answers["needed"] = serde_json::json!([]);
+        kb.put_explanation_record("fig4", Some(&rec)).unwrap();
+        kb.flush().unwrap();
+    }
+    let again = why(&store);
+    assert_eq!(again["explanation"], "recomputed", "{again}");
+    assert_eq!((&again["needed"], &again["chain"]), (&fresh["needed"], &fresh["chain"]));
+}
+
+/// Needed means needed on every example episode: without all the commands not needed the goal
+/// is still reached; without any one needed command (not in a run one move_to replaces) the
+/// goal, or a step of the explanation, breaks. A translate's start counts: the spindle's
+/// approach (a move_to above it, a translate down) needs both.
+#[test]
+fn needed_means_needed_on_the_example_episodes() {
+    let files = [
+        "facts/paper/fig4.robbie",
+        "facts/paper/fig4-noisy.robbie",
+        "facts/examples/wiggle.robbie",
+        "facts/examples/spindle.robbie",
+        "facts/examples/axle.robbie",
+        "facts/examples/rotate.robbie",
+        "facts/examples/dowel.robbie",
+    ];
+    for f in files {
+        let kb = memory_store(&[f]);
+        let ep = kb.episode(&episode_name(f)).unwrap().unwrap();
+        let lib = library(&kb);
+        let x = explain(&ep, &lib, ExplainConfig::default()).unwrap();
+        assert!(x.achieved, "{f}: {}", x.to_text());
+        let reaches = |drop: &[u32]| {
+            let cmds: Vec<robbie::Command> = ep.commands.iter().enumerate().filter(|(i, _)| !drop.contains(&(*i as u32 + 1))).map(|(_, c)| c.clone()).collect();
+            let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+            let model = robbie::Model::build(&ep.world).unwrap();
+            let last = trace.steps.last().map_or(&trace.initial, |s| &s.facts);
+            robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, last, ep.goal.as_ref().unwrap()).unwrap()
+        };
+        assert!(reaches(&x.not_needed), "{f}: without {:?}\n{}", x.not_needed, x.to_text());
+        let merged: Vec<u32> = x.redundant.iter().filter(|r| r.replacement.is_some()).flat_map(|r| r.commands.clone()).collect();
+        let held = x.goal_first_held.unwrap();
+        for &t in x.needed.iter().filter(|t| !merged.contains(t) && **t <= held) {
+            if reaches(&[t]) {
+                let mut ep2 = ep.clone();
+                ep2.commands.remove(t as usize - 1);
+                ep2.command_text.remove(t as usize - 1);
+                let y = explain(&ep2, &lib, ExplainConfig::default()).unwrap();
+                let schemata = |x: &Explanation| {
+                    let mut v: Vec<String> = x.network.instances.iter().map(|i| i.schema.0.clone()).collect();
+                    v.sort();
+                    v
+                };
+                assert!(!y.achieved || schemata(&y) != schemata(&x), "{f}: without needed {t}, nothing breaks\n{}", x.to_text());
+            }
+        }
+    }
+    let x = explain_file("facts/examples/spindle.robbie");
+    assert_eq!(x.supports.iter().map(|s| (s.command, s.for_command)).collect::<Vec<_>>(), vec![(6, 7)], "{}", x.to_text());
+    let why = x.why_command(6).unwrap();
+    assert!(why.needed && why.chain[1].text.contains("command 7 (translate([0, 0, -1], 32)) moves on from the pose it reached"), "{why:?}");
+    assert!(why.chain.iter().any(|s| s.text.contains("PickUp(7, 8, Spindle)")), "{why:?}");
+    assert!(x.to_text().contains("needed as a start: 6, the pose command 7 moves on from"), "{}", x.to_text());
 }

@@ -41,8 +41,9 @@ fn a_task_schema_written_only_in_a_fixture_is_retrieved_and_planned() {
 fn learned_text() -> (robbie::Kb, String) {
     let kb = memory_store(&["facts/paper/fig4.robbie", "facts/paper/fig6.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    (kb, robbie::generalize(&x, &lib).unwrap().text)
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+    (kb, robbie::generalize(&x, &ep, &lib).unwrap().text)
 }
 
 #[test]
@@ -158,8 +159,9 @@ fn clutter_world(n: usize, deep: usize, h: usize) -> String {
 pub(crate) fn clutter_plan(n: usize, deep: usize, h: usize) -> (Plan, robbie::Episode, Library) {
     let kb = memory_store(&["facts/paper/fig4.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &ep, &lib).unwrap()).unwrap();
     kb.load(&[Doc::parse("clutter.robbie", &clutter_world(n, deep, h)).unwrap()], false).unwrap();
     let ep = kb.episode("clutter").unwrap().unwrap();
     let lib = library(&kb);
@@ -214,8 +216,9 @@ fn assemblies_world(n: usize, only: Option<usize>) -> String {
 fn plan_assemblies(n: usize, only: Option<usize>) -> (Plan, robbie::Episode, Library, Vec<robbie::lang::ast::Atom>) {
     let kb = memory_store(&["facts/paper/fig4.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &ep, &lib).unwrap()).unwrap();
     kb.load(&[Doc::parse("many.robbie", &assemblies_world(n, only)).unwrap()], false).unwrap();
     let ep = kb.episode("many").unwrap().unwrap();
     let lib = library(&kb);

@@ -7,12 +7,17 @@ use robbie::{generalize, Doc, Kb};
 /// Learn from the facts file `rel` with the built-in library (in memory).
 fn learn_file(rel: &str) -> robbie::Learned {
     let x = explain_file(rel);
-    generalize(&x, &library(&memory_store(&[rel]))).expect("learns")
+    let kb = memory_store(&[rel]);
+    let ep = kb.episode(&episode_name(rel)).unwrap().unwrap();
+    generalize(&x, &ep, &library(&kb)).expect("learns")
 }
 
 /// The schema text without the lines that name its origin.
 fn essence(text: &str) -> String {
-    text.lines().filter(|l| !l.trim_start().starts_with("doc(") && !l.trim_start().starts_with("learned_from(")).collect::<Vec<_>>().join("\n")
+    text.lines()
+        .filter(|l| !["doc(", "learned_from(", "replaced("].iter().any(|p| l.trim_start().starts_with(p)))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
@@ -160,8 +165,9 @@ fn a_two_assembly_demonstration_teaches_a_schema_of_learned_units_that_plans_a_f
     use robbie::lang::ast::Atom;
     let kb = memory_store(&["facts/paper/fig4.robbie", "facts/examples/twin-rotors.robbie", "facts/worlds/twin-fresh.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    let unit = generalize(&x, &lib).unwrap();
+    let ep = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+    let unit = generalize(&x, &ep, &lib).unwrap();
     kb.store_learned(&unit).unwrap();
     let lib = library(&kb);
     let demo = kb.episode("twin_rotors").unwrap().unwrap();
@@ -169,7 +175,7 @@ fn a_two_assembly_demonstration_teaches_a_schema_of_learned_units_that_plans_a_f
     assert!(x.achieved, "{}", x.to_text());
     let units = x.network.instances.iter().filter(|i| i.schema.0 == unit.schema.id.0).count();
     assert_eq!(units, 2, "{}", x.to_text());
-    let twin = generalize(&x, &lib).unwrap();
+    let twin = generalize(&x, &demo, &lib).unwrap();
     assert_eq!(twin.schema.id.0, "MakeTwinRotors");
     // two steps, both the learned unit, with no role in common
     assert_eq!(twin.schema.steps.len(), 2, "{}", twin.text);
@@ -206,4 +212,100 @@ fn a_two_assembly_demonstration_teaches_a_schema_of_learned_units_that_plans_a_f
         })
         .sum();
     assert!(p.commands.len() <= alone, "{} commands against {alone} one after the other", p.commands.len());
+}
+
+// ---- the generalizer uses the redundancy ----
+
+/// What learning `file` must replace: (step the run was inside, part, commands, by `move_to`
+/// or `nothing`), and how many commands the training has as the schema does it.
+fn check_replaced(file: &str, expected: &[(&str, &str, &[u32], &str)], reduced_len: usize) {
+    let l = learn_file(file);
+    let got: Vec<(String, String, Vec<u32>, &str)> =
+        l.replaced.iter().map(|r| (r.step.clone(), r.part.clone(), r.commands.clone(), if r.replacement.is_some() { "move_to" } else { "nothing" })).collect();
+    let want: Vec<(String, String, Vec<u32>, &str)> = expected.iter().map(|(s, p, c, b)| (s.to_string(), p.to_string(), c.to_vec(), *b)).collect();
+    assert_eq!(got, want, "{file}:\n{}", l.text);
+    // the block declares each, and reads back with them
+    assert_eq!(l.schema.replaced.len(), expected.len(), "{file}");
+    for (r, (step, part, cmds, by)) in l.schema.replaced.iter().zip(expected) {
+        assert_eq!((r.step.to_string(), r.part.as_str(), r.commands.as_slice(), r.by.as_str()), (step.to_string(), *part, *cmds, *by), "{file}");
+    }
+    // the replay of the training as the schema does it reaches the goal, with the replacements
+    assert!(l.reduced.reaches_goal, "{file}: {:?}", l.reduced);
+    assert_eq!(l.reduced.commands.len(), reduced_len, "{file}: {:#?}", l.reduced.commands);
+    let moves = expected.iter().filter(|e| e.3 == "move_to").count();
+    assert_eq!(l.reduced.commands.iter().filter(|c| c.starts_with("move_to(")).count() >= moves, true);
+    // the steps in words name the replacement
+    for (step, part, cmds, by) in expected {
+        let line = l.steps.iter().find(|s| s.contains(step)).unwrap_or_else(|| panic!("{file}: no step {step} in {:#?}", l.steps));
+        let run = robbie::explanation_command_list(cmds);
+        let said = if *by == "move_to" { format!("one move_to for training's {} ", cmds.len()) } else { format!("nothing for training's {} ", cmds.len()) };
+        assert!(line.contains(&said) && line.contains(&run) && line.contains(part), "{file}: {line}");
+    }
+}
+
+#[test]
+fn the_learned_schema_replaces_what_the_explanation_found_redundant() {
+    let aside = "MoveAside(?x1, ?c, ?x2)";
+    // the paper's three translates over B, one move_to
+    check_replaced("facts/paper/fig4.robbie", &[(aside, "Carry", &[7, 8, 9], "move_to")], 16);
+    // the noisy version: the same run, elsewhere; the noise is not needed at all
+    check_replaced("facts/paper/fig4-noisy.robbie", &[(aside, "Carry", &[12, 13, 14], "move_to")], 16);
+    // a wiggle inside that carry: nothing for it, one move_to for the rest of the carry
+    check_replaced("facts/examples/wiggle.robbie", &[(aside, "Carry", &[7, 8, 11], "move_to"), (aside, "Carry", &[9, 10], "nothing")], 16);
+    // our own: two translates that one move_to replaces while stacking the roller, and a
+    // turn there and back while carrying the spindle to the press (other names and sizes)
+    check_replaced(
+        "facts/examples/spindle.robbie",
+        &[("StackAligned(?roller, ?f2, ?frame, ?f3)", "Carry", &[3, 4], "move_to"), ("InsertThrough(?p1, ?f1, ?roller, ?f2, ?frame, ?f3)", "Carry", &[10, 11], "nothing")],
+        9,
+    );
+    // nothing redundant, nothing replaced
+    check_replaced("facts/examples/axle.robbie", &[], 8);
+}
+
+/// The paper's episode, its noisy version and the one with a wiggle are one demonstration as
+/// the schema does it: the same commands once the redundancy is replaced and the rest dropped.
+#[test]
+fn the_training_as_the_schema_does_it_is_the_same_for_noise_and_wiggles() {
+    let clean = learn_file("facts/paper/fig4.robbie");
+    for f in ["facts/paper/fig4-noisy.robbie", "facts/examples/wiggle.robbie"] {
+        let other = learn_file(f);
+        assert_eq!(other.reduced.commands, clean.reduced.commands, "{f}");
+        assert_eq!(essence(&other.text), essence(&clean.text), "{f}");
+        assert_ne!(other.schema.replaced, clean.schema.replaced, "{f}: the provenance differs");
+    }
+}
+
+/// `learn` says what was replaced, by what and why, in its text and JSON; learning the noisy
+/// version after the clean one stores nothing new.
+#[test]
+fn learn_prints_what_was_replaced() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let run = robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("replaced(MoveAside(?x1, ?c, ?x2), Carry, [7, 8, 9], move_to, "), "{}", run.stdout);
+    assert!(run.stdout.contains("#   7-9 in MoveAside(?x1, ?c, ?x2)'s Carry: translate([-1, 0, 0], 150), translate([0, 0, 1], 40), translate([0, 1, 0], 100) -> one move_to(pose([-125, 250, 110]"), "{}", run.stdout);
+    assert!(run.stdout.contains("# checked: fig4 as the schema does it (16 of its 19 commands"), "{}", run.stdout);
+    let run = robbie_at(&store, &["learn", "facts/paper/fig4-noisy.robbie", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(j["new"], false, "the same schema: {}", j["text"]);
+    let r = &j["replaced"][0];
+    assert_eq!((&r["step"], &r["part"], &r["commands"]), (&serde_json::json!("MoveAside(?x1, ?c, ?x2)"), &serde_json::json!("Carry"), &serde_json::json!([12, 13, 14])));
+    assert_eq!(r["was"].as_array().unwrap().len(), 3);
+    assert!(r["replacement"].as_str().unwrap().starts_with("move_to(pose("));
+    assert!(r["why"].as_str().unwrap().contains("the path did not matter"));
+    assert_eq!((&j["reduced"]["observed"], &j["reduced"]["reaches_goal"]), (&serde_json::json!(28), &serde_json::json!(true)));
+    assert_eq!(j["reduced"]["commands"].as_array().unwrap().len(), 16);
+}
+
+/// A hand-written `replaced(..)` that says something other than a move_to or nothing is refused
+/// at load with its position.
+#[test]
+fn a_malformed_replaced_declaration_is_refused() {
+    let text = "schema Bad {\n    roles(?p).\n    replaced(Carry(?p), Carry, [7, 8], teleport, \"no\").\n}\n";
+    let doc = Doc::parse("bad.robbie", text).unwrap();
+    let err = robbie::read_schemata(&[&doc]).unwrap_err().to_string();
+    assert!(err.contains("expected replaced(STEP(..), PART, [COMMAND, ..], move_to or nothing"), "{err}");
 }

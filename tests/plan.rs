@@ -10,7 +10,7 @@ pub fn setup(rel: &str) -> (Kb, robbie::Episode, Library) {
     let lib = library(&kb);
     let train = kb.episode("fig4").unwrap().unwrap();
     let x = robbie::explain(&train, &lib, robbie::ExplainConfig::default()).unwrap();
-    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &train, &lib).unwrap()).unwrap();
     let text = std::fs::read_to_string(root().join(rel)).unwrap();
     kb.load(&[Doc::parse(rel, &text).unwrap()], false).unwrap();
     let ep = kb.episode(&episode_name(rel)).unwrap().unwrap();
@@ -318,8 +318,9 @@ fn a_schema_learned_from_a_five_command_demonstration_plans_an_upside_down_world
     // achieved: the lid moved aside, the holder turned over
     let kb = memory_store(&["facts/examples/dowel.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("pegdemo").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    let learned = robbie::generalize(&x, &lib).unwrap();
+    let ep = kb.episode("pegdemo").unwrap().unwrap();
+    let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+    let learned = robbie::generalize(&x, &ep, &lib).unwrap();
     assert!(learned.text.contains("subgoal(2, facing(?b, ?f2, up), any)."), "{}", learned.text);
     kb.store_learned(&learned).unwrap();
     let text = std::fs::read_to_string(root().join("facts/worlds/dowel-flipped.robbie")).unwrap();

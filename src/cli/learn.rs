@@ -29,6 +29,20 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
             "roles": learned.roles.iter().map(|r| super::json::role(r)).collect::<Vec<_>>(),
             "constraints": learned.constraints,
             "steps": learned.steps,
+            "replaced": learned.replaced.iter().map(|r| serde_json::json!({
+                "step": r.step,
+                "part": r.part,
+                "commands": r.commands,
+                "was": r.was,
+                "replacement": r.replacement,
+                "why": r.why,
+            })).collect::<Vec<_>>(),
+            "reduced": {
+                "commands": learned.reduced.commands,
+                "observed": learned.reduced.observed,
+                "reaches_goal": learned.reduced.reaches_goal,
+                "failure": learned.reduced.failure,
+            },
             "text": learned.text,
         }));
     } else {
@@ -42,8 +56,45 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
         for s in &learned.steps {
             println!("#   {s}");
         }
+        print!("{}", replaced_text(&x.episode, &learned));
     }
     Ok(())
+}
+
+/// What the schema does without, in comment lines: each replaced training run, and the
+/// replay of the training as the schema does it.
+fn replaced_text(episode: &str, learned: &robbie::Learned) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let r = &learned.reduced;
+    if !learned.replaced.is_empty() {
+        let _ = writeln!(s, "# replaced (in {episode}, by the explanation's redundancy):");
+        for x in &learned.replaced {
+            let by = x.replacement.as_deref().map_or_else(|| "nothing".to_string(), |m| format!("one {m}"));
+            let _ = writeln!(s, "#   {} in {}'s {}: {} -> {by}: {}", list(&x.commands), x.step, x.part, x.was.join(", "), x.why);
+        }
+    }
+    if r.reaches_goal {
+        let _ = writeln!(
+            s,
+            "# checked: {episode} as the schema does it ({} of its {} commands: the needed ones, each redundant run replaced) replayed in the emulator reaches the goal",
+            r.commands.len(),
+            r.observed
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "# not replaced: {episode} as the schema would do it ({} of its {} commands) does not reach the goal in the emulator: {}",
+            r.commands.len(),
+            r.observed,
+            r.failure.as_deref().unwrap_or("")
+        );
+    }
+    s
+}
+
+fn list(xs: &[u32]) -> String {
+    robbie::explanation_command_list(xs)
 }
 
 pub fn run_schemas(store: &Path, show: Option<&str>, json: bool) -> Result<(), CliError> {

@@ -26,8 +26,8 @@ pub use network::{FluentUse, Instance, InstanceId, Network, Source};
 pub use query::episode_engine;
 pub use redundancy::{Crucial, Redundant};
 pub use suggest::Event;
-pub use stored::{answers, digest, from_answers};
-pub use report::{Why, WhyStep};
+pub use stored::{answers, digest, digest_by, from_answers, Build};
+pub use report::{list as command_list, Why, WhyStep};
 pub use svg::to_svg;
 
 use crate::emulator::{simulate, Trace};
@@ -122,6 +122,9 @@ pub struct Explanation {
     pub redundant: Vec<Redundant>,
     /// Motions inside the explanation's instances that no MoveTo to the same pose replaces.
     pub crucial: Vec<Crucial>,
+    /// Motions needed because a needed relative motion (`translate`, `rotate`) moves on from
+    /// the pose they reached, though no instance covers them.
+    pub supports: Vec<Support>,
     /// The emulator's state facts after each step, untimed (index 0 = initial).
     #[serde(skip)]
     pub trace: Option<Trace>,
@@ -184,6 +187,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         timeline,
         redundant: Vec::new(),
         crucial: Vec::new(),
+        supports: Vec::new(),
         trace: None,
         effects: Vec::new(),
         digest: stored::digest(ep, lib),
@@ -215,6 +219,10 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     x.needed = needed_map.keys().copied().filter(|&t| t >= 1 && t <= g && !idle.contains(&t)).chain(x.keeps_goal.iter().copied()).collect();
     x.needed.sort_unstable();
     x.needed.dedup();
+    x.supports = supports(&ep.commands, &x.needed, &idle, &redundant);
+    x.needed.extend(x.supports.iter().map(|s| s.command));
+    x.needed.sort_unstable();
+    x.needed.dedup();
     x.not_needed = (1..=n).filter(|t| !x.needed.contains(t)).collect();
     x.redundant = redundant;
     x.crucial = crucial;
@@ -224,6 +232,42 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     x.trace = Some(trace);
     x.goal_proof = Some(proof);
     Ok(x)
+}
+
+/// A motion a needed relative motion moves on from.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Support {
+    /// The motion (its command number).
+    pub command: u32,
+    /// The needed `translate` or `rotate` that starts from the pose it reached.
+    pub for_command: u32,
+}
+
+/// The motions the needed relative motions move on from: a `translate` or `rotate` starts from
+/// the pose the motion before it reached (an `open` or `close` between them moves nothing, a
+/// stretch that changes nothing is skipped), so that motion is needed too, and, when it is
+/// relative itself, the one before it, back to a `move_to`. A run one `move_to` replaces
+/// starts from nowhere: its commands need nothing before them.
+fn supports(commands: &[crate::world::Command], needed: &[u32], idle: &BTreeSet<u32>, redundant: &[Redundant]) -> Vec<Support> {
+    use crate::world::Command;
+    let relative = |t: u32| matches!(commands.get(t as usize - 1), Some(Command::Translate { .. } | Command::Rotate { .. }));
+    let motion = |t: u32| matches!(commands.get(t as usize - 1), Some(Command::MoveTo(_) | Command::Translate { .. } | Command::Rotate { .. }));
+    let replaced: BTreeSet<u32> = redundant.iter().filter(|r| r.replacement.is_some()).flat_map(|r| r.commands.iter().copied()).collect();
+    let mut have: BTreeSet<u32> = needed.iter().copied().collect();
+    let mut out = Vec::new();
+    let mut work: Vec<u32> = needed.to_vec();
+    while let Some(t) = work.pop() {
+        if !relative(t) || replaced.contains(&t) {
+            continue;
+        }
+        let Some(s) = (1..t).rev().find(|&s| !idle.contains(&s) && motion(s)) else { continue };
+        if have.insert(s) {
+            out.push(Support { command: s, for_command: t });
+            work.push(s);
+        }
+    }
+    out.sort_by_key(|s| s.command);
+    out
 }
 
 /// The rule engine over the suggested schemata, given the episode's facts command by command

@@ -82,6 +82,9 @@ impl Explanation {
         for c in &self.crucial {
             let _ = writeln!(s, "crucial: {}. {}: {}", c.command, self.commands.get(c.command as usize - 1).map_or("", |x| x.as_str()), c.why);
         }
+        for u in &self.supports {
+            let _ = writeln!(s, "needed as a start: {}, the pose command {} moves on from", u.command, u.for_command);
+        }
         let _ = writeln!(s, "not needed: {}", if self.not_needed.is_empty() { "none".into() } else { list(&self.not_needed) });
         let _ = writeln!(s, "pieces of the result: {}", self.pieces.join(", "));
         if !self.joints.is_empty() {
@@ -136,6 +139,7 @@ impl Explanation {
             "timeline": self.timeline,
             "redundant": self.redundant,
             "crucial": self.crucial,
+            "supports": self.supports,
             "joints": self.joints.iter().map(|j| j.to_string()).collect::<Vec<_>>(),
             "network": self.network,
         })
@@ -211,6 +215,18 @@ impl Explanation {
                 WhyStep { text: format!("it did: {}", self.effect_of(t)) },
                 WhyStep { text: format!("the goal {} first held after command {g}, but without this command it would not hold at the end: it keeps the goal", self.goal) },
             ];
+            return Some(Why { subject, needed: true, chain });
+        }
+        // a motion a needed relative motion moves on from
+        if let Some(u) = self.supports.iter().find(|u| u.command == t) {
+            let next = self.commands.get(u.for_command as usize - 1).cloned().unwrap_or_default();
+            let mut chain = vec![
+                WhyStep { text: format!("it did: {}", self.effect_of(t)) },
+                WhyStep { text: format!("command {} ({next}) moves on from the pose it reached, so without it command {} would start elsewhere", u.for_command, u.for_command) },
+            ];
+            if let Some(w) = self.why_command(u.for_command) {
+                chain.extend(w.chain);
+            }
             return Some(Why { subject, needed: true, chain });
         }
         // the innermost instance covering t
@@ -388,8 +404,8 @@ fn write_instance(s: &mut String, net: &Network, id: InstanceId, depth: usize, p
     }
 }
 
-fn list(xs: &[u32]) -> String {
-    // compress runs: 1-4, 7, 9-11
+/// Command numbers in words, runs compressed: `1-4, 7, 9-11`.
+pub fn list(xs: &[u32]) -> String {
     let mut out: Vec<String> = Vec::new();
     let mut i = 0;
     while i < xs.len() {

@@ -3,10 +3,13 @@
 //! `explain` records them ([`answers`], with [`Explanation::digest`]); `why` reads them back
 //! ([`from_answers`]) when the digest of the episode and library it is asked about is the
 //! recorded one, and recomputes the explanation otherwise. The digest is FNV-1a (64 bits)
-//! over the episode (world, commands, goal) and the library (its clauses and schemata), in
-//! their debug form, which holds every field, so any change to either gives another digest.
+//! over the build that computed it ([`Build`]: the crate's version and the text of the
+//! built-in facts compiled into it, so a robbie with other rules or schemata never reads back
+//! an older one's explanation), the episode (world, commands, goal) and the library (its
+//! clauses and schemata), in their debug form, which holds every field, so any change to
+//! either gives another digest.
 
-use super::{Crucial, Event, Explanation, Failure, Network, Redundant};
+use super::{Crucial, Event, Explanation, Failure, Network, Redundant, Support};
 use crate::knowledge::Episode;
 use crate::vocab::Library;
 
@@ -27,15 +30,49 @@ struct Answers {
     timeline: Vec<Event>,
     redundant: Vec<Redundant>,
     crucial: Vec<Crucial>,
+    #[serde(default)]
+    supports: Vec<Support>,
     network: Network,
     /// What each command did, in words (index 0: command 1).
     effects: Vec<String>,
 }
 
-/// The digest of `ep` explained with `lib`: equal digests, the same explanation.
+/// What of the robbie that explains goes into the digest: its version and the built-in
+/// facts it was built with (`(file, text)`: the domain and the schema library).
+#[derive(Clone, Copy, Debug)]
+pub struct Build<'a> {
+    pub version: &'a str,
+    pub builtin: &'a [(&'a str, &'a str)],
+}
+
+/// The built-in facts of this build: `facts/domain.robbie` and `facts/schemata/`.
+const BUILTIN: [(&str, &str); 4] = [
+    crate::embedded_files::DOMAIN,
+    crate::embedded_files::SCHEMATA[0],
+    crate::embedded_files::SCHEMATA[1],
+    crate::embedded_files::SCHEMATA[2],
+];
+
+impl Build<'static> {
+    /// This build: the crate's version and its embedded built-in facts.
+    pub fn current() -> Build<'static> {
+        Build { version: env!("CARGO_PKG_VERSION"), builtin: &BUILTIN }
+    }
+}
+
+/// The digest of `ep` explained with `lib` by this build: equal digests, the same explanation.
 pub fn digest(ep: &Episode, lib: &Library) -> String {
+    digest_by(Build::current(), ep, lib)
+}
+
+/// The digest of `ep` explained with `lib` by `build`.
+pub fn digest_by(build: Build<'_>, ep: &Episode, lib: &Library) -> String {
     let mut h = Fnv::default();
-    h.write(b"robbie-explanation 1\0");
+    h.write(b"robbie-explanation 2\0");
+    h.write(format!("{}\0", build.version).as_bytes());
+    for (file, text) in build.builtin {
+        h.write(format!("{file}\0{}\0{text}\0", text.len()).as_bytes());
+    }
     h.write(format!("{:?}\0{:?}\0{:?}\0{:?}\0", ep.world, ep.commands, ep.command_text, ep.goal).as_bytes());
     for c in lib.clauses() {
         h.write(format!("{c:?}\0").as_bytes());
@@ -63,6 +100,7 @@ pub fn answers(x: &Explanation) -> serde_json::Value {
         timeline: x.timeline.clone(),
         redundant: x.redundant.clone(),
         crucial: x.crucial.clone(),
+        supports: x.supports.clone(),
         network: x.network.clone(),
         effects: (1..=x.commands.len() as u32).map(|t| x.effect_of(t)).collect(),
     };
@@ -92,6 +130,7 @@ pub fn from_answers(v: &serde_json::Value, digest: &str) -> Option<Explanation> 
         timeline: a.timeline,
         redundant: a.redundant,
         crucial: a.crucial,
+        supports: a.supports,
         trace: None,
         effects: a.effects,
         suggested_schemata: Vec::new(),
