@@ -535,7 +535,7 @@ fn read_solid(s: &Src<'_>, t: &Term, shapes: &BTreeMap<String, ShapeDef<'_>>, de
     if depth > 64 {
         return Err(s.err(t.span(), "solid nested too deeply (or a shape refers to itself)"));
     }
-    let form = "a solid: block(DX, DY, DZ), cylinder(R, H), at(SOLID, POSE), union(S, ...), difference(S, H, ...), named(NAME, SOLID) or a shape name";
+    let form = "a solid: block(DX, DY, DZ), cylinder(R, H), prism(N, R, H), at(SOLID, POSE), union(S, ...), difference(S, H, ...), named(NAME, SOLID) or a shape name";
     match t {
         Term::Sym(name, sp) => match shapes.get(name) {
             Some(ShapeDef::One(ss, st)) => read_solid(ss, st, shapes, depth + 1),
@@ -556,6 +556,17 @@ fn read_solid(s: &Src<'_>, t: &Term, shapes: &BTreeMap<String, ShapeDef<'_>>, de
                 let r = length(s, &args[0])?;
                 let h = length(s, &args[1])?;
                 Ok(Solid::Primitive { prim: Primitive::Cylinder { radius: r, height: h }, name: None })
+            }
+            "prism" => {
+                expect_len(s, args, 3, *sp, "prism(SIDES, RADIUS, HEIGHT)")?;
+                let n = num(s, &args[0], "a number of sides")?;
+                let max = crate::world::MAX_PRISM_SIDES;
+                if n.fract() != 0.0 || n < 3.0 || n > f64::from(max) {
+                    return Err(s.err(args[0].span(), format!("expected a whole number of sides from 3 to {max}, found {}", show(n))));
+                }
+                let r = length(s, &args[1])?;
+                let h = length(s, &args[2])?;
+                Ok(Solid::Primitive { prim: Primitive::Prism { sides: n as u32, radius: r, height: h }, name: None })
             }
             "at" => {
                 expect_len(s, args, 2, *sp, "at(SOLID, POSE)")?;

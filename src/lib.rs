@@ -69,7 +69,7 @@ pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, ConceptRole, Replacement, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, approach_up, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, GripperState, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};
 pub use solid::{
-    clearance_shaft_hole, coaxial_axis_axis, facing_frame, fit_shaft_hole, gripper_parts, turn_shaft_hole, BoundKind, Facing, Fit, GripperPart, Hole, HoleKind, Holes, Jaws, Model,
+    clearance_profile_profile, clearance_shaft_hole, coaxial_axis_axis, facing_frame, fit_shaft_hole, gripper_parts, lineup_profile_profile, turn_shaft_hole, BoundKind, Facing, Fit, GripperPart, Hole, HoleKind, Holes, Jaws, Model,
     Obstacle, PieceModel, Profile, Shaft, SolidError, SolidErrorKind, Surface, Sweep, Travel,
 };
 pub use render::{draw, Framing, png, replay, state_at, storyboard, svg, ArmState, Bounds, Drawing, PieceDrawing, Point2, RenderError, Stroke, StoryFrame, SvgConfig, View};

@@ -36,7 +36,15 @@ pub enum Primitive {
     /// `cylinder(r, h)`: radius r, height h, axis = local Z, centred at the origin
     /// (z from -h/2 to h/2).
     Cylinder { radius: f64, height: f64 },
+    /// `prism(n, r, h)`: a regular n-sided prism (n from 3 to [`MAX_PRISM_SIDES`]) with its
+    /// corners on a circle of radius r, height h, axis = local Z, centred at the origin; one
+    /// side faces local +X (the sides' outward normals point at 0, 360/n, 2 * 360/n, ...
+    /// degrees about Z, its corners halfway between).
+    Prism { sides: u32, radius: f64, height: f64 },
 }
+
+/// The most sides a `prism(n, r, h)` may have (an input sanity bound; more is a cylinder).
+pub const MAX_PRISM_SIDES: u32 = 64;
 
 /// A CSG-lite solid tree, as written in facts.
 #[derive(Clone, Debug, PartialEq)]

@@ -168,6 +168,31 @@ fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
     assert!(x.joints.iter().all(|j| j.holds.is_ok()), "{:#?}", x.joints);
 }
 
+/// Six sides: the round-peg schema plans a world of our own whose peg has a hexagonal shaft
+/// (started turned 83 degrees) and whose base a hexagonal socket (turned 17): the insertion
+/// turns the shaft by the smallest turn that lines it up with the socket, at a multiple of
+/// the hexagon's 60 degrees against it; the shaft is rigid in the socket and the wheel turns
+/// on it (its round bore clears the shaft's corners).
+#[test]
+fn a_hexagonal_peg_in_a_hexagonal_socket_is_planned_with_the_round_peg_schema() {
+    let rel = "facts/worlds/hex-peg.robbie";
+    let p = check(rel, 9, 0);
+    assert!(p.bindings.contains(&("p1".to_string(), "Nut".to_string())), "{:?}", p.bindings);
+    let (_, ep, lib) = setup(rel);
+    let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let planned = robbie::Episode { name: String::from("hex_plan"), command_text: commands.iter().map(robbie::command_text).collect(), commands, ..ep.clone() };
+    let x = robbie::explain(&planned, &lib, robbie::ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    let joint = |kind: &str| x.joints.iter().find(|j| j.kind == kind).unwrap_or_else(|| panic!("no {kind}: {:#?}", x.joints));
+    let free = |kind: &str| joint(kind).free.iter().map(|(v, _)| v.name()).collect::<Vec<_>>();
+    assert_eq!(free("RigidJoint"), Vec::<&str>::new());
+    assert_eq!(free("RevoluteJoint"), ["rz"]);
+    assert!(x.joints.iter().all(|j| j.holds.is_ok()), "{:#?}", x.joints);
+    // the peg ends turned against the stand by a multiple of 60 degrees about the axis
+    let rz = joint("RigidJoint").values.iter().find(|(v, _)| v.name() == "rz").map(|(_, x)| *x).unwrap();
+    assert!((rz / 60.0 - (rz / 60.0).round()).abs() < 1e-3, "the hexagonal shaft sits turned by {rz} degrees in the socket");
+}
+
 /// The same schema refuses a square peg whose shaft fits the square socket but whose diagonal
 /// is wider than the wheel's round bore, naming the fit it lacks.
 #[test]
@@ -177,6 +202,28 @@ fn a_square_peg_too_big_for_the_round_bore_is_refused_by_name() {
     let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
     assert!(why.contains("no piece can be ?p1") && why.contains("Block fails shaft_fit(Block, shaft, Disc, bore, loose)") && why.contains("too_big"), "{why}");
     assert!(p.commands.is_empty());
+}
+
+/// A hexagonal peg whose sides would clear the wheel's round bore but whose corners do not
+/// (circumscribed radius 11 against the bore's 10.5) is refused, naming the fit and both
+/// radii; `robbie classify` gives the same two numbers.
+#[test]
+fn a_hexagonal_peg_too_big_for_the_round_bore_is_refused_with_both_radii() {
+    let (kb, ep, lib) = setup("facts/worlds/hex-too-big.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(
+        why.contains("Bolt fails shaft_fit(Bolt, shaft, Rotor, bore, loose) (holds instead: shaft_fit(Bolt, shaft, Rotor, bore, too_big)) (measured: shaft_radius(Bolt, shaft, 11), hole_radius(Rotor, bore, 10.5))"),
+        "{why}"
+    );
+    assert!(p.commands.is_empty());
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_at(&store, &["classify", "facts/worlds/hex-too-big.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let bolt = run.stdout.lines().find(|l| l.trim_start().starts_with("Bolt") && l.contains("shaft_fit")).unwrap_or_else(|| panic!("{}", run.stdout));
+    assert!(bolt.contains("(radius 11)") && bolt.contains("(radius 10.5)") && bolt.contains("too_big"), "{bolt}");
 }
 
 /// The learned rule says the peg is neither the base nor the wheel (they were different pieces

@@ -6,15 +6,17 @@ use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use super::space::{extent_piece_dir, footprint_piece};
 use super::{require, run_commands, run_rest, Operators, PlanFailure, Run};
 use crate::emulator::{Blocker, Emulator, Outcome};
-use crate::solid::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, turn_shaft_hole, Hole, HoleKind, Obstacle, Shaft};
+use crate::solid::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, lineup_profile_profile, turn_shaft_hole, Hole, HoleKind, Obstacle, Shaft};
 use crate::world::{Command, PieceId, Pose};
 
 /// The turn about the insertion axis `u` that the shaft (held at rotation `rot`, its tip to go
-/// down `u`) needs to enter every hole of `frames` whose shape locks it (a prismatic shaft in a
-/// prismatic hole it fits but cannot turn in): the smallest that lines its sides up with the
-/// first such hole's, in any of the four quarter turns, and enters them all. The identity when
-/// no hole needs it; `None` when no turn enters them all.
+/// down `u`) needs to enter every hole of `frames` whose shape locks it (a polygonal shaft in
+/// a polygonal hole it fits but cannot turn in): the smallest turn to any of the shaft's best
+/// lineups with the first such hole ([`lineup_profile_profile`], repeated by both shapes'
+/// symmetries: every 60 degrees for a hexagon, 120 for a triangle, 90 for a square) that
+/// enters them all. The identity when no hole needs it; `None` when no turn enters them all.
 fn align_about_axis(s: &Shaft, rot: &UnitQuaternion<f64>, frames: &[(PieceId, Hole, Pose)], u: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
+    use std::f64::consts::{PI, TAU};
     let locking: Vec<&(PieceId, Hole, Pose)> =
         frames.iter().filter(|(_, h, _)| clearance_shaft_hole(s, h) >= 0.0 && !turn_shaft_hole(s, h)).collect();
     let Some(first) = locking.first() else { return Some(UnitQuaternion::identity()) };
@@ -22,14 +24,22 @@ fn align_about_axis(s: &Shaft, rot: &UnitQuaternion<f64>, frames: &[(PieceId, Ho
     let flat = |v: Vector3<f64>| v - *u * v.dot(u);
     let sx = flat(rot * s.axis.rotation * Vector3::x());
     let hx = flat(first.2.rotation * Vector3::x());
+    // where the shaft's X stands about the axis against the hole's X
     let theta = hx.cross(&sx).dot(u).atan2(hx.dot(&sx));
-    let mut turns: Vec<f64> = (0..4)
-        .map(|k| {
-            let d = f64::from(k) * std::f64::consts::FRAC_PI_2 - theta;
-            (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-        })
-        .collect();
-    turns.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    let (best, _) = lineup_profile_profile(&s.profile, &first.1.profile);
+    let repeats = |p: Option<f64>| p.map_or(1, |p| (TAU / p).round().max(1.0) as u32);
+    let (ps, ph) = (s.profile.symmetry().unwrap_or(TAU), first.1.profile.symmetry().unwrap_or(TAU));
+    let mut turns: Vec<f64> = Vec::new();
+    for k in 0..repeats(s.profile.symmetry()) {
+        for m in 0..repeats(first.1.profile.symmetry()) {
+            let d = best + f64::from(k) * ps + f64::from(m) * ph - theta;
+            let d = (d + PI).rem_euclid(TAU) - PI;
+            if !turns.iter().any(|t| (t - d).abs() < 1e-9) {
+                turns.push(d);
+            }
+        }
+    }
+    turns.sort_by(|a, b| a.abs().total_cmp(&b.abs()).then(a.total_cmp(b)));
     turns.into_iter().map(|d| UnitQuaternion::from_axis_angle(&axis, d)).find(|turn| {
         locking.iter().all(|(_, h, f)| {
             let tip = Pose::from_parts(f.translation, turn * rot * s.axis.rotation);
@@ -264,8 +274,9 @@ impl Operators<'_> {
     /// of the coaxial `holes` (listed from the top), `MoveTo` the tip `approach` above the
     /// top-most of the holes' pieces along the axis, `Translate` along the axis by the
     /// distance from there to the last hole's floor (the guarded move stops at contact), and
-    /// `Open`. A prismatic shaft bound for a prismatic hole it cannot turn in is first turned
-    /// about the axis to line its sides up with the hole's (the smallest such turn). A
+    /// `Open`. A polygonal shaft bound for a polygonal hole it cannot turn in is first turned
+    /// about the axis to line it up with the hole (the smallest such turn, by the shapes'
+    /// symmetries). A
     /// translate stopped short names the blocker and, for a piece with one of the holes, the
     /// clearance ([`clearance_shaft_hole`]). Verified: `inserted(peg, shaft, q, h, _)` for
     /// every hole.

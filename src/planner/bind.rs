@@ -109,7 +109,7 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
         b.insert(open.clone(), Term::sym(p));
         let lits: Vec<Literal> = body.iter().map(|l| substitute_literal(l, &b)).collect();
         if let Some((k, l, at)) = first_failing(&lits, engine) {
-            msg.push_str(&format!(" {p} fails {l}{}{};", instead(&l, engine), sources(&lits, k, &at)));
+            msg.push_str(&format!(" {p} fails {l}{}{}{};", instead(&l, engine), measured(&l, engine), sources(&lits, k, &at)));
         }
     }
     msg.trim_end_matches(';').to_string()
@@ -195,5 +195,33 @@ fn instead(l: &Literal, engine: &mut Engine) -> String {
             format!(" (holds instead: {})", found.join(", "))
         }
         _ => String::new(),
+    }
+}
+
+/// The measures a failing condition on a derived relation is decided by
+/// ([`relations::decided_by`]), for each piece and feature it names: ` (measured:
+/// shaft_radius(Block, shaft, 14.142136), hole_radius(Disc, bore, 13))`.
+fn measured(l: &Literal, engine: &mut Engine) -> String {
+    let Literal::Pos(a) = l else { return String::new() };
+    let Some(rel) = relations::relation(&a.pred) else { return String::new() };
+    let pairs: Vec<(&Term, &Term)> = (0..a.args.len().saturating_sub(1))
+        .filter(|&i| rel.args.get(i) == Some(&relations::Arg::Piece) && rel.args.get(i + 1) == Some(&relations::Arg::Feature))
+        .filter_map(|i| Some((a.args.get(i)?, a.args.get(i + 1)?)))
+        .filter(|(p, f)| !matches!(p, Term::Var(..)) && !matches!(f, Term::Var(..)))
+        .collect();
+    let mut found = Vec::new();
+    for m in relations::decided_by(&a.pred) {
+        for (p, f) in &pairs {
+            let probe = Atom::new(*m, vec![(*p).clone(), (*f).clone(), Term::Var("__measure".into(), Span::default())]);
+            let q = Query { body: vec![Literal::Pos(probe.clone())], span: Span::default() };
+            for x in engine.query(&q).unwrap_or_default() {
+                found.push(Atom::new(*m, probe.args.iter().map(|t| substitute(t, &x.values)).collect()).to_string());
+            }
+        }
+    }
+    if found.is_empty() {
+        String::new()
+    } else {
+        format!(" (measured: {})", found.join(", "))
     }
 }

@@ -87,6 +87,7 @@ pub(crate) fn depth_prim_point(p: &Prim, x: &Point3<f64>) -> f64 {
             (h.x - l.x.abs()).min(h.y - l.y.abs()).min(h.z - l.z.abs())
         }
         Primitive::Cylinder { radius, height } => (radius - l.x.hypot(l.y)).min(height / 2.0 - l.z.abs()),
+        Primitive::Prism { .. } => crate::solid::depth_local(&p.shape, &l),
     }
 }
 
@@ -97,10 +98,16 @@ pub(crate) fn clip_prim_line(p: &Prim, a: &Point3<f64>, d: &Vector3<f64>, grow: 
     let shape = match &p.shape {
         Primitive::Block { size } => Primitive::Block { size: size + Vector3::repeat(2.0 * grow) },
         Primitive::Cylinder { radius, height } => Primitive::Cylinder { radius: radius + grow, height: height + 2.0 * grow },
+        // every side out by `grow`: the corners by grow / cos(pi / n)
+        Primitive::Prism { sides, radius, height } => Primitive::Prism {
+            sides: *sides,
+            radius: radius + grow / (std::f64::consts::PI / f64::from(*sides)).cos(),
+            height: height + 2.0 * grow,
+        },
     };
     let valid = match &shape {
         Primitive::Block { size } => size.x > 0.0 && size.y > 0.0 && size.z > 0.0,
-        Primitive::Cylinder { radius, height } => *radius > 0.0 && *height > 0.0,
+        Primitive::Cylinder { radius, height } | Primitive::Prism { radius, height, .. } => *radius > 0.0 && *height > 0.0,
     };
     if !valid {
         return None;

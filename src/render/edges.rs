@@ -75,12 +75,30 @@ pub(crate) fn edges(cells: &[Cell], cam: &Camera) -> Vec<Edge> {
     out
 }
 
-/// A block's twelve edges, or a cylinder's rims and silhouettes over its whole height.
+/// A block's twelve edges, a cylinder's rims and silhouettes over its whole height, a prism's
+/// outlines and side edges.
 fn prim_edges(p: &Prim, cam: &Camera) -> Vec<Curve> {
     match &p.shape {
         Primitive::Block { size } => block_edges(p, size),
         Primitive::Cylinder { radius, height } => cylinder_edges(p, *radius, -height / 2.0, height / 2.0, cam),
+        Primitive::Prism { sides, radius, height } => prism_edges(p, *sides, *radius, -height / 2.0, height / 2.0),
     }
+}
+
+/// A prism's outline at local z0 and z1 and its n edges along Z between them.
+fn prism_edges(p: &Prim, sides: u32, radius: f64, z0: f64, z1: f64) -> Vec<Curve> {
+    let (lo, hi) = (crate::solid::prism_corners(sides, radius, z0), crate::solid::prism_corners(sides, radius, z1));
+    let at = |c: &Point3<f64>| p.pose * c;
+    let mut out = Vec::with_capacity(3 * sides as usize);
+    for ring in [&lo, &hi] {
+        for (a, b) in ring.iter().zip(ring.iter().cycle().skip(1)) {
+            out.push(Curve::Segment(at(a), at(b)));
+        }
+    }
+    for (a, b) in lo.iter().zip(&hi) {
+        out.push(Curve::Segment(at(a), at(b)));
+    }
+    out
 }
 
 fn block_edges(p: &Prim, size: &Vector3<f64>) -> Vec<Curve> {
@@ -119,12 +137,12 @@ fn cylinder_edges(p: &Prim, radius: f64, z0: f64, z1: f64, cam: &Camera) -> Vec<
 /// The edges a hole cuts into a base primitive, over the part of its own Z axis that runs
 /// inside the base. A cylindrical hole: the rim circles where its axis leaves the base
 /// (openings) or where it ends inside (a socket's floor), and its wall's silhouettes between
-/// them. A block-shaped (prismatic) hole: its rim rectangles there and its four wall edges
+/// them. A block- or prism-shaped (prismatic) hole: its rim outlines there and its wall edges
 /// between them (the visibility test keeps what lies inside the base).
 fn hole_edges(base: &Prim, h: &Prim, cam: &Camera) -> Vec<Curve> {
     let height = match &h.shape {
         Primitive::Block { size } => size.z,
-        Primitive::Cylinder { height, .. } => *height,
+        Primitive::Cylinder { height, .. } | Primitive::Prism { height, .. } => *height,
     };
     let o = h.pose * Point3::origin();
     let a = h.pose.rotation * Vector3::z();
@@ -140,6 +158,7 @@ fn hole_edges(base: &Prim, h: &Prim, cam: &Camera) -> Vec<Curve> {
             block_edges(&clipped, &Vector3::new(size.x, size.y, z1 - z0))
         }
         Primitive::Cylinder { radius, .. } => cylinder_edges(h, *radius, z0, z1, cam),
+        Primitive::Prism { sides, radius, .. } => prism_edges(h, *sides, *radius, z0, z1),
     }
 }
 

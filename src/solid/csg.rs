@@ -33,6 +33,9 @@ fn check_prim(shape: &Primitive) -> Result<(), SolidErrorKind> {
         Primitive::Cylinder { radius, height } => {
             radius.is_finite() && height.is_finite() && *radius > 0.0 && *height > 0.0
         }
+        Primitive::Prism { sides, radius, height } => {
+            (3..=crate::world::MAX_PRISM_SIDES).contains(sides) && radius.is_finite() && height.is_finite() && *radius > 0.0 && *height > 0.0
+        }
     };
     if ok {
         Ok(())

@@ -27,7 +27,7 @@ fn frame(t: Vector3<f64>, r: UnitQuaternion<f64>) -> Pose {
 }
 
 /// The local faces of a primitive: name, frame in the primitive frame, flat.
-fn faces(shape: &Primitive) -> Vec<(&'static str, Pose, bool)> {
+fn faces(shape: &Primitive) -> Vec<(String, Pose, bool)> {
     let x = Vector3::x();
     let y = Vector3::y();
     match shape {
@@ -41,13 +41,16 @@ fn faces(shape: &Primitive) -> Vec<(&'static str, Pose, bool)> {
                 ("back", frame(Vector3::new(0.0, h.y, 0.0), rot(x, -90.0)), true),
                 ("front", frame(Vector3::new(0.0, -h.y, 0.0), rot(x, 90.0)), true),
             ]
+            .into_iter()
+            .map(|(n, f, flat)| (n.to_string(), f, flat))
+            .collect()
         }
         Primitive::Cylinder { radius, height } => vec![
-            ("top", frame(Vector3::new(0.0, 0.0, height / 2.0), UnitQuaternion::identity()), true),
-            ("bottom", frame(Vector3::new(0.0, 0.0, -height / 2.0), rot(x, 180.0)), true),
+            ("top".to_string(), frame(Vector3::new(0.0, 0.0, height / 2.0), UnitQuaternion::identity()), true),
+            ("bottom".to_string(), frame(Vector3::new(0.0, 0.0, -height / 2.0), rot(x, 180.0)), true),
             // Z = local +X (outward), X = local +Z (the primary axis).
             (
-                "side",
+                "side".to_string(),
                 frame(
                     Vector3::new(*radius, 0.0, 0.0),
                     UnitQuaternion::from_basis_unchecked(&[Vector3::z(), -Vector3::y(), Vector3::x()]),
@@ -55,6 +58,20 @@ fn faces(shape: &Primitive) -> Vec<(&'static str, Pose, bool)> {
                 false,
             ),
         ],
+        Primitive::Prism { sides, radius, height } => {
+            let a = radius * (std::f64::consts::PI / f64::from(*sides)).cos();
+            let mut out = vec![
+                ("top".to_string(), frame(Vector3::new(0.0, 0.0, height / 2.0), UnitQuaternion::identity()), true),
+                ("bottom".to_string(), frame(Vector3::new(0.0, 0.0, -height / 2.0), rot(x, 180.0)), true),
+            ];
+            // side k + 1 faces 360 k / n degrees about Z: its frame is the +X side's turned so
+            for k in 0..*sides as usize {
+                let t = std::f64::consts::TAU * k as f64 / f64::from(*sides);
+                let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), t);
+                out.push((format!("side{}", k + 1), frame(Vector3::new(a * t.cos(), a * t.sin(), 0.0), turn * rot(y, 90.0)), true));
+            }
+            out
+        }
     }
 }
 
@@ -64,7 +81,7 @@ fn surfaces(n: &Normal) -> Vec<Surface> {
     for (i, p) in n.prims.iter().enumerate() {
         let pname = p.name.clone().unwrap_or_else(|| format!("p{i}"));
         for (face, f, flat) in faces(&p.shape) {
-            let name = if single { face.to_string() } else { format!("{pname}_{face}") };
+            let name = if single { face } else { format!("{pname}_{face}") };
             out.push(Surface { name, frame: p.pose * f, flat });
         }
     }
@@ -80,18 +97,21 @@ fn numbered(base: &str, k: usize) -> String {
     }
 }
 
-/// The cross-section of a primitive across its own Z axis, and its length along it.
 fn profile_of(shape: &Primitive) -> (Profile, f64) {
-    match *shape {
-        Primitive::Cylinder { radius, height } => (Profile::Round { radius }, height),
-        Primitive::Block { size } => (Profile::Rect { half_x: size.x / 2.0, half_y: size.y / 2.0 }, size.z),
-    }
+    Profile::of(shape)
 }
 
 /// Points on a profile's boundary at height `z` of its frame: eight around a circle, the
-/// corners and side midpoints of a rectangle.
+/// corners and side midpoints of a polygon.
 fn wall_points(profile: &Profile, z: f64) -> Vec<Point3<f64>> {
     match *profile {
+        Profile::Regular { .. } => {
+            let c = profile.corners();
+            c.iter()
+                .zip(c.iter().cycle().skip(1))
+                .flat_map(|(a, b)| [Point3::new(a.x, a.y, z), Point3::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, z)])
+                .collect()
+        }
         Profile::Round { radius } => (0..8)
             .map(|k| {
                 let a = k as f64 * std::f64::consts::FRAC_PI_4;
@@ -184,11 +204,16 @@ fn shafts(n: &Normal) -> Vec<Shaft> {
         let top_free = !covered(height / 2.0 + COVER_PROBE);
         let bottom_free = !covered(-height / 2.0 - COVER_PROBE);
         let tip_at_bottom = bottom_free && !top_free;
-        // A block is a shaft only where it stands out of another primitive of the piece (one
-        // end cap covered, the other free), at least as long along its Z as it is wide: a
-        // square peg's shaft under its head, not a lone box nor a flat cap.
-        if let Primitive::Block { size } = p.shape {
-            if top_free == bottom_free || size.z < size.x.max(size.y) {
+        // A block or a prism is a shaft only where it stands out of another primitive of the
+        // piece (one end cap covered, the other free), at least as long along its Z as it is
+        // wide: a square or hexagonal peg's shaft under its head, not a lone box nor a flat cap.
+        let wide = match p.shape {
+            Primitive::Block { size } => Some(size.x.max(size.y)),
+            Primitive::Prism { .. } => Some(2.0 * profile.inscribed()),
+            Primitive::Cylinder { .. } => None,
+        };
+        if let Some(w) = wide {
+            if top_free == bottom_free || height < w {
                 continue;
             }
         }

@@ -236,6 +236,7 @@ pub(crate) fn centre_of_mass(prims: &[prim::Prim], negs: &[prim::Prim], cells: &
             let area = match h.shape {
                 Primitive::Cylinder { radius, .. } => std::f64::consts::PI * radius * radius,
                 Primitive::Block { size } => size.x * size.y,
+                Primitive::Prism { sides, radius, .. } => prism_area(sides, radius),
             };
             let o = h.pose * Point3::origin();
             let axis = h.pose * Vector3::z();
@@ -261,5 +262,12 @@ fn volume(shape: &Primitive) -> f64 {
     match shape {
         Primitive::Block { size } => size.x * size.y * size.z,
         Primitive::Cylinder { radius, height } => std::f64::consts::PI * radius * radius * height,
+        Primitive::Prism { sides, radius, height } => prism_area(*sides, *radius) * height,
     }
+}
+
+/// The area of a regular n-gon with its corners on a circle of radius r.
+fn prism_area(sides: u32, radius: f64) -> f64 {
+    let n = f64::from(sides);
+    n / 2.0 * radius * radius * (std::f64::consts::TAU / n).sin()
 }

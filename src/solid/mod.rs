@@ -3,7 +3,7 @@
 //! emulator and the fact extractor ask.
 //!
 //! A piece's tree ([`crate::world::Solid`]) is normalised into *cells*: one positive convex
-//! primitive (block or cylinder, posed in the piece frame) minus a list of negative
+//! primitive (block, cylinder or regular prism, posed in the piece frame) minus a list of negative
 //! primitives. `difference(union(a, b), c)` gives `a - c` and `b - c`; a subtrahend must be a
 //! primitive or a union of (placed) primitives.
 //!
@@ -13,10 +13,11 @@
 //!
 //! Contact: two solids *touch* when they overlap by at most `tolerances.contact` and
 //! *interpenetrate* when they overlap by more. For each pair of cells the overlap of the two
-//! positive primitives is first measured as a penetration depth: exactly for block-block
-//! (separating axes), for parallel cylinders and for a cylinder parallel to a block's edge,
-//! otherwise by parry's contact query (f32 GJK/EPA). When a hole of one cell meets the other
-//! cell's cylinder, which lies radially inside it on a parallel axis (a shaft in a bore or a
+//! positive primitives is first measured as a penetration depth: exactly for two blocks or
+//! prisms (separating axes), for parallel cylinders and for a cylinder parallel to a block's
+//! edge or a prism's axis, otherwise by parry's contact query (f32 GJK/EPA; a prism as the
+//! convex hull of its corners). When a hole of one cell meets the other
+//! cell's shaft (a cylinder, block or prism), which lies radially inside it on a parallel axis (a shaft in a bore or a
 //! socket), the answer is exact: the shaft's parts beyond the hole's two ends are measured
 //! against the cell's primitive (`interpenetrate_shaft_hole`). Otherwise, when a hole of
 //! either cell meets the other cell's primitive, the answer is decided by sampling: is there a point at
@@ -41,8 +42,8 @@ pub(crate) mod tests;
 use crate::world::{PieceId, Pose, Tolerances, World};
 
 pub use gripper::{gripper_parts, hull_points_prim, aabb_prim, overlap_aabb_aabb, Aabb, GripperPart, Jaws};
-pub use query::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, facing_frame, fit_shaft_hole, turn_shaft_hole};
-pub(crate) use prim::clip_line;
+pub use query::{clearance_profile_profile, clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, facing_frame, fit_shaft_hole, lineup_profile_profile, turn_shaft_hole};
+pub(crate) use prim::{clip_line, depth_local, prism_corners};
 pub(crate) use query::{first_contact, SWEEP_MAX_STEPS, SWEEP_STEP};
 
 /// An error in a piece's solid: the piece and what is wrong with it.
@@ -104,48 +105,118 @@ pub enum HoleKind {
 
 /// The cross-section of a hole or a shaft across its axis, in its frame's XY plane: round (a
 /// cylinder) or prismatic (a block, cut or built along its own Z axis: a rectangle, a square
-/// when both sides are equal).
+/// when both sides are equal; or a regular prism: a regular polygon).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Profile {
     /// A circle of this radius.
     Round { radius: f64 },
     /// A rectangle of these half-widths along the feature frame's X and Y.
     Rect { half_x: f64, half_y: f64 },
+    /// A regular polygon of `sides` sides with its corners on a circle of `radius`, one side
+    /// facing the frame's +X (the sides' outward normals at multiples of 360/n degrees).
+    Regular { sides: u32, radius: f64 },
 }
 
 impl Profile {
+    /// The cross-section of a primitive across its own Z axis, and its length along it.
+    pub(crate) fn of(shape: &crate::world::Primitive) -> (Profile, f64) {
+        use crate::world::Primitive;
+        match *shape {
+            Primitive::Cylinder { radius, height } => (Profile::Round { radius }, height),
+            Primitive::Block { size } => (Profile::Rect { half_x: size.x / 2.0, half_y: size.y / 2.0 }, size.z),
+            Primitive::Prism { sides, radius, height } => (Profile::Regular { sides, radius }, height),
+        }
+    }
+
     /// The radius of the largest circle inside it (a hole's: the largest round shaft that enters).
     pub fn inscribed(&self) -> f64 {
         match *self {
             Profile::Round { radius } => radius,
             Profile::Rect { half_x, half_y } => half_x.min(half_y),
+            Profile::Regular { sides, radius } => radius * (std::f64::consts::PI / f64::from(sides)).cos(),
         }
     }
 
-    /// The radius of the smallest circle around it (a shaft's: the smallest round hole it enters).
+    /// The radius of the smallest circle around it centred on the axis (a shaft's: the
+    /// smallest round hole it enters).
     pub fn circumscribed(&self) -> f64 {
         match *self {
             Profile::Round { radius } => radius,
             Profile::Rect { half_x, half_y } => half_x.hypot(half_y),
+            Profile::Regular { radius, .. } => radius,
         }
     }
 
     /// The smallest turn about the axis (radians) that maps it onto itself: `None` for a
-    /// circle (every turn), a quarter turn for a square, a half turn for a rectangle.
+    /// circle (every turn), a quarter turn for a square, a half turn for a rectangle, 360/n
+    /// degrees for a regular n-gon.
     pub fn symmetry(&self) -> Option<f64> {
         match *self {
             Profile::Round { .. } => None,
             Profile::Rect { half_x, half_y } if (half_x - half_y).abs() <= 1e-9 => Some(std::f64::consts::FRAC_PI_2),
             Profile::Rect { .. } => Some(std::f64::consts::PI),
+            Profile::Regular { sides, .. } => Some(std::f64::consts::TAU / f64::from(sides)),
         }
     }
 
-    /// The word facts use: `round`, `square` or `rectangle`.
+    /// The corners of a polygonal profile in its frame (counter-clockwise); none for a circle.
+    pub fn corners(&self) -> Vec<nalgebra::Vector2<f64>> {
+        use nalgebra::Vector2;
+        match *self {
+            Profile::Round { .. } => Vec::new(),
+            Profile::Rect { half_x, half_y } => {
+                vec![Vector2::new(half_x, half_y), Vector2::new(-half_x, half_y), Vector2::new(-half_x, -half_y), Vector2::new(half_x, -half_y)]
+            }
+            Profile::Regular { sides, radius } => (0..sides)
+                .map(|k| {
+                    let a = std::f64::consts::PI * f64::from(2 * k + 1) / f64::from(sides);
+                    Vector2::new(radius * a.cos(), radius * a.sin())
+                })
+                .collect(),
+        }
+    }
+
+    /// The sides of a polygonal profile as half-planes `n . x <= a` (outward unit normal,
+    /// offset); none for a circle.
+    pub fn sides(&self) -> Vec<(nalgebra::Vector2<f64>, f64)> {
+        use nalgebra::Vector2;
+        match *self {
+            Profile::Round { .. } => Vec::new(),
+            Profile::Rect { half_x, half_y } => vec![
+                (Vector2::new(1.0, 0.0), half_x),
+                (Vector2::new(0.0, 1.0), half_y),
+                (Vector2::new(-1.0, 0.0), half_x),
+                (Vector2::new(0.0, -1.0), half_y),
+            ],
+            Profile::Regular { sides, .. } => {
+                let a = self.inscribed();
+                (0..sides)
+                    .map(|k| {
+                        let t = std::f64::consts::TAU * f64::from(k) / f64::from(sides);
+                        (Vector2::new(t.cos(), t.sin()), a)
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// How far it reaches from its centre along the unit direction `d` (its support function).
+    pub fn reach(&self, d: &nalgebra::Vector2<f64>) -> f64 {
+        match *self {
+            Profile::Round { radius } => radius,
+            _ => self.corners().iter().map(|c| c.dot(d)).fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    /// The word facts use: `round`, `square`, `rectangle`, or a regular polygon's name
+    /// (`triangle`, `pentagon`, `hexagon`, ... `dodecagon`; `polygon` beyond twelve sides).
     pub fn symbol(&self) -> &'static str {
-        match self.symmetry() {
-            None => "round",
-            Some(s) if s < 3.0 => "square",
-            Some(_) => "rectangle",
+        const NAMES: [&str; 10] = ["triangle", "square", "pentagon", "hexagon", "heptagon", "octagon", "nonagon", "decagon", "hendecagon", "dodecagon"];
+        match *self {
+            Profile::Round { .. } => "round",
+            Profile::Rect { .. } if self.symmetry() == Some(std::f64::consts::PI) => "rectangle",
+            Profile::Rect { .. } => "square",
+            Profile::Regular { sides, .. } => sides.checked_sub(3).and_then(|k| NAMES.get(k as usize)).copied().unwrap_or("polygon"),
         }
     }
 }

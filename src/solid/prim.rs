@@ -2,7 +2,7 @@
 //! and the parry shape used for convex-convex penetration.
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use parry3d::shape::{Cuboid, Cylinder, Shape};
+use parry3d::shape::{ConvexPolyhedron, Cuboid, Cylinder, Shape};
 
 use crate::world::{Pose, Primitive};
 
@@ -18,8 +18,30 @@ pub(crate) struct Prim {
 pub(crate) fn half_extents(shape: &Primitive) -> Vector3<f64> {
     match shape {
         Primitive::Block { size } => size / 2.0,
-        Primitive::Cylinder { radius, height } => Vector3::new(*radius, *radius, height / 2.0),
+        Primitive::Cylinder { radius, height } | Primitive::Prism { radius, height, .. } => Vector3::new(*radius, *radius, height / 2.0),
     }
+}
+
+/// A prism's side normals (unit, in its XY plane) and its sides' distance from the axis.
+pub(crate) fn prism_sides(sides: u32, radius: f64) -> (Vec<Vector3<f64>>, f64) {
+    let n = f64::from(sides);
+    let normals = (0..sides)
+        .map(|k| {
+            let t = std::f64::consts::TAU * f64::from(k) / n;
+            Vector3::new(t.cos(), t.sin(), 0.0)
+        })
+        .collect();
+    (normals, radius * (std::f64::consts::PI / n).cos())
+}
+
+/// A prism's corners (counter-clockwise, halfway between its side normals) at height `z`.
+pub(crate) fn prism_corners(sides: u32, radius: f64, z: f64) -> Vec<Point3<f64>> {
+    (0..sides)
+        .map(|k| {
+            let a = std::f64::consts::PI * f64::from(2 * k + 1) / f64::from(sides);
+            Point3::new(radius * a.cos(), radius * a.sin(), z)
+        })
+        .collect()
 }
 
 /// Signed depth of a point given in the primitive's own frame: positive inside (the distance
@@ -32,6 +54,10 @@ pub(crate) fn depth_local(shape: &Primitive, x: &Point3<f64>) -> f64 {
         }
         Primitive::Cylinder { radius, height } => {
             (radius - (x.x * x.x + x.y * x.y).sqrt()).min(height / 2.0 - x.z.abs())
+        }
+        Primitive::Prism { sides, radius, height } => {
+            let (normals, a) = prism_sides(*sides, *radius);
+            normals.iter().map(|n| a - n.dot(&x.coords)).fold(height / 2.0 - x.z.abs(), f64::min)
         }
     }
 }
@@ -57,6 +83,12 @@ pub(crate) fn aabb(shape: &Primitive, world: &Pose) -> (Point3<f64>, Point3<f64>
                 let ai = a[i];
                 ai.abs() * height / 2.0 + radius * (1.0 - ai * ai).max(0.0).sqrt()
             })
+        }
+        Primitive::Prism { .. } => {
+            let pts = hull_points(shape, world);
+            let lo = pts.iter().fold(Vector3::repeat(f64::INFINITY), |m, p| m.inf(&p.coords));
+            let hi = pts.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |m, p| m.sup(&p.coords));
+            return (Point3::from(lo), Point3::from(hi));
         }
     };
     (c - ext, c + ext)
@@ -115,6 +147,25 @@ pub(crate) fn clip_line(
                 hi = hi.min((-b + sq) / (2.0 * a));
             }
         }
+        Primitive::Prism { sides, radius, .. } => {
+            if !slab(2, &mut lo, &mut hi) {
+                return None;
+            }
+            // each side a half-plane n . x <= a
+            let (normals, a) = prism_sides(*sides, *radius);
+            for n in &normals {
+                let (q, r) = (n.dot(&pl.coords), n.dot(&dl));
+                if r.abs() < 1e-12 {
+                    if q > a {
+                        return None;
+                    }
+                } else if r > 0.0 {
+                    hi = hi.min((a - q) / r);
+                } else {
+                    lo = lo.max((a - q) / r);
+                }
+            }
+        }
     }
     (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
 }
@@ -141,6 +192,11 @@ pub(crate) fn hull_points(shape: &Primitive, pose: &Pose) -> Vec<Point3<f64>> {
                 }
             }
         }
+        Primitive::Prism { sides, radius, height } => {
+            for sz in [-1.0, 1.0] {
+                out.extend(prism_corners(*sides, *radius, sz * height / 2.0).iter().map(|c| pose * c));
+            }
+        }
     }
     out
 }
@@ -160,6 +216,14 @@ fn parry_shape(shape: &Primitive) -> (Box<dyn Shape>, Isometry3<f64>) {
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
             ),
         ),
+        Primitive::Prism { .. } => {
+            let pts: Vec<parry3d::math::Point<f32>> = hull_points(shape, &Pose::identity()).iter().map(|p| p.cast::<f32>()).collect();
+            match ConvexPolyhedron::from_convex_hull(&pts) {
+                Some(hull) => (Box::new(hull), Isometry3::identity()),
+                // a prism's corners always span a hull; its bounding cylinder otherwise
+                None => parry_shape(&Primitive::Cylinder { radius: half_extents(shape).x, height: half_extents(shape).z * 2.0 }),
+            }
+        }
     }
 }
 
@@ -172,6 +236,12 @@ pub(crate) fn signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose
     if let Some(d) = exact_signed_distance(a, wa, b, wb) {
         return Some(d);
     }
+    parry_signed_distance(a, wa, b, wb)
+}
+
+/// [`signed_distance`] by parry's contact query alone (f32, GJK/EPA), run in the first
+/// shape's frame; `None` when parry cannot answer.
+pub(crate) fn parry_signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> Option<f64> {
     let (sa, oa) = parry_shape(a);
     let (sb, ob) = parry_shape(b);
     let rel = (wa * oa).inv_mul(&(wb * ob)).cast::<f32>();
@@ -216,7 +286,94 @@ fn exact_signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> 
         (Primitive::Cylinder { radius, height }, Primitive::Block { size }) => {
             cyl_box(&(size / 2.0), *radius, *height, &rel.inverse())
         }
+        (Primitive::Prism { sides, radius: rp, height: hp }, Primitive::Cylinder { radius, height }) => cyl_prism(*sides, *rp, *hp, *radius, *height, &rel),
+        (Primitive::Cylinder { radius, height }, Primitive::Prism { sides, radius: rp, height: hp }) => {
+            cyl_prism(*sides, *rp, *hp, *radius, *height, &rel.inverse())
+        }
+        _ => Some(sat_polytopes(a, b, &rel)),
     }
+}
+
+/// A block's or a prism's corners, face normals and edge directions in its own frame
+/// (`None` for a cylinder).
+fn polytope(shape: &Primitive) -> Option<(Vec<Point3<f64>>, Vec<Vector3<f64>>, Vec<Vector3<f64>>)> {
+    match shape {
+        Primitive::Cylinder { .. } => None,
+        Primitive::Block { .. } => {
+            let axes = vec![Vector3::x(), Vector3::y(), Vector3::z()];
+            Some((hull_points(shape, &Pose::identity()), axes.clone(), axes))
+        }
+        Primitive::Prism { sides, radius, .. } => {
+            let (mut normals, _) = prism_sides(*sides, *radius);
+            // a side's edge runs across its normal; the vertical edges along Z
+            let mut edges: Vec<Vector3<f64>> = normals.iter().map(|n| Vector3::new(-n.y, n.x, 0.0)).collect();
+            edges.push(Vector3::z());
+            normals.push(Vector3::z());
+            Some((hull_points(shape, &Pose::identity()), normals, edges))
+        }
+    }
+}
+
+/// Separating-axis signed distance of two convex polytopes (blocks or prisms), `rel` = pose
+/// of b in a's frame: the least overlap of their projections over the face normals of both
+/// and the cross products of their edges (exact penetration depth; a lower bound of the gap).
+fn sat_polytopes(a: &Primitive, b: &Primitive, rel: &Pose) -> f64 {
+    let (Some((va, na, ea)), Some((vb, nb, eb))) = (polytope(a), polytope(b)) else { return f64::NEG_INFINITY };
+    let vb: Vec<Point3<f64>> = vb.iter().map(|p| rel * p).collect();
+    let nb: Vec<Vector3<f64>> = nb.iter().map(|n| rel.rotation * n).collect();
+    let eb: Vec<Vector3<f64>> = eb.iter().map(|e| rel.rotation * e).collect();
+    let mut axes: Vec<Vector3<f64>> = na.into_iter().chain(nb).collect();
+    for u in &ea {
+        for v in &eb {
+            let c = u.cross(v);
+            let n = c.norm();
+            if n > 1e-9 {
+                axes.push(c / n);
+            }
+        }
+    }
+    let span = |vs: &[Point3<f64>], l: &Vector3<f64>| {
+        vs.iter().map(|p| p.coords.dot(l)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    };
+    let overlaps: Vec<f64> = axes
+        .iter()
+        .map(|l| {
+            let ((a0, a1), (b0, b1)) = (span(&va, l), span(&vb, l));
+            (a1 - b0).min(b1 - a0)
+        })
+        .collect();
+    from_overlaps(&overlaps)
+}
+
+/// Exact signed distance of a prism (at the origin) and a cylinder at `rel` whose axis is
+/// parallel to the prism's; `None` otherwise. Radially: the cylinder's radius less the signed
+/// distance of its axis from the polygon.
+fn cyl_prism(sides: u32, rp: f64, hp: f64, r: f64, height: f64, rel: &Pose) -> Option<f64> {
+    let z = rel.rotation * Vector3::z();
+    if z.z.abs() < PARALLEL {
+        return None;
+    }
+    let c = rel.translation.vector;
+    let axial = hp / 2.0 + height / 2.0 - c.z.abs();
+    let (normals, a) = prism_sides(sides, rp);
+    let inside = normals.iter().map(|n| n.dot(&c) - a).fold(f64::NEG_INFINITY, f64::max);
+    let sd = if inside <= 0.0 {
+        inside
+    } else {
+        // outside: the distance to the nearest side segment
+        let corners = prism_corners(sides, rp, 0.0);
+        let p = nalgebra::Vector2::new(c.x, c.y);
+        corners
+            .iter()
+            .zip(corners.iter().cycle().skip(1))
+            .map(|(u, v)| {
+                let (u, v) = (nalgebra::Vector2::new(u.x, u.y), nalgebra::Vector2::new(v.x, v.y));
+                let t = ((p - u).dot(&(v - u)) / (v - u).norm_squared()).clamp(0.0, 1.0);
+                (p - (u + (v - u) * t)).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    Some(from_overlaps(&[axial, r - sd]))
 }
 
 /// Separating-axis signed distance of two boxes (half extents), `rel` = pose of b in a's frame.
@@ -264,7 +421,8 @@ fn cyl_box(h: &Vector3<f64>, r: f64, height: f64, rel: &Pose) -> Option<f64> {
 
 /// Sample points on the surface of a primitive grown by `grow` (shrunk when negative), in
 /// the outer frame: for a cylinder a 73 x 65 grid on its side and 6 rings of 36 points on
-/// each cap; for a block a 25 x 25 grid on each face.
+/// each cap; for a block a 25 x 25 grid on each face; for a prism a 25 x 25 grid on each side
+/// and, on each cap, 6 shrunk copies of its outline with 12 points a side.
 pub(crate) fn surface_points(shape: &Primitive, pose: &Pose, grow: f64) -> Vec<Point3<f64>> {
     let mut out = Vec::new();
     match shape {
@@ -299,6 +457,32 @@ pub(crate) fn surface_points(shape: &Primitive, pose: &Pose, grow: f64) -> Vec<P
                             p[ua] = -h[ua] + 2.0 * h[ua] * u as f64 / n as f64;
                             p[va] = -h[va] + 2.0 * h[va] * v as f64 / n as f64;
                             out.push(pose * Point3::from(p));
+                        }
+                    }
+                }
+            }
+        }
+        Primitive::Prism { sides, radius, height } => {
+            // grown by `grow` on every face: the sides move out by it, the corners by grow / cos(pi / n)
+            let (_, a) = prism_sides(*sides, *radius);
+            let r = radius * (a + grow) / a;
+            let hz = height / 2.0 + grow;
+            let corners = prism_corners(*sides, r, 0.0);
+            let n = 24;
+            for (u, v) in corners.iter().zip(corners.iter().cycle().skip(1)) {
+                for i in 0..=n {
+                    let along = u + (v - u) * (i as f64 / n as f64);
+                    for k in 0..=n {
+                        let z = -hz + 2.0 * hz * k as f64 / n as f64;
+                        out.push(pose * Point3::new(along.x, along.y, z));
+                    }
+                }
+                for z in [-hz, hz] {
+                    for ring in 0..6 {
+                        let f = ring as f64 / 5.0;
+                        for i in 0..12 {
+                            let p = u + (v - u) * (i as f64 / 12.0);
+                            out.push(pose * Point3::new(p.x * f, p.y * f, z));
                         }
                     }
                 }

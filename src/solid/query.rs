@@ -89,18 +89,84 @@ pub fn coaxial_axis_axis(a: &Pose, b: &Pose, tol: &Tolerances) -> bool {
     off(&oa, &ob, &za).max(off(&ob, &oa, &zb)) <= tol.align_offset
 }
 
-/// The clearance of a shaft in a hole, turned about the axis as best it can be: a round hole
-/// against what the shaft sweeps as it turns (hole radius - the shaft's circumscribed
-/// radius), a prismatic hole against a round shaft by its inscribed radius, and a prismatic
-/// shaft in a prismatic hole aligned side to side (the smaller gap between matching sides,
-/// in the better of the two quarter turns). Negative: the shaft does not go in.
+/// The clearance of a shaft in a hole, turned about the axis as best it can be
+/// ([`lineup_profile_profile`]): a round hole against what the shaft sweeps as it turns (hole
+/// radius - the shaft's circumscribed radius), a polygonal hole against a round shaft by its
+/// inscribed radius, and a polygonal shaft in a polygonal hole lined up (the smallest gap
+/// between the hole's sides and the shaft, at the best turn). Negative: the shaft does not go in.
 pub fn clearance_shaft_hole(shaft: &Shaft, hole: &Hole) -> f64 {
-    match (shaft.profile, hole.profile) {
-        (Profile::Rect { half_x: sx, half_y: sy }, Profile::Rect { half_x: hx, half_y: hy }) => {
-            (hx - sx).min(hy - sy).max((hx - sy).min(hy - sx))
-        }
-        (s, h) => h.inscribed() - s.circumscribed(),
+    lineup_profile_profile(&shaft.profile, &hole.profile).1
+}
+
+/// The clearance of shaft profile `s`, centred in hole profile `h` and turned by `theta`
+/// (radians, about the axis, the shaft's frame against the hole's): the least, over the
+/// hole's sides, of the side's offset less how far the shaft reaches toward it; against a
+/// round hole, its radius less the shaft's circumscribed one (any turn).
+pub fn clearance_profile_profile(s: &Profile, h: &Profile, theta: f64) -> f64 {
+    if let Profile::Round { radius } = *h {
+        return radius - s.circumscribed();
     }
+    let (sin, cos) = theta.sin_cos();
+    h.sides()
+        .iter()
+        .map(|(n, a)| {
+            // the side's normal in the shaft's frame
+            let d = nalgebra::Vector2::new(cos * n.x + sin * n.y, -sin * n.x + cos * n.y);
+            a - s.reach(&d)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The turn about the axis (radians, the shaft's frame against the hole's, in
+/// `[-P/2, P/2)` for the shaft's symmetry P) at which shaft profile `s` has the most
+/// clearance in hole profile `h`, and that clearance ([`clearance_profile_profile`]). The
+/// turn is 0 when either is round (every turn is as good). Found among the turns that line a
+/// side or a corner of the shaft up with one of the hole's (exact), and a search over one
+/// period of the shaft's symmetry (360 samples, then golden-section refinement of the best);
+/// the first of these that is best to 1e-9 mm wins. Both profiles are mirror-symmetric about
+/// their X axis, so a shaft pointing into the hole (its frame's Z reversed) has the same
+/// clearance as one pointing out.
+pub fn lineup_profile_profile(s: &Profile, h: &Profile) -> (f64, f64) {
+    let (Some(period), Some(_)) = (s.symmetry(), h.symmetry()) else {
+        return (0.0, clearance_profile_profile(s, h, 0.0));
+    };
+    let reduce = |t: f64| (t + period / 2.0).rem_euclid(period) - period / 2.0;
+    let angle = |v: &nalgebra::Vector2<f64>| v.y.atan2(v.x);
+    let mut turns: Vec<f64> = Vec::new();
+    let side_pairs = s.sides().into_iter().flat_map(|x| h.sides().into_iter().map(move |y| (angle(&y.0), angle(&x.0))));
+    let corner_pairs = s.corners().into_iter().flat_map(|x| h.corners().into_iter().map(move |y| (angle(&y), angle(&x))));
+    for (a, b) in side_pairs.chain(corner_pairs) {
+        let t = reduce(a - b);
+        if !turns.iter().any(|u| reduce(u - t).abs() < 1e-12) {
+            turns.push(t);
+        }
+    }
+    let f = |t: f64| clearance_profile_profile(s, h, t);
+    const SAMPLES: usize = 360;
+    let step = period / SAMPLES as f64;
+    let (mut at, mut best) = (0.0, f64::NEG_INFINITY);
+    for k in 0..SAMPLES {
+        let t = -period / 2.0 + step * k as f64;
+        let c = f(t);
+        if c > best {
+            (at, best) = (t, c);
+        }
+    }
+    // golden-section refinement within a step either side of the best sample
+    let (mut lo, mut hi) = (at - step, at + step);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..60 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if f(x1) < f(x2) {
+            lo = x1;
+        } else {
+            hi = x2;
+        }
+    }
+    turns.push(reduce((lo + hi) / 2.0));
+    let scored: Vec<(f64, f64)> = turns.iter().map(|&t| (t, f(t))).collect();
+    let top = scored.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max);
+    scored.into_iter().find(|x| x.1 >= top - 1e-9).unwrap_or((0.0, top))
 }
 
 /// Whether a shaft that goes in a hole can also turn in it about the axis: its circumscribed
@@ -436,43 +502,38 @@ pub fn enter_shaft_hole(shaft: &Shaft, ws: &Pose, hole: &Hole, wh: &Pose, slack:
 /// Whether the cross-section of a shaft (profile `s` in its frame `ws`) lies inside that of a
 /// hole (profile `h` in its frame `wh`) within `slack`, the axes taken as parallel: a round
 /// shaft in a round hole by radii alone; otherwise where the shaft stands in the hole's frame,
-/// turned as it is (its corners, or its centre and radius against a rectangle's sides).
+/// turned as it is (its corners against a round hole's radius; against a polygonal hole's
+/// sides, how far the shaft reaches toward each).
 pub(super) fn section_inside(s: &Profile, ws: &Pose, h: &Profile, wh: &Pose, slack: f64) -> bool {
-    let inside = |x: f64, y: f64, r: f64| match *h {
-        Profile::Round { radius } => x.hypot(y) + r <= radius + slack,
-        Profile::Rect { half_x, half_y } => x.abs() + r <= half_x + slack && y.abs() + r <= half_y + slack,
-    };
+    use nalgebra::Vector2;
     let rel = wh.inv_mul(ws);
+    let centre = Vector2::new(rel.translation.vector.x, rel.translation.vector.y);
+    // the shaft's corners in the hole's frame
+    let corners: Vec<Vector2<f64>> = s
+        .corners()
+        .iter()
+        .map(|c| {
+            let x = rel * Point3::new(c.x, c.y, 0.0);
+            Vector2::new(x.x, x.y)
+        })
+        .collect();
     match (*s, *h) {
         (Profile::Round { radius: rs }, Profile::Round { radius: rh }) => rs <= rh + slack,
-        (Profile::Round { radius }, _) => {
-            let c = rel.translation.vector;
-            inside(c.x, c.y, radius)
-        }
-        (Profile::Rect { half_x, half_y }, _) => [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)].iter().all(|(a, b)| {
-            let c = rel * Point3::new(a * half_x, b * half_y, 0.0);
-            inside(c.x, c.y, 0.0)
-        }),
+        (Profile::Round { radius }, _) => h.sides().iter().all(|(n, a)| n.dot(&centre) + radius <= a + slack),
+        (_, Profile::Round { radius }) => corners.iter().all(|c| c.norm() <= radius + slack),
+        _ => h.sides().iter().all(|(n, a)| corners.iter().all(|c| n.dot(c) <= a + slack)),
     }
 }
 
-/// The cross-section of a primitive across its own Z axis and its length along it.
-fn section(shape: &Primitive) -> (Profile, f64) {
-    match *shape {
-        Primitive::Cylinder { radius, height } => (Profile::Round { radius }, height),
-        Primitive::Block { size } => (Profile::Rect { half_x: size.x / 2.0, half_y: size.y / 2.0 }, size.z),
-    }
-}
-
-/// Whether a `shaft` primitive (cylinder or block, at `ws`) overlaps primitive `base` (at
-/// `wb`) minus the hole `hole` (cylinder or block, at `wh`) by more than `tol`, exactly, when
+/// Whether a `shaft` primitive (cylinder, block or prism, at `ws`) overlaps primitive `base` (at
+/// `wb`) minus the hole `hole` (cylinder, block or prism, at `wh`) by more than `tol`, exactly, when
 /// the shaft runs parallel to the hole's axis with its cross-section inside the hole's: the
 /// parts of the shaft beyond the hole's two ends are measured against the base (each
 /// overlaps by at most its own length, since it can be pulled back into the hole). `None`
 /// when that does not apply (a prismatic shaft turned against a prismatic hole's sides is
 /// left to sampling).
 pub(super) fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb: &Pose, hole: &Prim, wh: &Pose, tol: f64) -> Option<bool> {
-    let ((ps, hs), (ph, hh)) = (section(&shaft.shape), section(&hole.shape));
+    let ((ps, hs), (ph, hh)) = (Profile::of(&shaft.shape), Profile::of(&hole.shape));
     let zh = wh.rotation * Vector3::z();
     let zs = ws.rotation * Vector3::z();
     if zs.dot(&zh).abs() < 1.0 - 1e-12 {
@@ -497,6 +558,7 @@ pub(super) fn interpenetrate_shaft_hole(shaft: &Prim, ws: &Pose, base: &Prim, wb
         let piece = match shaft.shape {
             Primitive::Cylinder { radius, .. } => Primitive::Cylinder { radius, height: hi - lo },
             Primitive::Block { size } => Primitive::Block { size: Vector3::new(size.x, size.y, hi - lo) },
+            Primitive::Prism { sides, radius, .. } => Primitive::Prism { sides, radius, height: hi - lo },
         };
         let at = Pose::from_parts(Translation3::from(centre), ws.rotation);
         // The part ends at the hole: pulled back into it by its length it is free, so its

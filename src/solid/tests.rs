@@ -517,8 +517,9 @@ fn fits_and_turns_follow_from_inscribed_and_circumscribed_sizes() {
         (rect(8.0, 8.0), rect(9.0, 9.0), 1.0, Fit::Loose, false),
         (rect(8.0, 8.0), rect(12.0, 12.0), 4.0, Fit::Loose, true),
         (rect(4.0, 10.0), rect(10.2, 4.2), 0.2, Fit::Snug, false),
-        (rect(4.0, 10.0), rect(10.2, 10.2), 0.2, Fit::Snug, false),
-        (rect(4.0, 10.0), rect(9.0, 9.0), -1.0, Fit::TooBig, false),
+        // turned 45 degrees its corners (4, 10) reach 14 / sqrt 2 toward each side: more room than lined up (0.2)
+        (rect(4.0, 10.0), rect(10.2, 10.2), 10.2 - 7.0 * s2, Fit::Snug, false),
+        (rect(4.0, 10.0), rect(9.0, 9.0), 9.0 - 7.0 * s2, Fit::TooBig, false),
         (round(6.0), rect(6.3, 9.0), 0.3, Fit::Snug, true),
     ];
     let tol = tolerances();
@@ -531,7 +532,7 @@ fn fits_and_turns_follow_from_inscribed_and_circumscribed_sizes() {
 }
 
 /// The exact decision for a shaft standing in a hole (its parts beyond the hole's ends against
-/// the base) agrees with sampling, for square and round shafts in square and round holes, at
+/// the base) agrees with sampling, for square, hexagonal and round shafts in square, hexagonal and round holes, at
 /// random places along the axis and turns about it that keep the cross-section inside.
 #[test]
 fn prismatic_shaft_in_hole_exact_agrees_with_sampling() {
@@ -540,8 +541,13 @@ fn prismatic_shaft_in_hole_exact_agrees_with_sampling() {
     let holes = [
         Prim { shape: Primitive::Block { size: Vector3::new(20.4, 20.4, 24.0) }, pose: pos(0.0, 0.0, 12.0), name: None },
         Prim { shape: Primitive::Cylinder { radius: 15.0, height: 24.0 }, pose: pos(0.0, 0.0, 12.0), name: None },
+        Prim { shape: Primitive::Prism { sides: 6, radius: 9.5, height: 24.0 }, pose: pos(0.0, 0.0, 12.0), name: None },
     ];
-    let shafts = [Primitive::Block { size: Vector3::new(20.0, 20.0, 30.0) }, Primitive::Cylinder { radius: 9.9, height: 30.0 }];
+    let shafts = [
+        Primitive::Block { size: Vector3::new(20.0, 20.0, 30.0) },
+        Primitive::Cylinder { radius: 9.9, height: 30.0 },
+        Primitive::Prism { sides: 6, radius: 9.2, height: 30.0 },
+    ];
     let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut next = || {
         seed ^= seed << 13;
@@ -560,7 +566,8 @@ fn prismatic_shaft_in_hole_exact_agrees_with_sampling() {
                 if bottom.abs() < 0.5 {
                     bottom = bottom.signum() * (bottom.abs() + 0.5);
                 }
-                let turn = if matches!(shape, Primitive::Block { .. }) && matches!(hole.shape, Primitive::Block { .. }) { 0.4 * next() - 0.2 } else { 90.0 * next() };
+                let polygon = |p: &Primitive| !matches!(p, Primitive::Cylinder { .. });
+                let turn = if polygon(shape) && polygon(&hole.shape) { 0.4 * next() - 0.2 } else { 90.0 * next() };
                 let ws = rot_pose(0.1 * next(), 0.1 * next(), bottom + 15.0, Vector3::z(), turn);
                 let shaft = Prim { shape: shape.clone(), pose: Pose::identity(), name: None };
                 let Some(exact) = super::query::interpenetrate_shaft_hole(&shaft, &ws, &base, &base.pose, hole, &hole.pose, tol) else { continue };
@@ -571,5 +578,177 @@ fn prismatic_shaft_in_hole_exact_agrees_with_sampling() {
             }
         }
     }
-    assert!(exact_cases >= 120, "{exact_cases} cases decided exactly");
+    assert!(exact_cases >= 240, "{exact_cases} cases decided exactly");
+}
+
+// ---- regular polygons: prisms, their profiles, fits, turns and lineups --------------------
+
+fn prism(n: u32, r: f64, h: f64) -> Solid {
+    Solid::Primitive { prim: Primitive::Prism { sides: n, radius: r, height: h }, name: None }
+}
+
+/// A regular polygon's sizes: its corners on the circle of its radius, its sides at the
+/// inscribed radius R cos(pi / n), its symmetry 360 / n degrees and its name.
+#[test]
+fn regular_profiles_have_their_sizes_symmetry_and_names() {
+    let cases = [(3, 10.0, 5.0, 120.0, "triangle"), (4, 10.0, 10.0 / 2f64.sqrt(), 90.0, "square"), (6, 10.0, 5.0 * 3f64.sqrt(), 60.0, "hexagon"), (13, 1.0, (std::f64::consts::PI / 13.0).cos(), 360.0 / 13.0, "polygon")];
+    for (n, r, inscribed, sym, name) in cases {
+        let p = Profile::Regular { sides: n, radius: r };
+        assert!((p.inscribed() - inscribed).abs() < 1e-12, "{p:?}: {}", p.inscribed());
+        assert_eq!(p.circumscribed(), r);
+        assert!((p.symmetry().unwrap().to_degrees() - sym).abs() < 1e-9, "{p:?}");
+        assert_eq!(p.symbol(), name);
+        assert_eq!(p.corners().len(), n as usize);
+        assert!(p.corners().iter().all(|c| (c.norm() - r).abs() < 1e-12));
+        assert!(p.sides().iter().all(|(_, a)| (a - inscribed).abs() < 1e-12));
+    }
+    assert_eq!(Profile::Rect { half_x: 3.0, half_y: 3.0 }.symbol(), "square");
+    assert_eq!(Profile::Rect { half_x: 3.0, half_y: 4.0 }.symbol(), "rectangle");
+}
+
+/// Fits and turns by the shapes' sizes: a hexagonal shaft in a hexagonal socket fits by the
+/// gap between their sides, lined up, and cannot turn (its corners reach past the socket's
+/// sides); in a round bore wider than its corners it turns; one that clears the bore only by
+/// its inscribed radius (its sides, not its corners) does not go in. A triangle in a hexagon
+/// is lined up corner to corner.
+#[test]
+fn polygonal_fits_and_turns_follow_from_the_shapes() {
+    let reg = |n: u32, r: f64| Profile::Regular { sides: n, radius: r };
+    let round = |r: f64| Profile::Round { radius: r };
+    let shaft = |p: Profile| Shaft { name: "s".into(), axis: Pose::identity(), radius: p.circumscribed(), profile: p, length: 40.0, two_ended: false };
+    let hole = |p: Profile| Hole { name: "h".into(), kind: HoleKind::Socket, axis: Pose::identity(), radius: p.inscribed(), profile: p, depth: 20.0 };
+    let c6 = (std::f64::consts::PI / 6.0).cos();
+    let cases = [
+        // hexagon in a hexagon 0.2 mm wider across its sides
+        (reg(6, 9.0), reg(6, 9.0 + 0.2 / c6), 0.2, Fit::Snug, false),
+        (reg(6, 9.0), reg(6, 9.0 + 1.0 / c6), 1.0, Fit::Loose, false),
+        // wider still, its sides (9.79) clear the shaft's corners (9): it turns
+        (reg(6, 9.0), reg(6, 9.0 + 2.0 / c6), 2.0, Fit::Loose, true),
+        (reg(6, 9.0), round(10.5), 1.5, Fit::Loose, true),
+        (reg(6, 9.0), round(9.3), 0.3, Fit::Snug, true),
+        // clears the bore by its sides (7.79 mm) but not by its corners (9 mm)
+        (reg(6, 9.0), round(8.5), -0.5, Fit::TooBig, false),
+        (round(7.5), reg(6, 9.0), 9.0 * c6 - 7.5, Fit::Snug, true),
+        // a triangle's corners go into a hexagon's corners: 10 - 9 = 1 along the corner line,
+        // which puts each corner's side 0.866 from the hexagon's sides
+        (reg(3, 9.0), reg(6, 10.0), 10.0 * c6 - 9.0 * c6, Fit::Uncertain, false),
+        (reg(4, 8.0 * 2f64.sqrt()), Profile::Rect { half_x: 8.2, half_y: 8.2 }, 0.2, Fit::Snug, false),
+    ];
+    let tol = tolerances();
+    for (sp, hp, clearance, fit, turns) in cases {
+        let (s, h) = (shaft(sp), hole(hp));
+        assert!((clearance_shaft_hole(&s, &h) - clearance).abs() < 1e-9, "{sp:?} in {hp:?}: {}", clearance_shaft_hole(&s, &h));
+        assert_eq!(fit_shaft_hole(&s, &h, &tol), fit, "{sp:?} in {hp:?}");
+        assert_eq!(turn_shaft_hole(&s, &h), turns, "{sp:?} in {hp:?}");
+    }
+    // the hexagons line up at a multiple of 60 degrees, the triangle at 30 (mod 120) in the hexagon
+    let (t, _) = lineup_profile_profile(&reg(6, 9.0), &reg(6, 9.3));
+    assert!((t.to_degrees() / 60.0 - (t.to_degrees() / 60.0).round()).abs() < 1e-9, "{}", t.to_degrees());
+    let (t, _) = lineup_profile_profile(&reg(3, 9.0), &reg(6, 10.0));
+    assert!(((t.to_degrees() - 30.0) / 60.0 - ((t.to_degrees() - 30.0) / 60.0).round()).abs() < 1e-9, "{}", t.to_degrees());
+}
+
+/// A hexagonal socket cut by a prism and a hexagonal shaft built from one, under a head: the
+/// features carry their profiles (the hole's radius the inscribed one, the shaft's the
+/// circumscribed one), and the prism's faces are named `top`, `bottom`, `side1`.. `side6`
+/// with outward frames.
+#[test]
+fn prisms_make_hexagonal_sockets_shafts_and_faces() {
+    let base = minus(block(60.0, 60.0, 30.0), vec![at(named("socket", prism(6, 9.5, 20.0)), 0.0, 0.0, 10.0)]);
+    let peg = Solid::Union(vec![at(named("shaft", prism(6, 9.0, 38.0)), 0.0, 0.0, 19.0), at(named("head", cyl(15.0, 8.0)), 0.0, 0.0, 42.0)]);
+    let nut = prism(6, 12.0, 10.0);
+    let w = world_of(vec![("B", base, pos(0.0, 0.0, 15.0)), ("P", peg, pos(100.0, 0.0, 0.0)), ("N", nut, pos(-100.0, 0.0, 5.0))]);
+    let m = Model::build(&w).unwrap();
+    let socket = m.piece(PieceId(0)).unwrap().hole("socket").unwrap();
+    assert_eq!((socket.kind, socket.profile.symbol()), (HoleKind::Socket, "hexagon"));
+    assert!((socket.radius - 9.5 * (std::f64::consts::PI / 6.0).cos()).abs() < 1e-12 && (socket.depth - 15.0).abs() < 1e-9, "{socket:?}");
+    let shaft = m.piece(PieceId(1)).unwrap().shaft("shaft").unwrap();
+    assert_eq!((shaft.radius, shaft.profile.symbol(), shaft.length), (9.0, "hexagon", 38.0));
+    assert!((shaft.axis.translation.vector - Vector3::zeros()).norm() < 1e-9 && (shaft.axis.rotation * Vector3::z()).z < -0.999, "tip at the bottom: {:?}", shaft.axis);
+    // a lone squat prism is no shaft; its faces point outward from its centre
+    let n = m.piece(PieceId(2)).unwrap();
+    assert!(n.shafts().is_empty());
+    let names: Vec<&str> = n.surfaces().iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["top", "bottom", "side1", "side2", "side3", "side4", "side5", "side6"]);
+    for s in n.surfaces() {
+        let out = s.frame.rotation * Vector3::z();
+        let c = s.frame.translation.vector;
+        assert!((out - c.normalize()).norm() < 1e-9, "{}: normal {out:?} at {c:?}", s.name);
+        // just outside the face is outside the prism, just inside inside
+        let prim = Primitive::Prism { sides: 6, radius: 12.0, height: 10.0 };
+        assert!(super::prim::depth_local(&prim, &Point3::from(c + out * 0.01)) < 0.0 && super::prim::depth_local(&prim, &Point3::from(c - out * 0.01)) > 0.0, "{}", s.name);
+    }
+}
+
+/// The exact separating-axis distance of prisms and blocks, and of a prism and a cylinder
+/// parallel to it, agree with parry's (f32) contact query, at random poses.
+#[test]
+fn prism_distances_agree_with_parry() {
+    use super::prim::{parry_signed_distance, signed_distance};
+    let shapes = [
+        Primitive::Prism { sides: 6, radius: 10.0, height: 20.0 },
+        Primitive::Prism { sides: 3, radius: 8.0, height: 30.0 },
+        Primitive::Block { size: Vector3::new(12.0, 18.0, 9.0) },
+        Primitive::Cylinder { radius: 6.0, height: 14.0 },
+    ];
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut compared = 0;
+    for a in &shapes[..2] {
+        for b in &shapes {
+            for _ in 0..60 {
+                let parallel = matches!(b, Primitive::Cylinder { .. });
+                let axis = if parallel { Vector3::z() } else { Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5) };
+                let wb = rot_pose(30.0 * next() - 15.0, 30.0 * next() - 15.0, 30.0 * next() - 15.0, axis, 360.0 * next());
+                let exact = signed_distance(a, &Pose::identity(), b, &wb).unwrap();
+                let Some(p) = parry_signed_distance(a, &Pose::identity(), b, &wb) else { continue };
+                // both agree on overlap; the depth of an overlap to parry's f32 precision
+                if exact < -0.01 || p < -0.01 {
+                    assert!((exact - p).abs() < 2e-3, "{a:?} and {b:?} at {wb:?}: exact {exact}, parry {p}");
+                } else {
+                    assert!(exact > -0.02 && p > -0.02, "{a:?} and {b:?} at {wb:?}: exact {exact}, parry {p}");
+                }
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 400, "{compared}");
+}
+
+proptest::proptest! {
+    /// Any regular polygon's inscribed radius is at most its circumscribed one; the clearance
+    /// of one in another repeats with either's symmetry; the lineup is at least as good as
+    /// every other turn; and at the lineup the shaft's section lies inside the hole's exactly
+    /// when the clearance is not negative.
+    #[test]
+    fn regular_polygon_fits_repeat_with_their_symmetry(
+        ns in 3u32..=12, nh in 3u32..=12, rs in 1.0f64..50.0, grow in -0.3f64..0.6, theta in -3.2f64..3.2,
+    ) {
+        let s = Profile::Regular { sides: ns, radius: rs };
+        let h = Profile::Regular { sides: nh, radius: rs * (1.0 + grow) };
+        proptest::prop_assert!(s.inscribed() <= s.circumscribed());
+        let c = clearance_profile_profile(&s, &h, theta);
+        for sym in [s.symmetry().unwrap(), h.symmetry().unwrap()] {
+            let d = clearance_profile_profile(&s, &h, theta + sym);
+            proptest::prop_assert!((c - d).abs() < 1e-9, "{c} vs {d} after {sym}");
+        }
+        let (t, best) = lineup_profile_profile(&s, &h);
+        proptest::prop_assert!(best >= c - 1e-9, "lineup {best} at {t} worse than {c} at {theta}");
+        proptest::prop_assert!((clearance_profile_profile(&s, &h, t) - best).abs() < 1e-12);
+        let ws = Pose::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), t));
+        let inside = super::query::section_inside(&s, &ws, &h, &Pose::identity(), 1e-9);
+        proptest::prop_assert_eq!(inside, best >= -1e-9, "clearance {} at {}", best, t);
+        // the same shape a little wider lines up side to side: the gap between the sides
+        if ns == nh {
+            proptest::prop_assert!((best - (h.inscribed() - s.inscribed())).abs() < 1e-9, "{best}");
+        }
+        // a round hole takes it by its corners at any turn
+        let round = Profile::Round { radius: rs * (1.0 + grow) };
+        proptest::prop_assert!((clearance_profile_profile(&s, &round, theta) - rs * grow).abs() < 1e-9);
+    }
 }

@@ -114,7 +114,7 @@ fn bounds(s: &Solid, at: &crate::world::Pose, lo: &mut Vector3<f64>, hi: &mut Ve
         Solid::Primitive { prim, .. } => {
             let h = match prim {
                 Primitive::Block { size } => size / 2.0,
-                Primitive::Cylinder { radius, height } => Vector3::new(*radius, *radius, height / 2.0),
+                Primitive::Cylinder { radius, height } | Primitive::Prism { radius, height, .. } => Vector3::new(*radius, *radius, height / 2.0),
             };
             for corner in 0..8 {
                 let c = Vector3::new(

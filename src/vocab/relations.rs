@@ -158,13 +158,13 @@ pub const RELATIONS: &[Relation] = &[
         name: SHAFT,
         args: &[Piece, Feature],
         kind: Static,
-        doc: "shaft(p, s): p has a cylinder s, or a block s standing out of the piece along its own Z (at least as long as it is wide), that can serve as a shaft",
+        doc: "shaft(p, s): p has a cylinder s, or a block or prism s standing out of the piece along its own Z (at least as long as it is wide), that can serve as a shaft",
     },
     Relation {
         name: SHAFT_FIT,
         args: &[Piece, Feature, Piece, Feature, Word],
         kind: Static,
-        doc: "shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q), by the clearance turned as best it can be (a round hole against the shaft's circumscribed radius, a prismatic hole against a round shaft's radius, prismatic in prismatic side to side when aligned)",
+        doc: "shaft_fit(p, s, q, h, snug|loose|uncertain|too_big): how shaft s of p fits hole h of q (p != q), by the clearance turned as best it can be (a round hole against the shaft's circumscribed radius, a polygonal hole against a round shaft's radius, polygonal in polygonal lined up at the best turn about the axis)",
     },
     Relation { name: SHAFT_LENGTH, args: &[Piece, Feature, Number], kind: Static, doc: "shaft_length(p, s, l): shaft s of p is l mm long" },
     Relation {
@@ -184,13 +184,13 @@ pub const RELATIONS: &[Relation] = &[
         name: HOLE_SHAPE,
         args: &[Piece, Feature, Word],
         kind: Static,
-        doc: "hole_shape(q, h, round|square|rectangle): the cross-section of hole h of q across its axis",
+        doc: "hole_shape(q, h, round|square|rectangle|triangle|pentagon|hexagon|...|polygon): the cross-section of hole h of q across its axis (a regular polygon by its name up to twelve sides)",
     },
     Relation {
         name: SHAFT_SHAPE,
         args: &[Piece, Feature, Word],
         kind: Static,
-        doc: "shaft_shape(p, s, round|square|rectangle): the cross-section of shaft s of p across its axis",
+        doc: "shaft_shape(p, s, round|square|rectangle|triangle|pentagon|hexagon|...|polygon): the cross-section of shaft s of p across its axis (a regular polygon by its name up to twelve sides)",
     },
     Relation {
         name: SHAFT_STOP,
@@ -223,6 +223,16 @@ pub const RELATIONS: &[Relation] = &[
 /// The relation named `name`, if it is in the table.
 pub fn relation(name: &str) -> Option<&'static Relation> {
     RELATIONS.iter().find(|r| r.name == name)
+}
+
+/// The measures the solid model decides a static relation by, each `m(piece, feature, number)`:
+/// a refusal that names a failing condition on the relation shows them, with their numbers (a
+/// fit by the shaft's circumscribed radius and the hole's inscribed one).
+pub const DECIDED_BY: &[(&str, &[&str])] = &[(SHAFT_FIT, &[SHAFT_RADIUS, HOLE_RADIUS])];
+
+/// The measures [`DECIDED_BY`] gives for relation `name` (none for most).
+pub fn decided_by(name: &str) -> &'static [&'static str] {
+    DECIDED_BY.iter().find(|(r, _)| *r == name).map_or(&[], |(_, m)| m)
 }
 
 /// Whether `name` is a static relation of the pieces.
