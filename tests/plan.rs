@@ -169,14 +169,15 @@ fn a_square_peg_in_a_square_socket_is_planned_with_the_round_peg_schema() {
 }
 
 /// Six sides: the round-peg schema plans a world of our own whose peg has a hexagonal shaft
-/// (started turned 83 degrees) and whose base a hexagonal socket (turned 17): the insertion
+/// (started turned 83 degrees) and whose base a hexagonal socket (turned 17), no longer than
+/// the exhaustive oracle's plan: the insertion
 /// turns the shaft by the smallest turn that lines it up with the socket, at a multiple of
 /// the hexagon's 60 degrees against it; the shaft is rigid in the socket and the wheel turns
 /// on it (its round bore clears the shaft's corners).
 #[test]
 fn a_hexagonal_peg_in_a_hexagonal_socket_is_planned_with_the_round_peg_schema() {
     let rel = "facts/worlds/hex-peg.robbie";
-    let p = check(rel, 9, 0);
+    let p = check(rel, 9, Some((Merge::Exact, 300)));
     assert!(p.bindings.contains(&("p1".to_string(), "Nut".to_string())), "{:?}", p.bindings);
     let (_, ep, lib) = setup(rel);
     let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
