@@ -650,6 +650,12 @@ fn read_command(s: &Src<'_>, t: &Term) -> Result<Command, LangError> {
                 if d.abs() > MAX_LENGTH {
                     return Err(s.err(args[1].span(), format!("expected a distance of at most {MAX_LENGTH} mm, found {}", show(d))));
                 }
+                if d < 0.0 {
+                    return Err(s.err(
+                        args[1].span(),
+                        format!("expected a distance of 0 or more mm, found {}; to move the other way, negate the axis (translate([0, 0, -1], 40) goes down)", show(d)),
+                    ));
+                }
                 Ok(Command::Translate { dir, distance: d })
             }
             "rotate" => {

@@ -121,6 +121,23 @@ fn a_washer_thinner_than_the_fingertips_reach_is_grasped_above_its_middle() {
     assert!(grasp.is_some_and(|z| z > washer.z && z < 5.1), "the washer (centre at {}) grasped at {grasp:?}", washer.z);
 }
 
+/// The bolt stands on a crown lower than the fingers are wide: held from the side for the
+/// half turn, the fingers would grip its shank (and stop on the sheave) or reach into the
+/// table; it is turned over onto the table, then picked by its crown from above and inserted.
+/// Regression: refused, "the insertion of Bolt's shank stopped at piece Sheave".
+#[test]
+fn a_bolt_standing_on_a_low_head_is_turned_over_before_the_insertion() {
+    let p = check("facts/worlds/bolt-on-its-head.robbie", 15, Some((Merge::Fluents, 3_000)));
+    let grasps: Vec<&robbie::Pose> = p.commands.windows(2).filter_map(|w| match (&w[0].command, &w[1].command) {
+        (robbie::Command::MoveTo(h), robbie::Command::Close) => Some(h),
+        _ => None,
+    }).collect();
+    // the last grasp, for the insertion, is from above (approach straight down) and in the crown (z 40-47 upright)
+    let last = grasps.last().expect("grasps");
+    assert!((last.rotation * nalgebra::Vector3::z()).z < -0.999, "not from above: {last:?}");
+    assert!(last.translation.z > 40.0 && last.translation.z < 47.0, "not in the crown: {last:?}");
+}
+
 #[test]
 fn a_peg_and_a_base_lying_on_their_sides() {
     check("facts/worlds/lying.robbie", 13, Some((Merge::Fluents, 300)));

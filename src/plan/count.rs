@@ -5,7 +5,9 @@
 //! turns one of the piece's features by more than a quarter turn, the pick is a side grasp,
 //! a lift (`Translate`) and a `Rotate` (a smaller turn rides on the transfer's `MoveTo`). The
 //! put is a `MoveTo` and an `Open`; an insertion's is a `MoveTo`, the guarded `Translate` and
-//! an `Open`. Turning up a feature that faces up already takes nothing. The count depends only on the moved piece and the turned feature
+//! an `Open`. An insertion whose peg must turn over but cannot be held past its shaft's root
+//! from the side (a peg standing on a low head) turns it over onto the table first (that
+//! transfer, then a pick from above). Turning up a feature that faces up already takes nothing. The count depends only on the moved piece and the turned feature
 //! ([`count_args`]), and on how they lie in the state.
 
 use nalgebra::Vector3;
@@ -97,10 +99,15 @@ pub fn command_count(emu: &Emulator, name: &str, args: &[&str]) -> Result<usize,
             Target::Vertical => Vector3::z() * if dir.z >= 0.0 { 1.0 } else { -1.0 },
             Target::Down => -Vector3::z(),
         };
-        let angle = dir.angle(&to);
-        if angle > std::f64::consts::FRAC_PI_2 + 1e-9 {
+        if super::grasp::needs_side_turn(&dir, &to) {
             // a side grasp, a lift clear of the table, and a Rotate about the approach
             pick += 2;
+            if matches!(s.target, Target::Down) {
+                if pm.shaft(feature).is_some_and(|sh| super::ops::insertion_turns_over(emu, p, sh, &to, super::PlanConfig::default().drop)) {
+                    // turned over onto the table (the put: MoveTo, Open), then picked from above
+                    pick += 2 + 2;
+                }
+            }
         }
     }
     Ok(pick + s.put)

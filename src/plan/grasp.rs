@@ -24,6 +24,12 @@ pub(crate) fn grasp_from_above(g: &Point3<f64>, yaw: f64) -> Pose {
     Pose::from_parts(Translation3::from(g.coords), r)
 }
 
+/// Whether turning direction `from` onto `to` takes more than a quarter turn: a side grasp, a
+/// lift and a `Rotate` about the approach (a smaller turn rides on a transfer's `MoveTo`).
+pub(crate) fn needs_side_turn(from: &Vector3<f64>, to: &Vector3<f64>) -> bool {
+    from.angle(to) > std::f64::consts::FRAC_PI_2 + 1e-9
+}
+
 impl Operators<'_> {
     /// Grasp piece `p` from above: `MoveTo(grasp pose), Close`, with an `Open` first when the
     /// gripper is closed and empty (nothing when it already holds `p`). The closing axes are

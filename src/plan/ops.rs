@@ -60,6 +60,35 @@ fn up_opening(hole: &Hole, pose: &Pose) -> Pose {
 
 /// The frame of a bore's far opening, given the world frame `f` of its first: `depth` down
 /// the axis, Z reversed (still out of the solid).
+/// The point on `peg`'s shaft axis `past` mm beyond the shaft's root (from its tip), where
+/// the piece still is: where a grasp keeps fingers reaching `past` from the hotspot off the
+/// holes when the shaft is home.
+fn past_root(emu: &Emulator, peg: PieceId, s: &Shaft, past: f64) -> Option<Point3<f64>> {
+    let ppose = emu.pose(peg)?;
+    let tip_frame = ppose * s.axis;
+    let tip_dir = tip_frame.rotation * Vector3::z();
+    let tip0 = Point3::from(tip_frame.translation.vector);
+    let far = extent_piece_dir(emu.model(), peg, ppose, &-tip_dir)? - tip0.coords.dot(&-tip_dir);
+    let d = s.length + past;
+    (d < far).then(|| tip0 - tip_dir * d)
+}
+
+/// Whether the insertion of `peg`'s shaft `s` along `down` (the tip's way into the holes)
+/// first turns the peg over onto the table: the tip must turn by more than a quarter turn,
+/// which a side grasp does ([`super::grasp::needs_side_turn`]), and no side grasp holds the
+/// peg past the shaft's root by half the fingers' width with the fingers clear of the table
+/// (a peg standing on a head lower than the fingers' width). Shared with the command count.
+pub(crate) fn insertion_turns_over(emu: &Emulator, peg: PieceId, s: &Shaft, down: &Vector3<f64>, drop: f64) -> bool {
+    let Some(ppose) = emu.pose(peg) else { return false };
+    let tip_dir = (ppose * s.axis).rotation * Vector3::z();
+    if !super::grasp::needs_side_turn(&tip_dir, down) {
+        return false;
+    }
+    let half = emu.gripper().finger.width / 2.0;
+    let clear = half + 2.0 * emu.model().tolerances().contact.max(0.0);
+    !past_root(emu, peg, s, half + drop / 2.0).is_some_and(|at| at.z >= clear)
+}
+
 fn other_opening(f: &Pose, hole: &Hole) -> Pose {
     f * Translation3::new(0.0, 0.0, -hole.depth) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
 }
@@ -319,19 +348,27 @@ impl Operators<'_> {
             return Err(PlanFailure::NotAligned { holes: labels() });
         }
         let ppose = *emu.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?;
-        let tip_frame = ppose * s.axis;
-        let tip_dir = tip_frame.rotation * Vector3::z();
+        let tip_dir = (ppose * s.axis).rotation * Vector3::z();
+        // A peg that must turn over and cannot be held past its shaft's root from the side is
+        // turned over onto the table first, then inserted as it then stands.
+        if emu.holding() != Some(peg) && insertion_turns_over(emu, peg, &s, &-u, self.config.drop) {
+            let (mut cmds, sim) = self.turn_onto_table(emu, peg, &tip_dir, &-u)?;
+            let now = (*sim.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))? * s.axis).rotation * Vector3::z();
+            if super::grasp::needs_side_turn(&now, &-u) {
+                return Err(PlanFailure::NotAchieved { fluent: format!("{pname}'s {shaft} pointing down") });
+            }
+            let (c, end) = self.insert_through_at(&sim, peg, shaft, holes)?;
+            cmds.extend(c);
+            return Ok((cmds, end));
+        }
         // Grasp points: the default one, then points on the shaft's axis just past its root by
         // the fingers' reach past the hotspot (from above) or half their width (from the
         // side), so that no finger reaches below the shaft's root when it is home.
         let g = &self.world.gripper;
-        let tip0 = Point3::from(tip_frame.translation.vector);
-        let far = extent_piece_dir(emu.model(), peg, &ppose, &-tip_dir).map(|e| e - tip0.coords.dot(&-tip_dir));
         let mut ats = vec![None];
         for e in [g.finger.length - g.tcp, g.finger.width / 2.0] {
-            let d = s.length + e + self.config.drop / 2.0;
-            if far.is_some_and(|f| d < f) {
-                ats.push(Some(tip0 - tip_dir * d));
+            if let Some(at) = past_root(emu, peg, &s, e + self.config.drop / 2.0) {
+                ats.push(Some(at));
             }
         }
         let mut first_err = None;
@@ -344,6 +381,16 @@ impl Operators<'_> {
             }
         }
         Err(first_err.unwrap_or(PlanFailure::NoGraspPoint { piece: pname }))
+    }
+
+    /// Pick `p`, turn it taking its direction `from` onto `to` ([`Operators::pick_turned`]) and
+    /// put it down on the table at the nearest free spot.
+    fn turn_onto_table(&self, emu: &Emulator, p: PieceId, from: &Vector3<f64>, to: &Vector3<f64>) -> Result<Run, PlanFailure> {
+        let (mut cmds, sim, pending) = self.pick_turned(emu, p, from, to, None)?;
+        let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+        let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
+        cmds.extend(c);
+        Ok((cmds, end))
     }
 
     /// [`Operators::insert_through`] with the peg grasped at `at` (default grasp point).

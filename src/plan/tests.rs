@@ -391,6 +391,7 @@ fn command_counts_equal_the_generated_commands() {
         ("lying.robbie", include_str!("../../facts/worlds/lying.robbie")),
         ("dowel-flipped.robbie", include_str!("../../facts/worlds/dowel-flipped.robbie")),
         ("buried.robbie", include_str!("../../facts/worlds/buried.robbie")),
+        ("bolt-on-its-head.robbie", include_str!("../../facts/worlds/bolt-on-its-head.robbie")),
     ];
     let (mut checked, mut seen) = (0, std::collections::BTreeSet::new());
     for (file, text) in worlds {
@@ -412,8 +413,8 @@ fn command_counts_equal_the_generated_commands() {
         }
     }
     assert!(checked >= 40, "only {checked} generator calls succeeded");
-    // plain transfers, half turns, insertions
-    for n in [4, 5, 6] {
+    // plain transfers, half turns, insertions, an insertion turning the peg over first
+    for n in [4, 5, 6, 11] {
         assert!(seen.contains(&n), "no call took {n} commands: {seen:?}");
     }
 }
