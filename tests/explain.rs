@@ -424,6 +424,8 @@ fn a_press_beside_the_hole_names_the_translate_that_stopped_at_contact() {
     check_failure("tests/fixtures/failures/offset.robbie", 4, &["stopped at contact with piece Base", "of 40.000 mm"], &["Base", "Pin"]);
     let x = explain_file("tests/fixtures/failures/offset.robbie");
     assert!(x.unmet_in_words.iter().any(|w| w.contains("of Pin lies coaxially in hole of Base")), "{:?}", x.unmet_in_words);
+    // no insertion ever held: no fact of another fluent (a pose) is offered as the nearest
+    assert!(!x.unmet.as_deref().unwrap_or("").contains("nearest"), "{:?}", x.unmet);
 }
 
 #[test]
@@ -435,6 +437,9 @@ fn a_grasp_of_nothing_names_the_close_on_nothing() {
 fn the_headless_peg_names_the_insertion_that_stopped_at_the_wheel_not_the_release() {
     // the open after it lets D settle 5 mm into the socket: what letting go does, not a failure
     check_failure("facts/examples/headless.robbie", 18, &["stopped at contact", "with piece C", "of 50.000 mm"], &["C", "D"]);
+    // the nearest is the same fluent with other values: the travel has a soft end, not a stop
+    let x = explain_file("facts/examples/headless.robbie");
+    assert!(x.unmet.as_deref().unwrap_or("").contains("(nearest: fl(19, travel(C, bore, D, shaft, -25, soft, 0, hard)))"), "{:?}", x.unmet);
 }
 
 #[test]

@@ -73,7 +73,7 @@ fn why_not_in_json_names_the_literal_and_each_rules_failing_condition() {
     let store = dir.path().join("store");
     assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
     let f = dir.path().join("q.robbie");
-    std::fs::write(&f, "episode(fig4).\nstacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).\n?- stacked(B, A).\n?- piece(?p), stacked(?p, B).\n?- stacked(D, A).\n").unwrap();
+    std::fs::write(&f, "episode(fig4).\nstacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).\n?- stacked(B, A).\n?- piece(?p), stacked(?p, B).\n?- stacked(D, A).\n?- on(?t, C, D).\n").unwrap();
     let run = robbie_at(&store, &["query", &f.display().to_string(), "--why-not", "--json"]);
     assert_eq!(run.code, 0, "{}", run.stderr);
     let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
@@ -84,8 +84,16 @@ fn why_not_in_json_names_the_literal_and_each_rules_failing_condition() {
     assert_eq!(q[0]["why_not"]["rules"][0]["rule"], "stacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).");
     assert_eq!(q[1]["why_not"]["index"], 2);
     assert_eq!(q[1]["why_not"]["after_earlier"], true);
+    // a literal with variables: the rule's body asked literal by literal after the query's
+    // earlier ones; ?p stays open (every piece was tried), 19 is what every binding agrees on
+    assert_eq!(q[1]["why_not"]["rules"][0]["fails_at"], "on(19, ?p, B)", "{}", q[1]);
     assert_eq!(q[2]["answers"].as_array().map(|a| a.len()), Some(1));
     assert!(q[2]["why_not"].is_null());
+    // a base relation: no rule, and no fact matches
+    assert_eq!(q[3]["why_not"]["rules"], serde_json::json!([]), "{}", q[3]);
+    let text = robbie_at(&store, &["query", &f.display().to_string(), "--why-not"]);
+    assert!(text.stdout.contains("by `stacked(?p, ?q) :- on(19, ?p, ?q), piece(?q).`: fails at `on(19, ?p, B)`"), "{}", text.stdout);
+    assert!(text.stdout.contains("no rule derives `on`, and no `on` fact matches it"), "{}", text.stdout);
 }
 
 #[test]

@@ -2,7 +2,8 @@
 
 use super::input::{library, open_reader, read_doc};
 use super::{CliError, Missing};
-use robbie::lang::ast::{Clause, Item, Term};
+use robbie::lang::ast::{Clause, ClauseKind, Item, Literal, Term};
+use std::collections::HashMap;
 use robbie::{Doc, LangError};
 use std::path::Path;
 
@@ -35,6 +36,12 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
     let lib = library(&robbie, None)?;
     let mut engine = robbie::episode_engine(ep.as_ref(), &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
     let own: Vec<&Clause> = doc.clauses().filter(|c| c.head.pred != "episode").collect();
+    // the rules a why-not may descend into: the file's, the library's, the schemata's
+    let mut all_rules: Vec<Clause> = own.iter().map(|c| (*c).clone()).collect();
+    all_rules.extend(lib.rules().iter().cloned());
+    for sc in lib.schemata() {
+        all_rules.extend(sc.recognition_rules());
+    }
     engine.add_clauses(&own).map_err(|e| located(&doc, e))?;
     let queries: Vec<&robbie::lang::ast::Query> = doc.module.items.iter().filter_map(|i| if let Item::Query(q) = i { Some(q) } else { None }).collect();
     if queries.is_empty() {
@@ -72,12 +79,12 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
                     serde_json::json!({ "bindings": super::json::bindings(a.bindings.iter().map(|(k, v)| (k, v))), "proofs": proofs })
                 })
                 .collect();
-            let wn = (why_not && answers.is_empty()).then(|| explain_why_not(&mut engine, q)).flatten();
+            let wn = (why_not && answers.is_empty()).then(|| explain_why_not(&mut engine, &all_rules, q)).flatten();
             out.push(serde_json::json!({ "query": q.to_string(), "answers": rows, "why_not": wn }));
         } else {
             println!("{q}  # {} answer(s){}", answers.len(), name.as_ref().map(|n| format!(" on episode {n}")).unwrap_or_default());
             if why_not && answers.is_empty() {
-                if let Some(w) = explain_why_not(&mut engine, q) {
+                if let Some(w) = explain_why_not(&mut engine, &all_rules, q) {
                     for line in why_not_lines(&w, q) {
                         println!("  {line}");
                     }
@@ -110,7 +117,7 @@ struct WhyNot {
     literal: String,
     /// Whether literals came before it (they had bindings; none survives this one).
     after_earlier: bool,
-    /// `None` for a negated or non-ground literal (no rule is asked); otherwise every rule
+    /// `None` for a negated literal or a comparison (no rule is asked); otherwise every rule
     /// that could derive it.
     rules: Option<Vec<WhyNotRule>>,
 }
@@ -121,7 +128,7 @@ struct WhyNotRule {
     fails_at: Option<String>,
 }
 
-fn explain_why_not(engine: &mut robbie::Engine, q: &robbie::lang::ast::Query) -> Option<WhyNot> {
+fn explain_why_not(engine: &mut robbie::Engine, rules: &[Clause], q: &robbie::lang::ast::Query) -> Option<WhyNot> {
     for k in 1..=q.body.len() {
         let prefix = robbie::lang::ast::Query { body: q.body[..k].to_vec(), span: q.span };
         if engine.query(&prefix).map(|a| !a.is_empty()).unwrap_or(false) {
@@ -129,15 +136,60 @@ fn explain_why_not(engine: &mut robbie::Engine, q: &robbie::lang::ast::Query) ->
         }
         let lit = &q.body[k - 1];
         let rules = match lit {
-            robbie::lang::ast::Literal::Pos(a) => engine
+            // a ground fact: the engine's own why-not, rule by rule
+            robbie::lang::ast::Literal::Pos(a) if is_ground(a) => engine
                 .why_not(a)
                 .ok()
                 .map(|w| w.candidates.iter().map(|c| WhyNotRule { rule: c.rule_text.clone(), fails_at: c.literal_text.clone() }).collect()),
+            robbie::lang::ast::Literal::Pos(a) => Some(why_not_open(engine, rules, &q.body[..k - 1], a, q.span)),
             _ => None,
         };
         return Some(WhyNot { index: k, literal: lit.to_string(), after_earlier: k > 1, rules });
     }
     None
+}
+
+fn is_ground(a: &robbie::lang::ast::Atom) -> bool {
+    let mut vs = Vec::new();
+    for t in &a.args {
+        robbie::lang::term::vars_of(t, &mut vs);
+    }
+    vs.is_empty()
+}
+
+/// Why a literal with variables has no binding: for each rule whose head unifies with it, the
+/// first literal of its body, in the written order, after which no binding is left, asked as
+/// queries (the query's literals before it, then the rule's body up to that literal). The
+/// failing literal is shown with the values every binding before it agrees on.
+fn why_not_open(engine: &mut robbie::Engine, rules: &[Clause], earlier: &[Literal], a: &robbie::lang::ast::Atom, span: robbie::lang::ast::Span) -> Vec<WhyNotRule> {
+    use robbie::lang::term::{rename_apart, rename_literal, substitute_literal, var, Unifier};
+    let mut out = Vec::new();
+    let candidates = rules.iter().filter(|c| c.kind != ClauseKind::Fact && c.head.pred == a.pred && c.head.args.len() == a.args.len());
+    for (k, c) in candidates.enumerate() {
+        let suffix = format!("w{k}");
+        let r = rename_apart(c, &suffix);
+        let mut u = Unifier::default();
+        if !r.head.args.iter().zip(&a.args).all(|(x, y)| u.unify(x, y)) {
+            continue;
+        }
+        let body: Vec<Literal> = r.body.iter().map(|l| rename_literal(l, &mut |v| u.resolve(&var(v)))).collect();
+        // the rule's own variable names, for the reader
+        let plain = |l: &Literal| rename_literal(l, &mut |v| var(v.strip_suffix(&format!("__{suffix}")).unwrap_or(v)));
+        let mut agreed: HashMap<String, Term> = HashMap::new();
+        let mut fails_at = None;
+        for j in 0..body.len() {
+            let mut lits = earlier.to_vec();
+            lits.extend(body[..=j].iter().cloned());
+            let answers = engine.query(&robbie::lang::ast::Query { body: lits, span }).unwrap_or_default();
+            if answers.is_empty() {
+                fails_at = Some(plain(&substitute_literal(&body[j], &agreed)).to_string());
+                break;
+            }
+            agreed = answers[0].values.iter().filter(|(v, t)| answers.iter().all(|b| b.values.get(*v) == Some(t))).map(|(v, t)| (v.clone(), t.clone())).collect();
+        }
+        out.push(WhyNotRule { rule: c.to_string(), fails_at });
+    }
+    out
 }
 
 /// The text form of [`WhyNot`].
@@ -152,7 +204,7 @@ fn why_not_lines(w: &WhyNot, q: &robbie::lang::ast::Query) -> Vec<String> {
         }
         if rules.is_empty() {
             if let Some(robbie::lang::ast::Literal::Pos(a)) = q.body.get(w.index - 1) {
-                out.push(format!("  no rule derives `{}`", a.pred));
+                out.push(format!("  no rule derives `{}`, and no `{}` fact matches it", a.pred, a.pred));
             }
         }
     }

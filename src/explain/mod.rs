@@ -589,6 +589,10 @@ fn near_miss(engine: &Engine, pattern: &Atom) -> Option<String> {
             continue;
         }
         let terms: Vec<Term> = row.iter().map(|v| v.to_term()).collect();
+        // a fact of another fluent (a pose for a travel) is no near miss: it says nothing
+        if !pattern.args.iter().zip(&terms).all(|(p, g)| same_shape(p, g)) {
+            continue;
+        }
         let cost: usize = pattern.args.iter().zip(&terms).map(|(p, g)| distance(p, g)).sum();
         let text = format!("{}({})", pattern.pred, row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
         if cost > 0 && best.as_ref().is_none_or(|(c, _)| cost < *c) {
@@ -596,6 +600,15 @@ fn near_miss(engine: &Engine, pattern: &Atom) -> Option<String> {
         }
     }
     best.map(|(_, t)| t)
+}
+
+/// Whether `g` has the functors of `p` wherever `p` has a compound term.
+fn same_shape(p: &Term, g: &Term) -> bool {
+    match (p, g) {
+        (Term::Compound(f, xs, _), Term::Compound(h, ys, _)) => f == h && xs.len() == ys.len() && xs.iter().zip(ys).all(|(x, y)| same_shape(x, y)),
+        (Term::Compound(..), _) => false,
+        _ => true,
+    }
 }
 
 fn distance(p: &Term, g: &Term) -> usize {
