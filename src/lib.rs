@@ -61,7 +61,7 @@ pub use rules::{
 };
 pub use learn::{generalize, LearnError, Learned, Reduced, Replaced};
 pub use planner::{
-    bindings, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
+    bindings, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, plan_sequential, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
 };
 pub use pddl::{export as export_pddl, Pddl, PddlError};
 pub use plan::{command_count, count_args, command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};

@@ -58,6 +58,15 @@ pub fn count_args(name: &str) -> Result<Vec<usize>, GenError> {
     Ok(std::iter::once(0).chain(s.turned).collect())
 }
 
+/// The fewest gripper commands generator `name` takes from any state in which the gripper
+/// holds nothing (every generator ends by letting go): a pick with the fingers open and the
+/// put, or nothing for turning up a feature that may face up already. The planner's
+/// admissible estimate of the commands a generator still to run will add.
+pub fn command_floor(name: &str) -> Result<usize, GenError> {
+    let s = shape(name)?;
+    Ok(if matches!(s.target, Target::Up) { 0 } else { 2 + s.put })
+}
+
 /// The number of gripper commands generator `name` takes from `emu`'s state to move the
 /// piece `args[0]` (the other arguments as [`super::generate`] takes them; only those
 /// [`count_args`] names are read).

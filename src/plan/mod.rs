@@ -38,7 +38,7 @@ use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
 pub use achieve::{fluents, generate, generate_run, Arg, GenError, CLEAR, GENERATORS};
-pub use count::{command_count, count_args};
+pub use count::{command_count, command_floor, count_args};
 pub use space::Footprint;
 
 /// Numeric margins of the operators (mm, degrees). They are clearances that make a motion

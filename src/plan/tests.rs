@@ -375,6 +375,12 @@ fn counts_match_generated(world: &World, emu: &Emulator) -> (usize, std::collect
             let args: Vec<&str> = c.iter().map(String::as_str).collect();
             let n = command_count(emu, gen, &args).unwrap_or_else(|e| panic!("{call}: {e}"));
             assert_eq!(n, cmds.len(), "{call}: counted {n}, generated\n{}", plan_text(&cmds));
+            // the planner's estimate never exceeds what a generator takes from a state where
+            // nothing is held
+            if emu.holding().is_none() {
+                let floor = super::command_floor(gen).unwrap();
+                assert!(floor <= cmds.len(), "{call}: floor {floor} over {} commands", cmds.len());
+            }
             checked += 1;
             seen.insert(n);
         }

@@ -1,17 +1,32 @@
-//! Hierarchical expansion over the schema library: a fluent retrieves the schemata whose effects unify with it, their conditions become subgoals, and at the bottom a schema's declared generator emits gripper commands.
+//! Hierarchical expansion over the schema library, searched best-first: a fluent retrieves the schemata whose effects unify with it, their conditions become subgoals, at the bottom a schema's declared generator emits gripper commands, and every choice on the way (schema, role binding, order of independent units) is a branch of one priority queue ordered by commands.
 //!
-//! Ordered task decomposition (as SHOP): every node holds one emulator state, commands are
-//! run as they are emitted, and a refusal prunes the branch with its reason.
-//! - `achieve(f)`: skipped when f holds (serendipity); otherwise every schema with an effect
-//!   unifying with f (or the one a subgoal's `how` names) is tried, with each completion of
-//!   its roles (static `when` conditions against the world's features, `pre` conditions with
-//!   open variables against the current state), and the shortest success kept; when f still
-//!   does not hold afterwards (two pieces were on the one to clear) it is achieved again.
-//! - `carry_out(s)`: its conditions in order (a learned schema's subgoals, or `pre` then
-//!   `needs`), each achieved recursively, so what a generator needs is made true before it
-//!   runs: the order comes from the dependencies, not from the demonstration. Conditions a
-//!   later one clobbered are re-achieved (bounded rounds). Then the schema's generator
-//!   (`by`) runs, or its steps expand into their schemata.
+//! A search node ([`Node`]) is one emulator state, the commands so far and an agenda of tasks
+//! still to do (SHOP-style ordered decomposition, progressed left to right):
+//! - `Achieve(f)`: skipped when f holds (serendipity); otherwise every schema with an effect
+//!   unifying with f (or the one a subgoal's `how` names), with each completion of its roles
+//!   (static `when` conditions against the world's features, `pre` conditions with open
+//!   variables against the current state), is a child node carrying that schema out; when f
+//!   still does not hold afterwards (two pieces were on the one to clear) it is achieved
+//!   again (at most [`AGAIN`] times).
+//! - `CarryOut(s)`: its conditions in order (a learned schema's subgoals, or `pre` then
+//!   `needs`), each achieved as above, so what a generator needs is made true before it runs;
+//!   conditions a later one clobbered are re-achieved (`Repair`, [`REPAIR_ROUNDS`] rounds).
+//!   Then the schema's generator (`by`) runs (`Finish`), or its steps expand into their
+//!   schemata (`Step`, one child per completion of the step's roles).
+//! - Interleaving: a conjunction of goals, or a schema whose steps are two or more task
+//!   schemata (a learned two-assembly schema), is carried out as one *thread* per unit; a
+//!   unit yields after each of its subgoals and before its generator or steps, and there the
+//!   search may continue any unfinished thread (each choice a child). Every one-after-the-other
+//!   order is among the interleavings, so the shortest plan found is never longer than the
+//!   units done in sequence. Nodes of several threads that reach the same agendas with the
+//!   same fluents are merged, the one with fewer commands kept (the pieces' exact poses may
+//!   differ: this is the one place the search is not exhaustive).
+//!
+//! The queue orders nodes by commands so far plus an admissible estimate of the commands still
+//! to come: [`crate::plan::command_floor`] of each generator the agenda will certainly run (a
+//! schema being carried out or expanded always runs its generators), so the first complete
+//! node taken from the queue whose goal holds is a shortest plan over these choices. A budget
+//! of expansions and time ends the search with [`Fail::Budget`], never an error.
 //!
 //! No fluent, schema or generator is named here: all of them come from the library.
 
@@ -19,11 +34,14 @@ use super::{Budget, PlannedCommand};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
 use crate::lang::term::{match_term, substitute};
-use crate::plan::{command_text, fluents, generate_run, Operators};
+use crate::plan::{command_floor, command_text, fluents, generate_run, Operators};
 use crate::schema::Schema;
 use crate::vocab::Library;
 use crate::world::{Command, World};
-use std::collections::HashMap;
+use std::cell::{Cell, RefCell};
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+use std::rc::Rc;
 
 /// Variable name -> value.
 pub type Env = HashMap<String, Term>;
@@ -32,19 +50,22 @@ pub type Env = HashMap<String, Term>;
 const REPAIR_ROUNDS: usize = 2;
 /// Completions of a schema's open roles tried per candidate.
 const COMPLETIONS: usize = 64;
+/// Times a fluent is achieved once more when one application of a schema did not make it
+/// true (another piece rests there too).
+const AGAIN: u8 = 3;
+/// Failure reasons kept per root of the search (for the refusal).
+const REASONS: usize = 4;
 
 /// How an expansion failed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Fail {
-    /// This branch cannot work, and why.
-    Refused(String),
     /// The node budget ran out.
     Budget,
     /// The library is wrong (a `how` naming no schema): reported as is, not searched around.
     Invalid(String),
 }
 
-/// A node: the emulator after the commands so far.
+/// The emulator after the commands so far.
 #[derive(Clone)]
 pub struct State {
     pub emu: Emulator,
@@ -69,10 +90,152 @@ pub struct Ctx<'a> {
     pub statics: Vec<Term>,
     pub budget: Budget,
     pub started: std::time::Instant,
-    pub nodes: std::cell::Cell<usize>,
+    /// Expansions so far (nodes taken from the queue and progressed).
+    pub nodes: Cell<usize>,
+    /// The command floor of each schema by name (memo of [`Ctx::floor`]).
+    pub floors: RefCell<HashMap<String, usize>>,
 }
 
-impl Ctx<'_> {
+/// One unit the search starts from: a schema and the binding of its roles (for a conjunction,
+/// one per conjunct, carried out as threads).
+pub struct Root<'a> {
+    pub units: Vec<(&'a Schema, Env)>,
+    /// Shown in a refusal: `with ?a = A, ..`.
+    pub label: String,
+}
+
+/// How a search ended.
+pub enum Found {
+    /// The goal holds at the end of these commands (the shortest such found).
+    Plan { state: State, root: usize },
+    /// Complete agendas only, the goal never holding at their end: the shortest of them.
+    NotReached { state: State, root: usize },
+    /// Every branch failed: the reasons, per root.
+    Refused(Vec<(String, Vec<String>)>),
+    /// The library is wrong.
+    Invalid(String),
+    /// The budget ran out.
+    OutOfBudget,
+}
+
+type Goals = Rc<Vec<String>>;
+
+/// Conditions made true together (a learned subgoal's fluents), with the schema to use.
+struct Cond {
+    fs: Vec<Term>,
+    how: Option<Term>,
+    /// A learned subgoal (recorded as skipped when it holds), not a `pre` or `needs`.
+    record: bool,
+}
+
+#[derive(Clone)]
+enum Task<'a> {
+    Achieve { f: Term, how: Option<Term>, reason: Rc<str>, goals: Goals, again: u8 },
+    Group { k: usize, cond: Rc<Cond>, reason: Rc<str>, goals: Goals },
+    Repair { conds: Rc<Vec<Rc<Cond>>>, round: usize, reason: Rc<str>, goals: Goals },
+    CarryOut { s: &'a Schema, env: Rc<Env>, reason: Rc<str>, goals: Goals, top: bool },
+    Finish { s: &'a Schema, env: Rc<Env>, reason: Rc<str>, goals: Goals, top: bool },
+    Step { s: &'a Schema, i: usize, env: Rc<Env>, reason: Rc<str>, goals: Goals, top: bool },
+    /// A unit's boundary: the search may continue another thread here.
+    Yield,
+}
+
+/// A persistent list of tasks (shared tails between a node and its children).
+type List<'a> = Option<Rc<Cons<'a>>>;
+
+struct Cons<'a> {
+    task: Task<'a>,
+    next: List<'a>,
+}
+
+fn push_all<'a>(mut list: List<'a>, tasks: Vec<Task<'a>>) -> List<'a> {
+    for task in tasks.into_iter().rev() {
+        list = Some(Rc::new(Cons { task, next: list }));
+    }
+    list
+}
+
+fn iter<'b, 'a>(list: &'b List<'a>) -> impl Iterator<Item = &'b Task<'a>> {
+    let mut cur = list.as_deref();
+    std::iter::from_fn(move || {
+        let c = cur?;
+        cur = c.next.as_deref();
+        Some(&c.task)
+    })
+}
+
+/// A search node.
+#[derive(Clone)]
+struct Node<'a> {
+    st: State,
+    threads: Vec<List<'a>>,
+    cur: usize,
+    /// What follows once every thread is done (the rest of the agenda that forked them).
+    join: List<'a>,
+    root: usize,
+    depth: usize,
+}
+
+/// What progressing a node came to.
+enum Step<'a> {
+    Children(Vec<Node<'a>>),
+    /// A generator ran: the node goes back on the queue at its new cost.
+    Ran(Node<'a>),
+    Complete(Node<'a>),
+    Failed(usize, String),
+    Invalid(String),
+}
+
+struct Entry<'a> {
+    f: usize,
+    g: usize,
+    depth: usize,
+    seq: usize,
+    done: bool,
+    node: Node<'a>,
+}
+
+impl PartialEq for Entry<'_> {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Entry<'_> {}
+impl PartialOrd for Entry<'_> {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry<'_> {
+    /// The greater is taken first: fewer commands estimated, then a complete plan, then more
+    /// commands done (nearer the end), deeper, and the first made (the library's order).
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.cmp(&self.f).then(self.done.cmp(&o.done)).then(self.g.cmp(&o.g)).then(self.depth.cmp(&o.depth)).then(o.seq.cmp(&self.seq))
+    }
+}
+
+fn env_text(env: &Env) -> String {
+    let mut v: Vec<String> = env.iter().map(|(k, t)| format!("{k}={t}")).collect();
+    v.sort();
+    v.join(",")
+}
+
+impl Task<'_> {
+    /// What the task will do, for merging nodes that reached the same agenda.
+    fn key(&self) -> String {
+        match self {
+            Task::Achieve { f, how, again, .. } => format!("A{f}/{how:?}/{again}"),
+            Task::Group { k, cond, .. } => format!("G{k}/{:?}", cond.fs),
+            Task::Repair { conds, round, .. } => format!("R{round}/{:?}", conds.iter().map(|c| &c.fs).collect::<Vec<_>>()),
+            Task::CarryOut { s, env, .. } => format!("C{}/{}", s.id, env_text(env)),
+            Task::Finish { s, env, .. } => format!("F{}/{}", s.id, env_text(env)),
+            Task::Step { s, i, env, .. } => format!("S{}/{i}/{}", s.id, env_text(env)),
+            Task::Yield => "Y".into(),
+        }
+    }
+}
+
+impl<'a> Ctx<'a> {
     fn tick(&self) -> Result<(), Fail> {
         let n = self.nodes.get() + 1;
         self.nodes.set(n);
@@ -86,71 +249,369 @@ impl Ctx<'_> {
         st.fluents.get_or_init(|| fluents(&st.emu, self.world)).iter().any(|g| match_term(f, g, &mut HashMap::new()))
     }
 
-    /// Make `f` true from `st` (`how`: the schema a learned subgoal names, or `any`).
-    pub fn achieve(&self, st: &mut State, f: &Term, how: Option<&Term>, reason: &str, goals: &mut Vec<String>) -> Result<(), Fail> {
-        if self.holds(st, f) {
-            return Ok(());
+    /// The fewest commands carrying out `s` takes: its generator's floor, or its steps'.
+    fn floor(&self, s: &Schema, depth: usize) -> usize {
+        if let Some(&n) = self.floors.borrow().get(&s.id.0) {
+            return n;
         }
-        let key = f.to_string();
-        if goals.contains(&key) {
-            return Err(Fail::Refused(format!("making {f} true needs {f} first")));
-        }
-        goals.push(key);
-        let r = self.achieve_open(st, f, how, reason, goals);
-        goals.pop();
-        r
+        let n = match &s.by {
+            Some(Term::Compound(g, _, _)) => command_floor(g).unwrap_or(0),
+            Some(_) => 0,
+            None if depth < 16 => s.steps.iter().filter_map(|st| self.lib.schema(&st.pred)).map(|t| self.floor(t, depth + 1)).sum(),
+            None => 0,
+        };
+        self.floors.borrow_mut().insert(s.id.0.clone(), n);
+        n
     }
 
-    fn achieve_open(&self, st: &mut State, f: &Term, how: Option<&Term>, reason: &str, goals: &mut Vec<String>) -> Result<(), Fail> {
-        let candidates = self.candidates(f, how)?;
-        if candidates.is_empty() {
-            return Err(Fail::Refused(format!("no schema in the library has an effect {f}")));
-        }
-        let mut best: Option<State> = None;
-        let mut why: Vec<String> = Vec::new();
-        for (s, env) in candidates {
-            let completions = self.complete(s, env, st);
-            if completions.is_empty() {
-                why.push(format!("{}: no binding of its roles", s.id));
+    /// The estimate of the commands still to come: the floors of the generators the agendas
+    /// will run whatever is chosen.
+    fn estimate(&self, n: &Node) -> usize {
+        let mut h = 0;
+        for list in n.threads.iter().chain(std::iter::once(&n.join)) {
+            for t in iter(list) {
+                h += match t {
+                    Task::CarryOut { s, .. } | Task::Finish { s, .. } => self.floor(s, 0),
+                    Task::Step { s, i, .. } => s.steps.get(*i).and_then(|st| self.lib.schema(&st.pred)).map(|t| self.floor(t, 0)).unwrap_or(0),
+                    _ => 0,
+                };
             }
-            for env in completions {
-                self.tick()?;
-                let mut trial = st.clone();
-                let inst = instance(s, &env);
-                let r = self.carry_out(&mut trial, s, &env, &format!("{inst} for {f}, in: {reason}"), goals).and_then(|_| {
-                    if self.holds(&trial, f) {
-                        Ok(())
-                    } else {
-                        // one application was not enough (another piece rests there): again
-                        self.achieve(&mut trial, f, how, reason, goals)
+        }
+        h
+    }
+
+    /// Best-first search from `start` over `roots`; a complete node is a plan when `reached`
+    /// says its goal holds at its end.
+    pub fn search(&self, start: &State, roots: &[Root<'a>], reached: &dyn Fn(&State) -> bool) -> Found {
+        let mut heap: BinaryHeap<Entry<'a>> = BinaryHeap::new();
+        let mut seq = 0;
+        let mut reasons: Vec<Vec<String>> = vec![Vec::new(); roots.len()];
+        let mut seen: HashMap<String, usize> = HashMap::new();
+        let mut not_reached: Option<Node<'a>> = None;
+        for (i, r) in roots.iter().enumerate() {
+            let mut threads: Vec<List<'a>> = r
+                .units
+                .iter()
+                .map(|(s, env)| push_all(None, vec![Task::CarryOut { s, env: Rc::new(env.clone()), reason: instance(s, env).into(), goals: Rc::default(), top: true }]))
+                .collect();
+            if threads.len() > 1 {
+                // which unit goes first is a choice too
+                threads[0] = push_all(threads[0].take(), vec![Task::Yield]);
+            }
+            let node = Node { st: start.clone(), threads, cur: 0, join: None, root: i, depth: 0 };
+            let f = node.st.out.len() + self.estimate(&node);
+            heap.push(Entry { f, g: node.st.out.len(), depth: 0, seq, done: false, node });
+            seq += 1;
+        }
+        while let Some(e) = heap.pop() {
+            if e.done {
+                return Found::Plan { root: e.node.root, state: e.node.st };
+            }
+            let mut node = e.node;
+            if node.threads.len() > 1 {
+                // interleavings that met again: keep the cheaper
+                let key = self.merge_key(&node);
+                match seen.get(&key) {
+                    Some(&g) if g <= node.st.out.len() => continue,
+                    _ => {
+                        seen.insert(key, node.st.out.len());
                     }
-                });
-                match r {
-                    Ok(()) => {
-                        if best.as_ref().is_none_or(|b| trial.out.len() < b.out.len()) {
-                            best = Some(trial);
-                        }
-                    }
-                    Err(Fail::Refused(w)) => why.push(format!("{inst}: {w}")),
-                    Err(e) => return Err(e),
                 }
             }
-            // the first schema that works is taken (the library's order); bindings compete
-            if best.is_some() {
-                break;
+            if self.tick().is_err() {
+                return Found::OutOfBudget;
+            }
+            node.depth += 1;
+            let mut push = |heap: &mut BinaryHeap<Entry<'a>>, node: Node<'a>, done: bool| {
+                let g = node.st.out.len();
+                let f = if done { g } else { g + self.estimate(&node) };
+                heap.push(Entry { f, g, depth: node.depth, seq, done, node });
+                seq += 1;
+            };
+            match self.progress(node) {
+                Step::Children(cs) => {
+                    for c in cs {
+                        push(&mut heap, c, false);
+                    }
+                }
+                Step::Ran(n) => push(&mut heap, n, false),
+                Step::Complete(n) => {
+                    if reached(&n.st) {
+                        push(&mut heap, n, true);
+                    } else if not_reached.as_ref().is_none_or(|b| n.st.out.len() < b.st.out.len()) {
+                        not_reached = Some(n);
+                    }
+                }
+                Step::Failed(root, why) => {
+                    let r = &mut reasons[root];
+                    if r.len() < REASONS && !r.contains(&why) {
+                        r.push(why);
+                    }
+                }
+                Step::Invalid(why) => return Found::Invalid(why),
             }
         }
-        match best {
-            Some(b) => {
-                *st = b;
-                Ok(())
-            }
-            None => Err(Fail::Refused(format!("cannot make {f} true: {}", why.join("; ")))),
+        if let Some(n) = not_reached {
+            return Found::NotReached { root: n.root, state: n.st };
         }
+        Found::Refused(roots.iter().zip(reasons).map(|(r, w)| (r.label.clone(), w)).collect())
+    }
+
+    /// The agendas and the fluents of a node, as one string.
+    fn merge_key(&self, n: &Node) -> String {
+        let mut fl: Vec<String> = n.st.fluents.get_or_init(|| fluents(&n.st.emu, self.world)).iter().map(|f| f.to_string()).collect();
+        fl.sort();
+        let mut key = format!("{}|{}|", n.root, n.cur);
+        for list in n.threads.iter().chain(std::iter::once(&n.join)) {
+            for t in iter(list) {
+                key.push_str(&t.key());
+                key.push(';');
+            }
+            key.push('|');
+        }
+        key.push_str(&fl.join(","));
+        key
+    }
+
+    /// Progress `node` through the tasks that need no choice, up to a choice, a generator's
+    /// commands, the end of the agenda or a failure.
+    fn progress(&self, mut node: Node<'a>) -> Step<'a> {
+        loop {
+            let head = node.threads[node.cur].take();
+            let Some(cons) = head else {
+                // this thread is done: another, or what follows them, or the end
+                let open: Vec<usize> = (0..node.threads.len()).filter(|&t| node.threads[t].is_some()).collect();
+                if open.is_empty() {
+                    if node.join.is_some() {
+                        node.threads = vec![node.join.take()];
+                        node.cur = 0;
+                        continue;
+                    }
+                    return Step::Complete(node);
+                }
+                match self.switch(node, &open) {
+                    Ok(n) => {
+                        node = n;
+                        continue;
+                    }
+                    Err(cs) => return Step::Children(cs),
+                }
+            };
+            node.threads[node.cur] = cons.next.clone();
+            let root = node.root;
+            let fail = |why: String| Step::Failed(root, why);
+            match &cons.task {
+                Task::Yield => {
+                    let open: Vec<usize> = (0..node.threads.len()).filter(|&t| node.threads[t].is_some()).collect();
+                    if open.len() <= 1 {
+                        if let Some(&t) = open.first() {
+                            node.cur = t;
+                        }
+                        continue;
+                    }
+                    match self.switch(node, &open) {
+                        Ok(n) => node = n,
+                        Err(cs) => return Step::Children(cs),
+                    }
+                }
+                Task::Achieve { f, how, reason, goals, again } => {
+                    if self.holds(&node.st, f) {
+                        continue;
+                    }
+                    let key = f.to_string();
+                    if goals.contains(&key) {
+                        return fail(format!("making {f} true needs {f} first"));
+                    }
+                    if *again == 0 {
+                        return fail(format!("{f} still does not hold after {AGAIN} more applications, in: {reason}"));
+                    }
+                    let candidates = match self.candidates(f, how.as_ref()) {
+                        Ok(c) => c,
+                        Err(Fail::Invalid(w)) => return Step::Invalid(w),
+                        Err(Fail::Budget) => return fail("budget".into()),
+                    };
+                    if candidates.is_empty() {
+                        return fail(format!("no schema in the library has an effect {f}"));
+                    }
+                    let mut inner: Vec<String> = goals.to_vec();
+                    inner.push(key);
+                    let inner: Goals = Rc::new(inner);
+                    let mut children = Vec::new();
+                    let mut none = Vec::new();
+                    for (s, env) in candidates {
+                        let completions = self.complete(s, env, &node.st);
+                        if completions.is_empty() {
+                            none.push(format!("{}: no binding of its roles", s.id));
+                        }
+                        for env in completions {
+                            let inst = instance(s, &env);
+                            let mut c = node.clone();
+                            let tasks = vec![
+                                Task::CarryOut { s, env: Rc::new(env), reason: format!("{inst} for {f}, in: {reason}").into(), goals: inner.clone(), top: false },
+                                Task::Achieve { f: f.clone(), how: how.clone(), reason: reason.clone(), goals: goals.clone(), again: again - 1 },
+                            ];
+                            c.threads[c.cur] = push_all(c.threads[c.cur].take(), tasks);
+                            children.push(c);
+                        }
+                    }
+                    if children.is_empty() {
+                        return fail(format!("cannot make {f} true: {}", none.join("; ")));
+                    }
+                    if children.len() == 1 {
+                        node = children.pop().unwrap();
+                        continue;
+                    }
+                    return Step::Children(children);
+                }
+                Task::Group { k, cond, reason, goals } => {
+                    let text = cond_text(&cond.fs);
+                    if cond.fs.iter().all(|f| self.holds(&node.st, f)) {
+                        if cond.record {
+                            node.st.skipped.push(text);
+                        }
+                        continue;
+                    }
+                    let why: Rc<str> = if cond.record { format!("subgoal {}: make {text} true, in: {reason}", k + 1).into() } else { reason.clone() };
+                    let tasks = cond.fs.iter().map(|f| Task::Achieve { f: f.clone(), how: cond.how.clone(), reason: why.clone(), goals: goals.clone(), again: AGAIN }).collect();
+                    node.threads[node.cur] = push_all(node.threads[node.cur].take(), tasks);
+                }
+                Task::Repair { conds, round, reason, goals } => {
+                    let undone: Vec<&Rc<Cond>> = conds.iter().filter(|c| !c.fs.iter().all(|f| self.holds(&node.st, f))).collect();
+                    if undone.is_empty() {
+                        continue;
+                    }
+                    if *round >= REPAIR_ROUNDS {
+                        let text: Vec<String> = undone.iter().map(|c| cond_text(&c.fs)).collect();
+                        return fail(format!("{} undone again by later subgoals", text.join(", ")));
+                    }
+                    let why: Rc<str> = format!("again, undone: {reason}").into();
+                    let mut tasks: Vec<Task<'a>> = undone
+                        .iter()
+                        .flat_map(|c| c.fs.iter().map(|f| Task::Achieve { f: f.clone(), how: c.how.clone(), reason: why.clone(), goals: goals.clone(), again: AGAIN }))
+                        .collect();
+                    tasks.push(Task::Repair { conds: conds.clone(), round: round + 1, reason: reason.clone(), goals: goals.clone() });
+                    node.threads[node.cur] = push_all(node.threads[node.cur].take(), tasks);
+                }
+                Task::CarryOut { s, env, reason, goals, top } => {
+                    let tasks = self.carry_out(s, env, reason, goals, *top);
+                    node.threads[node.cur] = push_all(node.threads[node.cur].take(), tasks);
+                }
+                Task::Finish { s, env, reason, goals, top } => {
+                    if let Some(by) = &s.by {
+                        let call = substitute(by, env);
+                        return match generate_run(self.ops, &node.st.emu, self.world, &call) {
+                            Ok((cmds, end)) => {
+                                emit(&mut node.st, cmds, end, reason);
+                                Step::Ran(node)
+                            }
+                            Err(e) => fail(format!("{e}, in: {reason}")),
+                        };
+                    }
+                    if s.steps.is_empty() {
+                        return fail(format!("schema {} has no generator (by) and no steps to expand", s.id));
+                    }
+                    let step = |i: usize, top: bool| Task::Step { s, i, env: env.clone(), reason: reason.clone(), goals: goals.clone(), top };
+                    // two or more task-level steps of a unit: threads that may interleave
+                    let composite = s.steps.len() > 1 && s.steps.iter().all(|st| self.lib.schema(&st.pred).is_some_and(|t| t.by.is_none()));
+                    if *top && composite && node.threads.len() == 1 && node.join.is_none() {
+                        node.join = node.threads[0].take();
+                        node.threads = (0..s.steps.len()).map(|i| push_all(None, vec![step(i, true)])).collect();
+                        let open: Vec<usize> = (0..node.threads.len()).collect();
+                        match self.switch(node, &open) {
+                            Ok(n) => node = n,
+                            Err(cs) => return Step::Children(cs),
+                        }
+                        continue;
+                    }
+                    let tasks = (0..s.steps.len()).map(|i| step(i, false)).collect();
+                    node.threads[node.cur] = push_all(node.threads[node.cur].take(), tasks);
+                }
+                Task::Step { s, i, env, reason, goals, top } => {
+                    let st = &s.steps[*i];
+                    let Some(sub) = self.lib.schema(&st.pred) else {
+                        return Step::Invalid(format!("schema {} has a step {}, which is not in the library", s.id, st.pred));
+                    };
+                    let args: Vec<Term> = st.args.iter().map(|a| substitute(a, env)).collect();
+                    let senv = role_env(sub, &args);
+                    let inst = instance(sub, &senv);
+                    let completions = self.complete(sub, senv, &node.st);
+                    if completions.is_empty() {
+                        return fail(format!("{inst}: no binding of its roles, in: {reason}"));
+                    }
+                    let why: Rc<str> = format!("step {inst}, in: {reason}").into();
+                    let mut children: Vec<Node<'a>> = completions
+                        .into_iter()
+                        .map(|c| {
+                            let mut n = node.clone();
+                            let t = Task::CarryOut { s: sub, env: Rc::new(c), reason: why.clone(), goals: goals.clone(), top: *top };
+                            n.threads[n.cur] = push_all(n.threads[n.cur].take(), vec![t]);
+                            n
+                        })
+                        .collect();
+                    if children.len() == 1 {
+                        node = children.pop().unwrap();
+                        continue;
+                    }
+                    return Step::Children(children);
+                }
+            }
+        }
+    }
+
+    /// Continue with one of the `open` threads: the node itself when there is one, else one
+    /// child per thread.
+    fn switch(&self, mut node: Node<'a>, open: &[usize]) -> Result<Node<'a>, Vec<Node<'a>>> {
+        if open.len() == 1 {
+            node.cur = open[0];
+            return Ok(node);
+        }
+        Err(open
+            .iter()
+            .map(|&t| {
+                let mut c = node.clone();
+                c.cur = t;
+                c
+            })
+            .collect())
+    }
+
+    /// The agenda that carries out `s` under `env`: its conditions (each unit's boundary a
+    /// yield when `top`), the repair of what later ones undid, then its generator or steps.
+    fn carry_out(&self, s: &'a Schema, env: &Rc<Env>, reason: &Rc<str>, goals: &Goals, top: bool) -> Vec<Task<'a>> {
+        let mut conds: Vec<Rc<Cond>> = Vec::new();
+        if s.subgoals.is_empty() {
+            conds.extend(s.pre.iter().chain(&s.needs).map(|f| Rc::new(Cond { fs: vec![substitute(f, env)], how: None, record: false })));
+        } else {
+            let mut ks: Vec<u32> = s.subgoals.iter().map(|(k, _, _)| *k).collect();
+            ks.dedup();
+            for k in ks {
+                let g: Vec<&(u32, Term, Term)> = s.subgoals.iter().filter(|(j, _, _)| *j == k).collect();
+                let how = substitute(&g[0].2, env);
+                let how = matches!(how, Term::Compound(..)).then_some(how);
+                conds.push(Rc::new(Cond { fs: g.iter().map(|(_, f, _)| substitute(f, env)).collect(), how, record: true }));
+            }
+            conds.extend(s.needs.iter().map(|f| Rc::new(Cond { fs: vec![substitute(f, env)], how: None, record: false })));
+        }
+        let mut tasks = Vec::new();
+        for (k, c) in conds.iter().enumerate() {
+            tasks.push(Task::Group { k, cond: c.clone(), reason: reason.clone(), goals: goals.clone() });
+            if top {
+                tasks.push(Task::Yield);
+            }
+        }
+        // re-achieve what a later condition undid, of what the steps need: the conditions, and
+        // the subgoals that held from the start in training (`any`); a subgoal made true by a
+        // named schema only as a means to a later one (the base cleared to be turned over,
+        // then the wheel stacked on it) may be undone by that later one
+        let pre: Vec<Term> = s.pre.iter().chain(&s.needs).map(|f| substitute(f, env)).collect();
+        let kept: Vec<Rc<Cond>> = conds.into_iter().filter(|c| !c.record || c.how.is_none() || c.fs.iter().any(|f| pre.contains(f))).collect();
+        tasks.push(Task::Repair { conds: Rc::new(kept), round: 0, reason: reason.clone(), goals: goals.clone() });
+        tasks.push(Task::Finish { s, env: env.clone(), reason: reason.clone(), goals: goals.clone(), top });
+        tasks
     }
 
     /// The schemata that could make `f` true, each with the bindings the match gives.
-    fn candidates(&self, f: &Term, how: Option<&Term>) -> Result<Vec<(&Schema, Env)>, Fail> {
+    fn candidates(&self, f: &Term, how: Option<&Term>) -> Result<Vec<(&'a Schema, Env)>, Fail> {
         if let Some(h @ Term::Compound(name, args, _)) = how {
             let s = self.lib.schema(name).ok_or_else(|| Fail::Invalid(format!("the subgoal {f} names schema {name} ({h}), which is not in the library")))?;
             return Ok(vec![(s, role_env(s, args))]);
@@ -204,92 +665,10 @@ impl Ctx<'_> {
         }
         out
     }
+}
 
-    /// Carry out schema `s` under `env`: its conditions, then its generator or its steps.
-    pub fn carry_out(&self, st: &mut State, s: &Schema, env: &Env, reason: &str, goals: &mut Vec<String>) -> Result<(), Fail> {
-        // groups of fluents made true together (a learned subgoal's), with the schema to use
-        let mut groups: Vec<(Vec<Term>, Option<Term>, bool)> = Vec::new();
-        if s.subgoals.is_empty() {
-            groups.extend(s.pre.iter().chain(&s.needs).map(|f| (vec![substitute(f, env)], None, false)));
-        } else {
-            let mut ks: Vec<u32> = s.subgoals.iter().map(|(k, _, _)| *k).collect();
-            ks.dedup();
-            for k in ks {
-                let g: Vec<&(u32, Term, Term)> = s.subgoals.iter().filter(|(j, _, _)| *j == k).collect();
-                let how = substitute(&g[0].2, env);
-                let how = matches!(how, Term::Compound(..)).then_some(how);
-                groups.push((g.iter().map(|(_, f, _)| substitute(f, env)).collect(), how, true));
-            }
-            groups.extend(s.needs.iter().map(|f| (vec![substitute(f, env)], None, false)));
-        }
-        let text = |fs: &[Term]| fs.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(" and ");
-        for (k, (fs, how, record)) in groups.iter().enumerate() {
-            if fs.iter().all(|f| self.holds(st, f)) {
-                if *record {
-                    st.skipped.push(text(fs));
-                }
-                continue;
-            }
-            let why = if *record { format!("subgoal {}: make {} true, in: {reason}", k + 1, text(fs)) } else { reason.to_string() };
-            for f in fs {
-                self.achieve(st, f, how.as_ref(), &why, goals)?;
-            }
-        }
-        // re-achieve what a later condition undid, of what the steps need: the conditions, and
-        // the subgoals that held from the start in training (`any`); a subgoal made true by a
-        // named schema only as a means to a later one (the base cleared to be turned over,
-        // then the wheel stacked on it) may be undone by that later one
-        let pre: Vec<Term> = s.pre.iter().chain(&s.needs).map(|f| substitute(f, env)).collect();
-        let groups: Vec<(Vec<Term>, Option<Term>, bool)> =
-            groups.into_iter().filter(|(fs, how, record)| !*record || how.is_none() || fs.iter().any(|f| pre.contains(f))).collect();
-        for _ in 0..REPAIR_ROUNDS {
-            let undone: Vec<&(Vec<Term>, Option<Term>, bool)> = groups.iter().filter(|(fs, _, _)| !fs.iter().all(|f| self.holds(st, f))).collect();
-            if undone.is_empty() {
-                break;
-            }
-            for (fs, how, _) in undone {
-                for f in fs {
-                    self.achieve(st, f, how.as_ref(), &format!("again, undone: {reason}"), goals)?;
-                }
-            }
-        }
-        let undone: Vec<String> = groups.iter().filter(|(fs, _, _)| !fs.iter().all(|f| self.holds(st, f))).map(|(fs, _, _)| text(fs)).collect();
-        if !undone.is_empty() {
-            return Err(Fail::Refused(format!("{} undone again by later subgoals", undone.join(", "))));
-        }
-        if let Some(by) = &s.by {
-            let call = substitute(by, env);
-            let (cmds, end) = generate_run(self.ops, &st.emu, self.world, &call).map_err(|e| Fail::Refused(e.to_string()))?;
-            emit(st, cmds, end, reason);
-            return Ok(());
-        }
-        if s.steps.is_empty() {
-            return Err(Fail::Refused(format!("schema {} has no generator (by) and no steps to expand", s.id)));
-        }
-        for step in &s.steps {
-            let sub = self.lib.schema(&step.pred).ok_or_else(|| Fail::Invalid(format!("schema {} has a step {}, which is not in the library", s.id, step.pred)))?;
-            let args: Vec<Term> = step.args.iter().map(|a| substitute(a, env)).collect();
-            let senv = role_env(sub, &args);
-            let inst = instance(sub, &senv);
-            let completions = self.complete(sub, senv, st);
-            let mut done = Err(Fail::Refused(format!("{inst}: no binding of its roles")));
-            for c in completions {
-                self.tick()?;
-                let mut trial = st.clone();
-                match self.carry_out(&mut trial, sub, &c, &format!("step {inst}, in: {reason}"), goals) {
-                    Ok(()) => {
-                        *st = trial;
-                        done = Ok(());
-                        break;
-                    }
-                    Err(Fail::Refused(w)) => done = Err(Fail::Refused(w)),
-                    Err(e) => return Err(e),
-                }
-            }
-            done?;
-        }
-        Ok(())
-    }
+fn cond_text(fs: &[Term]) -> String {
+    fs.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(" and ")
 }
 
 /// Record a generator's commands and take the emulator they were verified on, `end` (the

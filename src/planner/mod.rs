@@ -2,15 +2,18 @@
 //!
 //! [`plan`] takes the schemata retrieved for the goal (by the library's goal index), binds
 //! their roles (`bind.rs`: the goal's pieces, then every binding of the other roles that
-//! satisfies the schema's `applicable` conditions, or the reason there is none), and for each
-//! binding carries the schema out (`expand.rs`): each subgoal in order is skipped when its
-//! fluents hold (serendipity), otherwise the schemata whose effects unify with it are
-//! retrieved and carried out in turn, their `pre` and `needs` recursively first; at the
-//! bottom a schema's `by(..)` generator emits the gripper commands. No fluent, schema or
+//! satisfies the schema's `applicable` conditions, or the reason there is none), and searches
+//! best-first from every binding at once (`expand.rs`): each subgoal in order is skipped when
+//! its fluents hold (serendipity), otherwise each schema whose effects unify with it is a
+//! branch carrying it out, its `pre` and `needs` recursively first; at the bottom a schema's
+//! `by(..)` generator emits the gripper commands. A conjunction ([`plan_all`]) is one search
+//! from every combination of its conjuncts' bindings on distinct pieces, their units
+//! interleaving; [`plan_sequential`] plans them one after the other. No fluent, schema or
 //! generator is named here. A generator runs its commands on a copy of the node's emulator
 //! and the node takes that copy (nothing is simulated twice); the chosen plan is then replayed
 //! whole from the world's start in a fresh emulator, and reported verified only if the goal
-//! holds at its end by the explanation's own joint rules (`vocab/goal.rs`). The shortest plan over the bindings wins. `exhaustive.rs` is the
+//! holds at its end by the explanation's own joint rules (`vocab/goal.rs`). The first complete
+//! plan the queue yields whose goal holds is the shortest over these choices. `exhaustive.rs` is the
 //! reference planner the tests compare it with.
 
 mod bind;
@@ -25,7 +28,7 @@ use crate::emulator::Emulator;
 use crate::vocab::Library;
 use crate::lang::ast::{Atom, Term};
 use crate::plan::Operators;
-use expand::{Ctx, Env, Fail, State};
+use expand::{Ctx, Env, Found, Root, State};
 use std::collections::BTreeSet;
 use crate::schema::Schema;
 use crate::solid::Model;
@@ -34,8 +37,8 @@ use crate::world::{Command, World};
 /// Limits of a planning run.
 #[derive(Clone, Copy, Debug)]
 pub struct Budget {
-    /// Expansion nodes at most: role bindings tried and schema instances carried out (for
-    /// the exhaustive planner, states expanded).
+    /// Expansion nodes at most: search nodes taken from the queue and progressed (for the
+    /// exhaustive planner, states expanded).
     pub nodes: usize,
     pub time: std::time::Duration,
 }
@@ -76,10 +79,11 @@ pub struct Plan {
     pub commands: Vec<PlannedCommand>,
     pub verified: bool,
     pub stop: StopReason,
-    /// Expansion nodes: role bindings tried and schema instances carried out (what the
-    /// budget's `nodes` counts).
+    /// Expansion nodes: search nodes taken from the queue and progressed (what the budget's
+    /// `nodes` counts).
     pub nodes: usize,
-    /// Role bindings of the goal's schemata tried.
+    /// Roots of the search: role bindings of the goal's schemata (for a conjunction,
+    /// combinations of one per conjunct).
     pub bindings_tried: usize,
     /// Subgoals found already true and skipped.
     pub skipped: Vec<String>,
@@ -87,26 +91,35 @@ pub struct Plan {
 
 /// Plan `goal` in `world` with `schemata` (those the library's goal index gave for it).
 pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], budget: Budget) -> Plan {
-    plan_from(world, None, &BTreeSet::new(), goal, lib, schemata, budget).0
+    plan_from(world, None, &BTreeSet::new(), &[(goal.clone(), schemata.to_vec())], lib, budget).0
 }
 
 /// Plan a conjunction of goals, each with the schemata retrieved for it (N assemblies: the
-/// same unit schema once per conjunct), one after the other from the state the previous left.
-/// A role the goal does not fix never takes a piece an earlier conjunct's binding took
-/// (distinct roles bind distinct pieces), and every conjunct must hold at the end.
+/// same unit schema once per conjunct), the conjuncts' units interleaved where that is
+/// shorter: one search over every binding of every conjunct and every interleaving of their
+/// subgoals, so never longer than [`plan_sequential`]'s one after the other. A role the goal
+/// does not fix never takes a piece another conjunct's binding or goal took (distinct roles
+/// bind distinct pieces), and every conjunct must hold at the end.
 pub fn plan_all(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> Plan {
+    plan_from(world, None, &BTreeSet::new(), goals, lib, budget).0
+}
+
+/// Plan a conjunction one conjunct after the other, each planned (best-first) from the state
+/// the previous left, no open role taking a piece an earlier conjunct's binding took; every
+/// conjunct must hold at the end. The reference [`plan_all`] is never longer than.
+pub fn plan_sequential(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> Plan {
     let text = goals.iter().map(|(g, _)| g.to_string()).collect::<Vec<_>>().join(", ");
     let mut out = Plan { goal: text, schema: None, bindings: Vec::new(), commands: Vec::new(), verified: false, stop: StopReason::Refused("no goal".into()), nodes: 0, bindings_tried: 0, skipped: Vec::new() };
     let mut used: BTreeSet<String> = BTreeSet::new();
     let mut state: Option<State> = None;
     let mut names: Vec<String> = Vec::new();
-    for (i, (goal, schemata)) in goals.iter().enumerate() {
-        let (p, st) = plan_from(world, state.take(), &used, goal, lib, schemata, budget);
+    for (i, conjunct) in goals.iter().enumerate() {
+        let (p, st) = plan_from(world, state.take(), &used, std::slice::from_ref(conjunct), lib, budget);
         out.nodes += p.nodes;
         out.bindings_tried += p.bindings_tried;
         if p.stop != StopReason::Verified {
             out.stop = match p.stop {
-                StopReason::Refused(why) => StopReason::Refused(format!("conjunct {} ({goal}): {why}", i + 1)),
+                StopReason::Refused(why) => StopReason::Refused(format!("conjunct {} ({}): {why}", i + 1, conjunct.0)),
                 other => other,
             };
             out.commands = p.commands;
@@ -120,133 +133,185 @@ pub fn plan_all(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, bu
             out.bindings.push((role, v.clone()));
         }
         names.extend(p.schema);
-        out.skipped = p.skipped;
+        out.skipped.extend(p.skipped);
         out.commands = p.commands;
         state = st;
     }
     out.schema = Some(names.join(", "));
-    // every conjunct at the end, by the joint rules
-    let (Ok(model), Some(st)) = (Model::build(world), state.as_ref()) else { return out };
+    // every conjunct at the end, replayed from the world's start
+    let Ok(model) = Model::build(world) else { return out };
     let rules = goal_rules(lib);
-    let facts = st.emu.state_facts(st.out.len() as u32);
-    for (goal, _) in goals {
-        if !goal_holds(&rules, world, &model, &facts, goal).unwrap_or(false) {
-            out.stop = StopReason::Refused(format!("{goal} no longer holds at the end of the plan"));
-            return out;
-        }
+    let all: Vec<Atom> = goals.iter().map(|(g, _)| g.clone()).collect();
+    if let Err(why) = replay(world, &model, &rules, &out.commands, &all) {
+        out.stop = StopReason::Refused(why);
+        return out;
     }
     out.verified = true;
     out.stop = StopReason::Verified;
     out
 }
 
-/// Plan `goal` from `start` (the world's placement when `None`), no open role taking a piece
-/// of `used`; the plan's commands include the start's. Returns the final state as well.
-fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goal: &Atom, lib: &Library, schemata: &[&Schema], budget: Budget) -> (Plan, Option<State>) {
+/// Role bindings of more than one conjunct combined at most (the search's roots).
+const COMBINATIONS: usize = 256;
+
+/// Plan the conjunction `goals` from `start` (the world's placement when `None`), no open
+/// role taking a piece of `used`; the plan's commands include the start's. Returns the final
+/// state as well.
+fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> (Plan, Option<State>) {
     let started = std::time::Instant::now();
+    let text = goals.iter().map(|(g, _)| g.to_string()).collect::<Vec<_>>().join(", ");
     let refuse = |why: String, nodes: usize| Plan {
-        goal: goal.to_string(),
+        goal: text.clone(),
         schema: None,
         bindings: Vec::new(),
         commands: Vec::new(),
         verified: false,
         stop: StopReason::Refused(why),
         nodes,
-        bindings_tried: nodes,
+        bindings_tried: 0,
         skipped: Vec::new(),
     };
     let model = match Model::build(world) {
         Ok(m) => m,
         Err(e) => return (refuse(e.to_string(), 0), None),
     };
-    if schemata.is_empty() {
-        return (refuse(format!("no schema in the library achieves {}; learn one from an episode that builds it (robbie learn)", goal.pred), 0), None);
+    // every conjunct's (schema, binding) options, or why it has none
+    let mut options: Vec<Vec<(&Schema, Binding)>> = Vec::new();
+    for (goal, schemata) in goals {
+        if schemata.is_empty() {
+            return (refuse(format!("no schema in the library achieves {}; learn one from an episode that builds it (robbie learn)", goal.pred), 0), None);
+        }
+        let mut reasons: Vec<String> = Vec::new();
+        let mut opts = Vec::new();
+        let fixed: BTreeSet<String> = goal.args.iter().map(|a| a.to_string()).collect();
+        // pieces another conjunct's goal names are that conjunct's
+        let others: BTreeSet<String> = goals.iter().filter(|(g, _)| g != goal).flat_map(|(g, _)| g.args.iter().map(|a| a.to_string())).collect();
+        for s in schemata {
+            if let Err(why) = check_hows(s, lib) {
+                return (refuse(why, 0), None);
+            }
+            match bindings(s, goal, world, &model, lib) {
+                Ok(bs) => opts.extend(
+                    bs.into_iter()
+                        .filter(|b| !b.iter().any(|(_, v)| !fixed.contains(v) && (used.contains(v) || others.contains(v))))
+                        .map(|b| (*s, b)),
+                ),
+                Err(why) => reasons.push(why),
+            }
+        }
+        if opts.is_empty() {
+            let why = if reasons.is_empty() { "every binding takes a piece another goal needs".to_string() } else { reasons.join("; ") };
+            let why = if goals.len() > 1 { format!("conjunct {goal}: {why}") } else { why };
+            return (refuse(why, 0), None);
+        }
+        options.push(opts);
     }
+    // the roots: one binding per conjunct, open roles on distinct pieces
+    let mut combos: Vec<Vec<usize>> = Vec::new();
+    let mut pick: Vec<usize> = Vec::new();
+    combine(world, goals, &options, &mut pick, &mut combos);
+    if combos.is_empty() {
+        return (refuse("no binding of the conjuncts' roles keeps their pieces distinct".into(), 0), None);
+    }
+    let roots: Vec<Root> = combos
+        .iter()
+        .map(|c| {
+            let units: Vec<(&Schema, Env)> = c.iter().enumerate().map(|(i, &k)| (options[i][k].0, options[i][k].1.iter().map(|(r, v)| (r.clone(), Term::sym(v.clone()))).collect())).collect();
+            let label = c.iter().enumerate().map(|(i, &k)| binding_text(&options[i][k].1)).collect::<Vec<_>>().join("; ");
+            Root { units, label }
+        })
+        .collect();
     let rules = goal_rules(lib);
     let ops = Operators::new(world);
     let statics: Vec<Term> = crate::vocab::static_facts(world, &model).iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
-    let ctx = Ctx { world, lib, ops: &ops, statics, budget, started, nodes: std::cell::Cell::new(0) };
-    let mut best: Option<(Plan, State)> = None;
-    let mut reasons: Vec<String> = Vec::new();
-    let mut nodes = 0;
-    for s in schemata {
-        if let Err(why) = check_hows(s, lib) {
-            return (refuse(why, nodes), None);
-        }
-        let bs = match bindings(s, goal, world, &model, lib) {
-            Ok(bs) => bs,
-            Err(why) => {
-                reasons.push(why);
-                continue;
-            }
-        };
-        let fixed: BTreeSet<String> = goal.args.iter().map(|a| a.to_string()).collect();
-        for b in bs {
-            if b.iter().any(|(_, v)| used.contains(v) && !fixed.contains(v)) {
-                continue;
-            }
-            nodes += 1;
-            ctx.nodes.set(ctx.nodes.get() + 1);
-            if ctx.nodes.get() > budget.nodes || started.elapsed() > budget.time {
-                let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
-                p.stop = StopReason::OutOfBudget { nodes: ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
-                p.nodes = ctx.nodes.get();
-                p.bindings_tried = nodes;
-                return (p, st);
-            }
-            match plan_binding(&ctx, &model, &rules, start.clone(), s, &b, goal) {
-                Ok((commands, skipped, verified, st)) => {
-                    let better = best.as_ref().is_none_or(|(p, _)| (!p.verified && verified) || (p.verified == verified && commands.len() < p.commands.len()));
-                    if better {
-                        best = Some((Plan {
-                            goal: goal.to_string(),
-                            schema: Some(s.id.0.clone()),
-                            bindings: b.clone(),
-                            commands,
-                            verified,
-                            stop: if verified { StopReason::Verified } else { StopReason::Refused("the goal does not hold at the end of the plan".into()) },
-                            nodes,
-                            bindings_tried: nodes,
-                            skipped,
-                        }, st));
-                    }
-                }
-                Err(Fail::Refused(why)) => reasons.push(format!("with {}: {why}", binding_text(&b))),
-                Err(Fail::Invalid(why)) => return (refuse(why, ctx.nodes.get()), None),
-                Err(Fail::Budget) => {
-                    let (mut p, st) = best.map(|(p, st)| (p, Some(st))).unwrap_or_else(|| (refuse(String::new(), nodes), None));
-                    p.stop = StopReason::OutOfBudget { nodes: ctx.nodes.get(), elapsed_ms: started.elapsed().as_millis() };
-                    p.nodes = ctx.nodes.get();
-                    p.bindings_tried = nodes;
-                    return (p, st);
-                }
+    let ctx = Ctx { world, lib, ops: &ops, statics, budget, started, nodes: std::cell::Cell::new(0), floors: Default::default() };
+    let start = match start {
+        Some(st) => st,
+        None => match Emulator::new(world) {
+            Ok(emu) => State::new(emu),
+            Err(e) => return (refuse(e.to_string(), 0), None),
+        },
+    };
+    let all: Vec<Atom> = goals.iter().map(|(g, _)| g.clone()).collect();
+    let reached = |st: &State| {
+        let facts = st.emu.state_facts(st.out.len() as u32);
+        all.iter().all(|g| goal_holds(&rules, world, &model, &facts, g).unwrap_or(false))
+    };
+    let found = ctx.search(&start, &roots, &reached);
+    let nodes = ctx.nodes.get();
+    let plan_of = |root: usize, st: &State, verified: bool, stop: StopReason| {
+        let c = &combos[root];
+        let mut bindings = Vec::new();
+        for (i, &k) in c.iter().enumerate() {
+            for (r, v) in &options[i][k].1 {
+                bindings.push((if goals.len() > 1 { format!("{r}#{}", i + 1) } else { r.clone() }, v.clone()));
             }
         }
-    }
-    match best {
-        Some((mut p, st)) => {
-            p.nodes = ctx.nodes.get();
-            p.bindings_tried = nodes;
-            if p.verified {
-                // the proof: the whole plan replayed from the world's start
-                if let Err(why) = replay(world, &model, &rules, &p.commands, goal) {
-                    p.verified = false;
-                    p.stop = StopReason::Refused(why);
-                }
-            }
-            (p, Some(st))
+        Plan {
+            goal: text.clone(),
+            schema: Some(c.iter().enumerate().map(|(i, &k)| options[i][k].0.id.0.clone()).collect::<Vec<_>>().join(", ")),
+            bindings,
+            commands: st.out.clone(),
+            verified,
+            stop,
+            nodes,
+            bindings_tried: roots.len(),
+            skipped: st.skipped.clone(),
         }
-        None => {
-            let mut p = refuse(reasons.join("; "), nodes);
-            p.nodes = ctx.nodes.get();
+    };
+    match found {
+        Found::Plan { state, root } => {
+            let mut p = plan_of(root, &state, true, StopReason::Verified);
+            // the proof: the whole plan replayed from the world's start
+            if let Err(why) = replay(world, &model, &rules, &p.commands, &all) {
+                p.verified = false;
+                p.stop = StopReason::Refused(why);
+            }
+            (p, Some(state))
+        }
+        Found::NotReached { state, root } => {
+            let p = plan_of(root, &state, false, StopReason::Refused("the goal does not hold at the end of the plan".into()));
+            (p, Some(state))
+        }
+        Found::Refused(per_root) => {
+            let why: Vec<String> = per_root.iter().filter(|(_, w)| !w.is_empty()).map(|(l, w)| format!("with {l}: {}", w.join("; "))).collect();
+            (refuse(why.join("; "), nodes), None)
+        }
+        Found::Invalid(why) => (refuse(why, nodes), None),
+        Found::OutOfBudget => {
+            let mut p = refuse(String::new(), nodes);
+            p.stop = StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() };
             (p, None)
         }
     }
 }
 
+/// Every choice of one option per conjunct (`pick` the choices so far) whose open roles take
+/// pieces no earlier choice took, at most [`COMBINATIONS`].
+fn combine(world: &World, goals: &[(Atom, Vec<&Schema>)], options: &[Vec<(&Schema, Binding)>], pick: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+    if out.len() >= COMBINATIONS {
+        return;
+    }
+    let i = pick.len();
+    if i == options.len() {
+        out.push(pick.clone());
+        return;
+    }
+    let taken: BTreeSet<&str> = pick.iter().enumerate().flat_map(|(j, &k)| options[j][k].1.iter().map(|(_, v)| v.as_str())).filter(|v| world.find(v).is_some()).collect();
+    let fixed: BTreeSet<String> = goals[i].0.args.iter().map(|a| a.to_string()).collect();
+    for (k, (_, b)) in options[i].iter().enumerate() {
+        if b.iter().any(|(_, v)| !fixed.contains(v) && taken.contains(v.as_str())) {
+            continue;
+        }
+        pick.push(k);
+        combine(world, goals, options, pick, out);
+        pick.pop();
+    }
+}
+
 /// Replay `commands` from the world's start in a fresh emulator: none refused or closing on
 /// nothing (a guarded move may stop at contact), and `goal` holds at the end by the joint rules.
-fn replay(world: &World, model: &Model, rules: &crate::vocab::GoalRules, commands: &[PlannedCommand], goal: &Atom) -> Result<(), String> {
+fn replay(world: &World, model: &Model, rules: &crate::vocab::GoalRules, commands: &[PlannedCommand], goals: &[Atom]) -> Result<(), String> {
     let mut emu = Emulator::new(world).map_err(|e| e.to_string())?;
     for (i, c) in commands.iter().enumerate() {
         let report = emu.step(&c.command);
@@ -255,11 +320,14 @@ fn replay(world: &World, model: &Model, rules: &crate::vocab::GoalRules, command
         }
     }
     let facts = emu.state_facts(commands.len() as u32);
-    match goal_holds(rules, world, model, &facts, goal) {
-        Ok(true) => Ok(()),
-        Ok(false) => Err(format!("{goal} does not hold when the plan is replayed")),
-        Err(e) => Err(e.to_string()),
+    for goal in goals {
+        match goal_holds(rules, world, model, &facts, goal) {
+            Ok(true) => {}
+            Ok(false) => return Err(format!("{goal} does not hold when the plan is replayed")),
+            Err(e) => return Err(e.to_string()),
+        }
     }
+    Ok(())
 }
 
 fn binding_text(b: &Binding) -> String {
@@ -276,19 +344,4 @@ fn check_hows(s: &Schema, lib: &Library) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// Plan with one schema and one binding by expanding it over the library; returns the
-/// commands, the skipped subgoals and whether the goal holds at the end.
-#[allow(clippy::type_complexity)]
-fn plan_binding(ctx: &Ctx, model: &Model, rules: &crate::vocab::GoalRules, start: Option<State>, s: &Schema, b: &Binding, goal: &Atom) -> Result<(Vec<PlannedCommand>, Vec<String>, bool, State), Fail> {
-    let env: Env = b.iter().map(|(r, v)| (r.clone(), Term::sym(v.clone()))).collect();
-    let mut st = match start {
-        Some(st) => st,
-        None => State::new(Emulator::new(ctx.world).map_err(|e| Fail::Refused(e.to_string()))?),
-    };
-    ctx.carry_out(&mut st, s, &env, &format!("{}", expand::instance(s, &env)), &mut Vec::new())?;
-    let state = st.emu.state_facts(st.out.len() as u32);
-    let verified = goal_holds(rules, ctx.world, model, &state, goal).map_err(|e| Fail::Refused(e.to_string()))?;
-    Ok((st.out.clone(), st.skipped.clone(), verified, st))
 }
