@@ -254,6 +254,89 @@ fn check_assemblies(n: usize) {
     // never longer than doing them one after the other, each alone
     let alone: usize = (0..n).map(|i| plan_assemblies(n, Some(i)).0.commands.len()).sum();
     assert!(p.commands.len() <= alone, "{} against {alone} one after the other", p.commands.len());
+    // nor than one after the other from the state each leaves
+    let seq = plan_one_after_the_other(&ep, &lib, n);
+    assert_eq!(seq.stop, StopReason::Verified, "{:?}", seq.stop);
+    assert!(p.commands.len() <= seq.commands.len(), "{} against {} one after the other", p.commands.len(), seq.commands.len());
+}
+
+/// The conjunction `Spins(Hub{i}, Disc{i})` for i < n, each planned as the unit schema's goal
+/// and one conjunct after the other (`plan_sequential`).
+fn plan_one_after_the_other(ep: &robbie::Episode, lib: &Library, n: usize) -> Plan {
+    let unit: Vec<&robbie::Schema> = lib.schemata().iter().filter(|s| s.learned_from.is_some()).collect();
+    let conj: Vec<(robbie::lang::ast::Atom, Vec<&robbie::Schema>)> = (0..n)
+        .map(|i| (robbie::lang::ast::Atom::new("WheelAndPegAssembly", vec![robbie::lang::ast::Term::sym(format!("Hub{i}")), robbie::lang::ast::Term::sym(format!("Disc{i}"))]), unit.clone()))
+        .collect();
+    robbie::plan_sequential(&ep.world, &conj, lib, Budget::default())
+}
+
+/// `n` assemblies in a chain across the table: disc i+1 lies on hub i, so done in the goal's
+/// order every hub but the last is first cleared by moving a disc aside (4 commands more each);
+/// stacking the last disc first uncovers the hub before it, and so on down the chain. Other
+/// names' order: the conjunction asks for assembly 0 first.
+fn chain_world(n: usize) -> String {
+    let mut t = String::from(
+        "shape(hub, difference(block(64, 64, 36), named(socket, at(cylinder(9, 22), pose([0, 0, 11]))))).\n\
+         shape(disc, difference(cylinder(30, 16), named(bore, cylinder(11, 22)))).\n\
+         shape(pin, union(named(shaft, at(cylinder(9, 40), pose([0, 0, 20]))), named(head, at(cylinder(16, 8), pose([0, 0, 44]))))).\n\
+         episode chain {\n",
+    );
+    for i in 0..n {
+        let x = -200.0 + 170.0 * i as f64;
+        t.push_str(&format!("  piece(Hub{i}, hub).\n  piece(Disc{i}, disc).\n  piece(Pin{i}, pin).\n  place(Hub{i}, pose([{x}, -120, 18])).\n  place(Pin{i}, pose([{x}, 150, 0])).\n"));
+        if i == 0 {
+            t.push_str("  place(Disc0, pose([-200, 20, 8])).\n");
+        } else {
+            // on the hub before it
+            t.push_str(&format!("  place(Disc{i}, pose([{}, -120, 44])).\n", x - 170.0));
+        }
+    }
+    t.push_str("  goal(WheelAndPegAssembly(Hub0, Disc0)).\n}\n");
+    t
+}
+
+fn check_chain(n: usize) {
+    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    let lib = library(&kb);
+    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    kb.load(&[Doc::parse("chain.robbie", &chain_world(n)).unwrap()], false).unwrap();
+    let ep = kb.episode("chain").unwrap().unwrap();
+    let lib = library(&kb);
+    let unit: Vec<&robbie::Schema> = lib.schemata().iter().filter(|s| s.learned_from.is_some()).collect();
+    let goals: Vec<robbie::lang::ast::Atom> =
+        (0..n).map(|i| robbie::lang::ast::Atom::new("WheelAndPegAssembly", vec![robbie::lang::ast::Term::sym(format!("Hub{i}")), robbie::lang::ast::Term::sym(format!("Disc{i}"))])).collect();
+    let conj: Vec<(robbie::lang::ast::Atom, Vec<&robbie::Schema>)> = goals.iter().map(|g| (g.clone(), unit.clone())).collect();
+    let p = robbie::plan_all(&ep.world, &conj, &lib, Budget::default());
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    let seq = robbie::plan_sequential(&ep.world, &conj, &lib, Budget::default());
+    assert_eq!(seq.stop, StopReason::Verified, "{:?}", seq.stop);
+    // every conjunct holds after a replay in a fresh emulator
+    let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let trace = robbie::simulate(&ep.world, &cmds).unwrap();
+    for s in &trace.steps {
+        assert!(!matches!(s.report.outcome, robbie::Outcome::Refused { .. } | robbie::Outcome::ClosedOnNothing { .. }), "{}", s.report);
+    }
+    let model = robbie::Model::build(&ep.world).unwrap();
+    let last = trace.steps.last().map(|s| s.facts.clone()).unwrap();
+    for g in &goals {
+        assert!(robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, &last, g).unwrap(), "{g}");
+    }
+    // one after the other moves n - 1 discs aside; the interleaved plan none
+    let aside = |p: &Plan| p.commands.iter().filter(|c| c.reason.starts_with("MoveAside(")).count();
+    assert!(aside(&seq) > 0, "{:#?}", seq.commands);
+    assert_eq!(aside(&p), 0, "{:#?}", p.commands);
+    assert!(p.commands.len() < seq.commands.len(), "{} interleaved against {} one after the other", p.commands.len(), seq.commands.len());
+}
+
+#[test]
+fn two_assemblies_in_a_chain_interleave_shorter_than_one_after_the_other() {
+    check_chain(2);
+}
+
+#[test]
+fn three_assemblies_in_a_chain_interleave_shorter_than_one_after_the_other() {
+    check_chain(3);
 }
 
 #[test]

@@ -112,7 +112,7 @@ pub enum Found {
     NotReached { state: State, root: usize },
     /// Every branch failed: the reasons, per root.
     Refused(Vec<(String, Vec<String>)>),
-    /// The library is wrong.
+    /// The library is wrong, or the goal's rules failed.
     Invalid(String),
     /// The budget ran out.
     OutOfBudget,
@@ -281,8 +281,8 @@ impl<'a> Ctx<'a> {
     }
 
     /// Best-first search from `start` over `roots`; a complete node is a plan when `reached`
-    /// says its goal holds at its end.
-    pub fn search(&self, start: &State, roots: &[Root<'a>], reached: &dyn Fn(&State) -> bool) -> Found {
+    /// says its goal holds at its end (an error of the goal's rules ends the search with it).
+    pub fn search(&self, start: &State, roots: &[Root<'a>], reached: &dyn Fn(&State) -> Result<bool, String>) -> Found {
         let mut heap: BinaryHeap<Entry<'a>> = BinaryHeap::new();
         let mut seq = 0;
         let mut reasons: Vec<Vec<String>> = vec![Vec::new(); roots.len()];
@@ -336,7 +336,11 @@ impl<'a> Ctx<'a> {
                 }
                 Step::Ran(n) => push(&mut heap, n, false),
                 Step::Complete(n) => {
-                    if reached(&n.st) {
+                    let ok = match reached(&n.st) {
+                        Ok(ok) => ok,
+                        Err(why) => return Found::Invalid(why),
+                    };
+                    if ok {
                         push(&mut heap, n, true);
                     } else if not_reached.as_ref().is_none_or(|b| n.st.out.len() < b.st.out.len()) {
                         not_reached = Some(n);

@@ -233,9 +233,14 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
         },
     };
     let all: Vec<Atom> = goals.iter().map(|(g, _)| g.clone()).collect();
-    let reached = |st: &State| {
+    let reached = |st: &State| -> Result<bool, String> {
         let facts = st.emu.state_facts(st.out.len() as u32);
-        all.iter().all(|g| goal_holds(&rules, world, &model, &facts, g).unwrap_or(false))
+        for g in &all {
+            if !goal_holds(&rules, world, &model, &facts, g).map_err(|e| e.to_string())? {
+                return Ok(false);
+            }
+        }
+        Ok(true)
     };
     let found = ctx.search(&start, &roots, &reached);
     let nodes = ctx.nodes.get();
