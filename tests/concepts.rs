@@ -179,7 +179,7 @@ fn concepts_are_definitions_queries_and_goal_tests_use() {
     assert_eq!(answers(0), vec!["\"D\""]);
     assert!(answers(1).contains(&"\"D\"".to_string()));
     // the goal test of the planner and the analyzer sees them as it sees any definition
-    let r = robbie::Robbie::open(&store).unwrap();
+    let r = robbie::Robbie::open_wait(&store, std::time::Duration::from_secs(10)).unwrap();
     let text = std::fs::read_to_string(root().join("tests/fixtures/concepts/pins.robbie")).unwrap();
     let doc = robbie::Doc::parse("pins.robbie", &text).unwrap();
     let lib = r.library(Some(&doc)).unwrap();

@@ -211,7 +211,7 @@ fn the_cli_prints_json_and_stores_the_explanation() {
     assert!(trace.stdout.lines().any(|l| l.contains(": cancelled ") && l.contains("?p = ")), "{}", trace.stdout);
     let dot = robbie_at(&store, &["explain", "fig4", "--dot"]);
     assert!(dot.stdout.starts_with("digraph explanation {"));
-    let kb = Kb::open(&store).unwrap();
+    let kb = Kb::open_wait(&store, std::time::Duration::from_secs(10)).unwrap();
     let g = kb.explanation_graph("fig4").unwrap().expect("stored");
     assert!(g.node_count() > 19);
     drop(kb);
@@ -556,7 +556,7 @@ fn a_stored_explanation_from_another_build_is_not_read_back() {
     let fresh = why(&store);
     assert_eq!(fresh["explanation"], "stored");
     {
-        let kb = Kb::open(&store).unwrap();
+        let kb = Kb::open_wait(&store, std::time::Duration::from_secs(10)).unwrap();
         let ep = kb.episode("fig4").unwrap().unwrap();
         let lib = library(&kb);
         let mut rec: robbie::ExplanationRecord = kb.explanation_record("fig4").unwrap().unwrap();

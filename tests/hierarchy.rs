@@ -298,8 +298,9 @@ fn chain_world(n: usize) -> String {
 fn check_chain(n: usize) {
     let kb = memory_store(&["facts/paper/fig4.robbie"]);
     let lib = library(&kb);
-    let x = robbie::explain(&kb.episode("fig4").unwrap().unwrap(), &lib, robbie::ExplainConfig::default()).unwrap();
-    kb.store_learned(&robbie::generalize(&x, &lib).unwrap()).unwrap();
+    let train = kb.episode("fig4").unwrap().unwrap();
+    let x = robbie::explain(&train, &lib, robbie::ExplainConfig::default()).unwrap();
+    kb.store_learned(&robbie::generalize(&x, &train, &lib).unwrap()).unwrap();
     kb.load(&[Doc::parse("chain.robbie", &chain_world(n)).unwrap()], false).unwrap();
     let ep = kb.episode("chain").unwrap().unwrap();
     let lib = library(&kb);

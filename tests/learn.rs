@@ -78,7 +78,7 @@ fn a_second_assembly_is_learned_under_its_own_goal() {
     assert!(j["roles"].as_array().unwrap().iter().any(|r| r == "base"));
     assert!(!j["constraints"].as_array().unwrap().is_empty());
     assert!(j["steps"].as_array().unwrap().len() >= 2);
-    let kb = Kb::open(&store).unwrap();
+    let kb = Kb::open_wait(&store, std::time::Duration::from_secs(10)).unwrap();
     assert_eq!(kb.schemata_for_goal("PulleyOnPin").unwrap(), vec!["MakePulleyOnPin"]);
     assert_eq!(kb.schemata_for_goal("WheelAndPegAssembly").unwrap(), vec!["MakeWheelAndPegAssembly"]);
     drop(kb);

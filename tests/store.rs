@@ -35,7 +35,7 @@ fn a_store_open_in_another_process_is_in_use() {
     let dir = scratch();
     let store = dir.path().join("store");
     assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
-    let held = robbie::Kb::open(&store).expect("the store opens");
+    let held = robbie::Kb::open_wait(&store, std::time::Duration::from_secs(10)).expect("the store opens");
     let started = std::time::Instant::now();
     let run = robbie_at(&store, &["--wait", "0.5", "facts"]);
     assert!(started.elapsed() >= std::time::Duration::from_millis(500), "it waited for the store");
