@@ -196,8 +196,20 @@ impl Robbie {
         let fresh = lib.without_learned_for(&concept);
         let x = self.explain(ep, &fresh)?;
         self.kb.put_explanation(&x)?;
-        let learned = crate::concepts::with_concepts(generalize(&x, ep, &fresh)?, &x, ep, &fresh)?;
+        let general = generalize(&x, ep, &fresh)?;
+        let mut learned = crate::concepts::with_concepts(general.clone(), &x, ep, &fresh)?;
+        if self.kb.stored_alike(&learned.schema)?.is_none() {
+            // stored beside the schemata learned for the goal before, its concepts take names
+            // none of theirs has (named against the whole library, not the fresh one)
+            learned = crate::concepts::with_concepts(general, &x, ep, lib)?;
+        }
         let stored = self.kb.store_learned(&learned)?;
+        if stored.name != learned.schema.id.0 {
+            // the name it is stored under (`MakeGoal_2`, ..), as `schemas show` prints it
+            learned.schema.block.name = stored.name.clone();
+            learned.schema.id.0 = stored.name.clone();
+            learned.text = crate::lang::print(&crate::lang::ast::Module { items: vec![crate::lang::ast::Item::Block(learned.schema.block.clone())] });
+        }
         self.kb.flush()?;
         Ok((x, learned, stored))
     }

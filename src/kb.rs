@@ -480,10 +480,9 @@ impl Kb {
         Ok(self.storage.scan_prefix(format!("g/{concept}/").as_bytes())?.into_iter().map(|(_, v)| String::from_utf8_lossy(&v).into_owned()).collect())
     }
 
-    /// Store a schema under its goal, from `file` (`learned from ...`). The same schema stored
-    /// again (the same block but for its provenance: `doc`, `learned_from`, `replaced`) is not stored twice; a
-    /// different one for the same goal gets the next free name (`MakeGoal_2`, ...).
-    pub fn store_schema(&self, schema: &Schema, file: String) -> Result<StoredSchema, LoadError> {
+    /// The schema stored for `schema`'s goal that is `schema` but for its provenance (`doc`,
+    /// `learned_from`, `replaced`), if any: storing `schema` would store nothing new.
+    pub fn stored_alike(&self, schema: &Schema) -> Result<Option<String>, LoadError> {
         let concept = schema.goal_concept().unwrap_or_default();
         let essence = |b: &crate::lang::ast::Block| -> Vec<Item> {
             b.items
@@ -498,10 +497,23 @@ impl Kb {
         for name in self.schemata_for_goal(&concept)? {
             if let Some(old) = existing.iter().find(|s| s.id.0 == name) {
                 if essence(&old.block) == mine {
-                    return Ok(StoredSchema { name, new: false });
+                    return Ok(Some(name));
                 }
             }
         }
+        Ok(None)
+    }
+
+    /// Store a schema under its goal, from `file` (`learned from ...`). The same schema stored
+    /// again (the same block but for its provenance: `doc`, `learned_from`, `replaced`) is not stored twice; a
+    /// different one for the same goal gets the next free name (`MakeGoal_2`, ...).
+    pub fn store_schema(&self, schema: &Schema, file: String) -> Result<StoredSchema, LoadError> {
+        let concept = schema.goal_concept().unwrap_or_default();
+        if let Some(name) = self.stored_alike(schema)? {
+            return Ok(StoredSchema { name, new: false });
+        }
+        let stored = self.knowledge()?;
+        let existing = read_schemata(&[&stored])?;
         let base = schema.id.0.clone();
         let mut name = base.clone();
         let mut k = 1;

@@ -193,3 +193,40 @@ fn concepts_are_definitions_queries_and_goal_tests_use() {
     assert!(holds("PegForWheelAndPegAssembly(Pin, shaft, Plinth, Disc, bore, socket)"));
     assert!(!holds("PegForWheelAndPegAssembly(Stout, shaft, Plinth, Disc, bore, socket)"));
 }
+
+/// Two demonstrations of one goal in different orders teach two schemata, stored side by side
+/// (`MakeRingOnPost`, `MakeRingOnPost_2`): the second's concepts take names the first's do not
+/// have, so neither's definitions change (regression: both defined `Anvil`, `Ring`, ..., which
+/// merged them, and broke every explanation when their arities differed), and `learn` prints
+/// the block under the name it is stored as (it printed `schema MakeRingOnPost`, which a
+/// `load --replace` of the printed text would have put in place of the first).
+#[test]
+fn a_second_schema_for_a_goal_names_its_concepts_apart_and_is_printed_as_stored() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let first = robbie_at(&store, &["learn", "tests/fixtures/concepts/anvil-lid-first.robbie"]);
+    assert_eq!(first.code, 0, "{}", first.stderr);
+    let before = robbie_at(&store, &["schemas", "show", "MakeRingOnPost"]);
+    let second = robbie_at(&store, &["learn", "tests/fixtures/concepts/anvil-stood-first.robbie"]);
+    assert_eq!(second.code, 0, "{}", second.stderr);
+    assert!(second.stdout.starts_with("# learned MakeRingOnPost_2 from episode anvil_stood_first"), "{}", second.stdout);
+    assert!(second.stdout.contains("\nschema MakeRingOnPost_2 {"), "{}", second.stdout);
+    let shown = robbie_at(&store, &["schemas", "show", "MakeRingOnPost_2"]);
+    assert!(second.stdout.contains(shown.stdout.lines().next().unwrap()), "{}", shown.stdout);
+    // the first schema and its concepts are as they were
+    assert_eq!(robbie_at(&store, &["schemas", "show", "MakeRingOnPost"]).stdout, before.stdout);
+    // no concept name is defined by both schemata
+    let concepts = concepts_json(&store);
+    let by = |schema: &str| -> Vec<String> { concepts.iter().filter(|c| c["schema"] == schema).map(|c| c["name"].as_str().unwrap().to_string()).collect() };
+    let (a, b) = (by("MakeRingOnPost"), by("MakeRingOnPost_2"));
+    assert_eq!(a.len(), 6, "{concepts:#?}");
+    assert_eq!(b.len(), 6, "{concepts:#?}");
+    assert!(a.iter().all(|n| !b.contains(n)), "{a:?} and {b:?}");
+    // both episodes still explain, and the world plans
+    for ep in ["anvil_lid_first", "anvil_stood_first"] {
+        let x = robbie_at(&store, &["explain", ep]);
+        assert_eq!(x.code, 0, "{ep}: {}", x.stderr);
+    }
+    let p = robbie_at(&store, &["plan", "tests/fixtures/concepts/anvil-lid-first.robbie", "--episode", "anvil_lid_first"]);
+    assert_eq!(p.code, 0, "{}", p.stderr);
+}
