@@ -5,7 +5,7 @@ use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::csg::Normal;
 use super::prim::{self, Prim};
-use super::{Hole, HoleKind, Profile, Shaft, Surface};
+use super::{Hole, HoleKind, Profile, Shaft, SolidErrorKind, Surface};
 use crate::world::{Pose, Primitive};
 
 /// How far beyond an end cap we look for another primitive covering it (mm).
@@ -13,9 +13,31 @@ const COVER_PROBE: f64 = 1e-3;
 /// Slack of the geometric comparisons of feature detection (mm).
 const EPS: f64 = 1e-6;
 
-/// Surfaces, holes and shafts of a normalised piece.
-pub(crate) fn derive(n: &Normal) -> (Vec<Surface>, Vec<Hole>, Vec<Shaft>) {
-    (surfaces(n), holes(n), shafts(n))
+/// Surfaces, holes and shafts of a normalised piece. A feature's name is its identity in
+/// every fact (`facing(A, socket, up)`), so the names are unique: an unnamed hole or shaft
+/// gets the first numbered name (`socket`, `socket2`, ..) no other feature has, and a name
+/// two features share (two `named(..)` alike, or a hole named like a face: `left`) is an
+/// error naming it and what bears it.
+pub(crate) fn derive(n: &Normal) -> Result<(Vec<Surface>, Vec<Hole>, Vec<Shaft>), SolidErrorKind> {
+    let surfaces = surfaces(n);
+    let mut taken: Vec<String> = surfaces.iter().map(|s| s.name.clone()).collect();
+    taken.extend(n.negs.iter().chain(&n.prims).filter_map(|p| p.name.clone()));
+    let holes = holes(n, &taken);
+    let shafts = shafts(n, &taken);
+    let kinds = surfaces
+        .iter()
+        .map(|s| (s.name.as_str(), "face"))
+        .chain(holes.iter().map(|h| (h.name.as_str(), "hole")))
+        .chain(shafts.iter().map(|s| (s.name.as_str(), "shaft")));
+    let mut seen: Vec<(&str, &str)> = Vec::new();
+    for (name, kind) in kinds {
+        if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
+            let what = if *first == kind { format!("two {kind}s") } else { format!("a {first} and a {kind}") };
+            return Err(SolidErrorKind::DuplicateFeature { name: name.to_string(), what });
+        }
+        seen.push((name, kind));
+    }
+    Ok((surfaces, holes, shafts))
 }
 
 fn rot(axis: Vector3<f64>, deg: f64) -> UnitQuaternion<f64> {
@@ -97,6 +119,17 @@ fn numbered(base: &str, k: usize) -> String {
     }
 }
 
+/// The next numbered name after the `*k`th (counting on) that `taken` does not hold.
+fn fresh(base: &str, k: &mut usize, taken: &[String]) -> String {
+    loop {
+        *k += 1;
+        let name = numbered(base, *k);
+        if !taken.contains(&name) {
+            return name;
+        }
+    }
+}
+
 fn profile_of(shape: &Primitive) -> (Profile, f64) {
     Profile::of(shape)
 }
@@ -125,7 +158,7 @@ fn wall_points(profile: &Profile, z: f64) -> Vec<Point3<f64>> {
     }
 }
 
-fn holes(n: &Normal) -> Vec<Hole> {
+fn holes(n: &Normal, taken: &[String]) -> Vec<Hole> {
     let mut out = Vec::new();
     let (mut sockets, mut bores) = (0, 0);
     for (ni, neg) in n.negs.iter().enumerate() {
@@ -175,21 +208,15 @@ fn holes(n: &Normal) -> Vec<Hole> {
         let centre = neg.pose * Point3::new(0.0, 0.0, at);
         let name = match (&neg.name, kind) {
             (Some(nm), _) => nm.clone(),
-            (None, HoleKind::Socket) => {
-                sockets += 1;
-                numbered("socket", sockets)
-            }
-            (None, HoleKind::Bore) => {
-                bores += 1;
-                numbered("bore", bores)
-            }
+            (None, HoleKind::Socket) => fresh("socket", &mut sockets, taken),
+            (None, HoleKind::Bore) => fresh("bore", &mut bores, taken),
         };
         out.push(Hole { name, kind, axis: frame(centre.coords, r), radius: profile.inscribed(), profile, depth: hi - lo });
     }
     out
 }
 
-fn shafts(n: &Normal) -> Vec<Shaft> {
+fn shafts(n: &Normal, taken: &[String]) -> Vec<Shaft> {
     let mut out = Vec::new();
     let mut unnamed = 0;
     for (i, p) in n.prims.iter().enumerate() {
@@ -225,10 +252,7 @@ fn shafts(n: &Normal) -> Vec<Shaft> {
         let centre = p.pose * Point3::new(0.0, 0.0, z);
         let name = match &p.name {
             Some(nm) => nm.clone(),
-            None => {
-                unnamed += 1;
-                numbered("cylinder", unnamed)
-            }
+            None => fresh("cylinder", &mut unnamed, taken),
         };
         out.push(Shaft {
             name,

@@ -72,6 +72,8 @@ pub enum SolidErrorKind {
     TooDeep(usize),
     #[error("the world has {pieces} pieces but {placements} placements")]
     PlacementCount { pieces: usize, placements: usize },
+    #[error("`{name}` names {what} of the piece: each hole and shaft needs a name no other feature of the piece has (the faces are top, bottom, left, right, front, back and side, or PRIM_top, .. in a solid of several primitives)")]
+    DuplicateFeature { name: String, what: String },
 }
 
 /// Whether holes count as empty space ([`Holes::Honoured`]) or as solid ([`Holes::Filled`]).
@@ -400,7 +402,7 @@ impl Model {
                 return Err(err(SolidErrorKind::BadPose));
             }
             let normal = csg::normalize(&def.solid).map_err(err)?;
-            let (surfaces, holes, shafts) = features::derive(&normal);
+            let (surfaces, holes, shafts) = features::derive(&normal).map_err(err)?;
             let centre = gripper::centre_of_mass(&normal.prims, &normal.negs, &normal.cells);
             pieces.push(PieceModel {
                 centre,

@@ -752,3 +752,21 @@ proptest::proptest! {
         proptest::prop_assert!((clearance_profile_profile(&s, &round, theta) - rs * grow).abs() < 1e-9);
     }
 }
+
+/// An unnamed hole takes the first numbered name no other feature has: beside a hole named
+/// `socket` it is `socket2`, and an unnamed shaft beside a primitive named `cylinder` is
+/// `cylinder2`; every feature name of a piece is its own.
+#[test]
+fn unnamed_features_skip_the_names_others_have() {
+    let s = minus(block(130.0, 50.0, 30.0), vec![at(cyl(7.0, 20.0), -32.0, 0.0, 10.0), at(named("socket", cyl(7.0, 20.0)), 32.0, 0.0, 10.0)]);
+    let w = world_of(vec![("Rail", s, pos(0.0, 0.0, 15.0))]);
+    let m = Model::build(&w).unwrap();
+    let mut names: Vec<(String, i64)> = m.piece(PieceId(0)).unwrap().holes().iter().map(|h| (h.name.clone(), h.axis.translation.x.round() as i64)).collect();
+    names.sort();
+    assert_eq!(names, [("socket".to_string(), 32), ("socket2".to_string(), -32)]);
+    let peg = Solid::Union(vec![at(cyl(6.0, 30.0), 0.0, 0.0, 15.0), at(named("cylinder", cyl(12.0, 6.0)), 0.0, 0.0, 33.0)]);
+    let m = Model::build(&world_of(vec![("Pin", peg, pos(0.0, 0.0, 0.0))])).unwrap();
+    let mut names: Vec<(String, i64)> = m.piece(PieceId(0)).unwrap().shafts().iter().map(|s| (s.name.clone(), s.radius.round() as i64)).collect();
+    names.sort();
+    assert_eq!(names, [("cylinder".to_string(), 12), ("cylinder2".to_string(), 6)]);
+}
