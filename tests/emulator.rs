@@ -283,3 +283,21 @@ fn a_square_shaft_enters_a_square_socket_only_lined_up() {
         }
     }
 }
+
+/// The table holds a piece only within its area (`table(..)` in the domain facts): a crate let
+/// go overhanging the edge, its centre over the table, stays; one whose centre is past the
+/// edge would fall off, and the open is refused with the table's extent (regression: the
+/// table's plane held it anywhere, and a start placed past the edge loaded:
+/// tests/bad/start_past_table_edge.robbie).
+#[test]
+fn the_table_holds_a_piece_only_within_its_area() {
+    let (j, code, err) = simulate("tests/fixtures/past-table-edge.robbie");
+    assert_eq!(code, 5, "{err}");
+    assert_eq!(outcome(&j, 4), "done; Crate fell 1.000 mm onto the table");
+    check(&j, 4, &["on(Crate, table)", "empty"], &[]);
+    assert!(
+        err.contains("command 8 (open) could not be executed: Crate would not stay on the table: its centre is 15.000 mm outside its contact with the table (the table is x -300 to 300, y -300 to 300 mm"),
+        "{err}"
+    );
+    check(&j, 8, &["holding(Crate)"], &["on(Crate, table)"]);
+}

@@ -77,6 +77,8 @@ pub struct Emulator {
     jaws: Jaws,
     /// The held piece and its pose in the hotspot frame.
     held: Option<(PieceId, Pose)>,
+    /// The table's area: a piece rests on the table only within it.
+    table: crate::world::Table,
 }
 
 /// What stopped a motion, by name (for reports).
@@ -293,6 +295,7 @@ impl Emulator {
             gripper: world.gripper.clone(),
             jaws: if world.start.open { Jaws::open(&world.gripper) } else { Jaws::shut() },
             held: None,
+            table: world.table.clone(),
         };
         if let Some(p) = world.start.holding {
             if let Some(pose) = emu.poses.get(p.index()).copied() {

@@ -23,16 +23,29 @@ pub struct Unstable {
     /// How far (mm, in plan view) its centre of mass lies outside the hull of its contacts;
     /// `None` when no contact area was found (an edge or point contact).
     pub outside: Option<f64>,
+    /// The table's area (`x_min, x_max, y_min, y_max`) when the piece rests on the table's
+    /// plane past its edge (the table holds it only within its area).
+    pub past_edge: Option<[f64; 4]>,
 }
 
 impl fmt::Display for Unstable {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let on = if self.supports.is_empty() { String::from("anything") } else { self.supports.join(" and ") };
-        match self.outside {
-            Some(d) => write!(f, "{} would not stay on {on}: its centre is {d:.3} mm outside its contact with {on}", self.piece),
-            None => write!(f, "{} would not stay on {on}: it touches {on} only at an edge or a point", self.piece),
+        match (self.outside, self.past_edge) {
+            (Some(d), _) => write!(f, "{} would not stay on {on}: its centre is {d:.3} mm outside its contact with {on}", self.piece)?,
+            (None, Some(_)) => write!(f, "{} would not stay on {on}: it is past the table's edge", self.piece)?,
+            (None, None) => write!(f, "{} would not stay on {on}: it touches {on} only at an edge or a point", self.piece)?,
         }
+        if let Some([x0, x1, y0, y1]) = self.past_edge {
+            write!(f, " (the table is x {} to {}, y {} to {} mm: table(..) in the domain facts)", show(x0), show(x1), show(y0), show(y1))?;
+        }
+        Ok(())
     }
+}
+
+/// A number as the facts write it (no trailing `.0`).
+fn show(x: f64) -> String {
+    format!("{}", (x * 1000.0).round() / 1000.0)
 }
 
 /// What is wrong with a world's start state, naming the pieces.
@@ -215,10 +228,15 @@ impl Emulator {
         let mut contacts: Vec<Point2<f64>> = Vec::new();
         let Some(bp) = model.aabb_piece(p, &pose) else { return Ok(()) };
         let own = model.hull_points_piece(p, &pose);
+        // the table holds a piece only within its area
+        let t = &self.table;
+        let on_table = |x: f64, y: f64| x >= t.x_min - near && x <= t.x_max + near && y >= t.y_min - near && y <= t.y_max + near;
+        let past_edge = supports.contains(&Obstacle::Table)
+            && (bp.0.x < t.x_min - near || bp.1.x > t.x_max + near || bp.0.y < t.y_min - near || bp.1.y > t.y_max + near);
         for s in &supports {
             let top = |x: f64, y: f64| -> Option<f64> {
                 match s {
-                    Obstacle::Table => Some(0.0),
+                    Obstacle::Table => on_table(x, y).then_some(0.0),
                     Obstacle::Piece(q) => {
                         let b = bottom(x, y)?;
                         model
@@ -236,7 +254,15 @@ impl Emulator {
                 }
             }
             let (lo, hi) = match s {
-                Obstacle::Table => (bp.0, bp.1),
+                Obstacle::Table => {
+                    let mut lo = bp.0;
+                    let mut hi = bp.1;
+                    lo.x = lo.x.max(t.x_min);
+                    lo.y = lo.y.max(t.y_min);
+                    hi.x = hi.x.min(t.x_max);
+                    hi.y = hi.y.min(t.y_max);
+                    (lo, hi)
+                }
                 Obstacle::Piece(q) => {
                     let Some(qpose) = self.poses.get(q.index()) else { continue };
                     for pt in model.hull_points_piece(*q, qpose) {
@@ -268,7 +294,12 @@ impl Emulator {
         if d <= tol.max(1e-6) {
             Ok(())
         } else {
-            Err(Unstable { piece: self.name(p).to_string(), supports: names, outside: d.is_finite().then_some(d) })
+            Err(Unstable {
+                piece: self.name(p).to_string(),
+                supports: names,
+                outside: d.is_finite().then_some(d),
+                past_edge: past_edge.then_some([t.x_min, t.x_max, t.y_min, t.y_max]),
+            })
         }
     }
 }
