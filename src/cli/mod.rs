@@ -99,6 +99,7 @@ pub enum Cmd {
     Explain {
         /// A facts file, or the name of a stored episode.
         target: String,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// Print JSON: goal, achieved, needed, not_needed, pieces, schemata, ...
@@ -124,6 +125,7 @@ pub enum Cmd {
         /// Ask about a piece instead of a command.
         #[arg(long, conflicts_with = "command")]
         piece: Option<String>,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// Print JSON: command, needed, chain.
@@ -157,6 +159,7 @@ pub enum Cmd {
     Learn {
         /// A facts file, or the name of a stored episode.
         target: String,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// Print JSON: schema, goal, roles, constraints, steps.
@@ -186,6 +189,7 @@ pub enum Cmd {
     Classify {
         /// A facts file with a world (an episode block), or a stored episode's name.
         target: String,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// The learned schema whose roles to classify by (default: the one for the world's
@@ -201,6 +205,7 @@ pub enum Cmd {
     Plan {
         /// A facts file with a world (an episode block), or a stored episode's name.
         target: String,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// The goal, e.g. "Concept(A, C)" (default: the world's goal(..) fact).
@@ -291,6 +296,7 @@ pub enum ExportCmd {
     Pddl {
         /// A facts file with a world (an episode block), or a stored episode's name.
         target: String,
+        /// Which episode of the file (when it holds several).
         #[arg(long)]
         episode: Option<String>,
         /// The goal, e.g. "Concept(A, C)" (default: the world's goal(..) fact).
