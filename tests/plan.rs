@@ -328,6 +328,19 @@ fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode(
     assert!(refused.stderr.contains("too_big"), "{}", refused.stderr);
 }
 
+/// A refusal shows a failing comparison under the binding that comes closest to it: the stud's
+/// 28 mm stem, 1 mm short of the disc's eye and the base's seat, not its 5 mm cap (a cylinder
+/// too, and the first binding found; regression: "Stud fails 5 >= 10 + 19 (from
+/// shaft_length(Stud, cap, 5), ..)", while classify named the stem).
+#[test]
+fn a_refusal_names_the_shaft_that_comes_closest() {
+    let (kb, ep, lib) = setup("tests/fixtures/short-stud.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("Stud fails 28 >= 10 + 19 (from shaft_length(Stud, stem, 28), hole_depth(Disc, eye, 10), hole_depth(Base, seat, 19))"), "{why}");
+    assert!(!why.contains("cap"), "{why}");
+}
+
 #[test]
 fn running_out_of_budget_is_an_outcome_not_a_crash() {
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");

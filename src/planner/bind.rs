@@ -131,14 +131,25 @@ fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<(usize, Litera
     for k in 1..=body.len() {
         let q = Query { body: body[..k].to_vec(), span: Span::default() };
         if engine.query(&q).map(|a| a.is_empty()).unwrap_or(true) {
-            // show it under the best binding of the prefix before it
+            // show it under the best binding of the prefix before it: for a comparison, the
+            // one that comes closest to it (the shaft 1 mm short, not the peg's head), else
+            // the first
             let before = Query { body: body[..k - 1].to_vec(), span: Span::default() };
+            let gap = |b: &HashMap<String, Term>| match substitute_literal(&body[k - 1], b) {
+                Literal::Cmp { left, right, .. } => match (value(&left), value(&right)) {
+                    (Some(l), Some(r)) => (l - r).abs(),
+                    _ => f64::INFINITY,
+                },
+                _ => 0.0,
+            };
             let b: HashMap<String, Term> = if k > 1 {
                 engine
                     .query(&before)
                     .ok()
-                    .and_then(|a| a.into_iter().next())
+                    .unwrap_or_default()
+                    .into_iter()
                     .map(|a| a.values)
+                    .min_by(|x, y| gap(x).total_cmp(&gap(y)))
                     .unwrap_or_default()
             } else {
                 HashMap::new()
@@ -147,6 +158,24 @@ fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<(usize, Litera
         }
     }
     None
+}
+
+/// The value of a ground arithmetic term.
+fn value(t: &Term) -> Option<f64> {
+    use crate::lang::ast::ArithOp;
+    match t {
+        Term::Num(x, _) => Some(*x),
+        Term::Arith(op, a, b, _) => {
+            let (a, b) = (value(a)?, value(b)?);
+            Some(match op {
+                ArithOp::Add => a + b,
+                ArithOp::Sub => a - b,
+                ArithOp::Mul => a * b,
+                ArithOp::Div => a / b,
+            })
+        }
+        _ => None,
+    }
 }
 
 /// For a failing comparison (`body[k]`), the conditions before it that gave its numbers,
