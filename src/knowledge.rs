@@ -370,7 +370,13 @@ impl Params {
             if own_pick.is_some() {
                 return Ok(own_pick);
             }
-            let globals: Vec<Src<'a>> = all.iter().filter(|s| !own.iter().any(|o| std::ptr::eq(o.clause, s.clause))).copied().collect();
+            // the predicate first: `own` holds every command, so testing membership for each
+            // clause of `all` would make reading an episode quadratic in its length
+            let globals: Vec<Src<'a>> = all
+                .iter()
+                .filter(|s| s.clause.head.pred == pred && !own.iter().any(|o| std::ptr::eq(o.clause, s.clause)))
+                .copied()
+                .collect();
             pick(&globals)
         }
         let missing = |pred: &str, form: &str| -> LangError {

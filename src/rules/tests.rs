@@ -759,3 +759,21 @@ proptest! {
         prop_assert_eq!(nonempty(scratch.naive_model()), nonempty(scratch.model()));
     }
 }
+
+/// Interned integral numbers (time steps, millimetres) spread over the interner's buckets:
+/// the low bits of their hashes, which pick the bucket, take many values. Unmixed Fx hashes
+/// of integral f64s share their low bits, so every number probed from one bucket and
+/// interning the k-th one cost O(k).
+#[test]
+fn interned_numbers_spread_over_buckets() {
+    use std::hash::{BuildHasher, Hash, Hasher};
+    let build = value::FxBuild::default();
+    let mut low = BTreeSet::new();
+    for k in 0..4096u32 {
+        let mut h = build.build_hasher();
+        value::Node::Num((k as f64).to_bits()).hash(&mut h);
+        low.insert(h.finish() & 4095);
+    }
+    // uniform hashes fill about 1 - 1/e of 4096 buckets (2589); one bucket is the failure
+    assert!(low.len() > 2000, "{} distinct buckets of 4096", low.len());
+}

@@ -299,13 +299,19 @@ fn fmix64(mut k: u64) -> u64 {
     k
 }
 
-/// Fx hasher for small keys.
+/// Fx hasher for small keys, finished with a murmur mix.
+///
+/// The mix matters: an Fx product's low bits depend only on its inputs' low bits, and the
+/// table picks a bucket by the low bits, while an integral f64 (a time step, a millimetre)
+/// has its low 30 to 50 bits zero. Unmixed, every such number starts probing at the same
+/// bucket, so interning the k-th distinct number costs O(k) and an episode's interning grows
+/// quadratically with its length.
 #[derive(Default, Clone, Copy)]
 pub(crate) struct FxHasher(u64);
 
 impl Hasher for FxHasher {
     fn finish(&self) -> u64 {
-        self.0
+        fmix64(self.0)
     }
     fn write(&mut self, bytes: &[u8]) {
         for b in bytes {
