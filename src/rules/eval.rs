@@ -21,7 +21,7 @@ use super::builtin::Builtins;
 use super::program::{node_args, NegCheck, Pat, Plan, Rule, Step};
 use super::relation::{Db, Inserted, Origin, Relation, NO_ROW};
 use super::strata::Stratum;
-use super::value::{arith, hash_ids, Interner, Node, ValueId};
+use super::value::{arith, Interner, Node, ValueId};
 use super::{RelId, RuleId};
 use crate::lang::ast::CmpOp;
 
@@ -123,7 +123,21 @@ fn go<S: Sink>(cx: &mut Ctx<'_>, st: &mut State<'_>, i: usize, sink: &mut S) -> 
                 undo(st, mark);
                 true
             };
-            if key.is_empty() || range.direct || *index == usize::MAX {
+            if !key.is_empty() && !range.direct && key.len() == args.len() {
+                // every column bound: the relation's row set finds the one row, no index needed
+                st.scratch.clear();
+                for p in args.iter() {
+                    match build(p, &st.binding, cx.interner) {
+                        Some(v) => st.scratch.push(v),
+                        None => return true,
+                    }
+                }
+                if let Some(row) = r.find(&st.scratch) {
+                    if row >= range.lo && row < range.hi {
+                        return try_row(cx, st, row);
+                    }
+                }
+            } else if key.is_empty() || range.direct || *index == usize::MAX {
                 for row in range.lo..range.hi.min(r.len() as u32) {
                     if !try_row(cx, st, row) {
                         return false;
@@ -137,8 +151,7 @@ fn go<S: Sink>(cx: &mut Ctx<'_>, st: &mut State<'_>, i: usize, sink: &mut S) -> 
                         None => return true,
                     }
                 }
-                let h = hash_ids(st.scratch.iter().copied());
-                let mut row = r.first_in(*index, h);
+                let mut row = r.first_in(*index, &st.scratch);
                 while row != NO_ROW {
                     if row < range.lo {
                         break;
@@ -363,20 +376,22 @@ impl Sink for Derive<'_> {
 /// Builds the indexes `plan` will probe (given each slot's range) if they are not maintained yet.
 pub(crate) fn activate_indexes(db: &mut Db, plan: &Plan, ranges: &[Range]) {
     for s in &plan.steps {
-        if let Step::Atom { rel, key, index, slot, .. } = s {
+        if let Step::Atom { rel, index, slot, .. } = s {
             let live = ranges.get(*slot).is_some_and(|r| r.lo < r.hi && !r.direct);
-            if !key.is_empty() && live {
+            if *index != usize::MAX && live {
                 db.rel_mut(*rel).activate(*index);
             }
         }
     }
 }
 
-/// Registers the indexes the plans of `rules` probe, storing their slots in the steps.
+/// Registers the indexes the plans of `rules` probe, storing their slots in the steps (none
+/// for a step that binds every column: the relation's row set answers it).
 pub(crate) fn attach_indexes(db: &mut Db, plan: &mut Plan) {
     for s in &mut plan.steps {
-        if let Step::Atom { rel, key, index, .. } = s {
-            if !key.is_empty() {
+        if let Step::Atom { rel, key, index, args, .. } = s {
+            // a key of every column is answered by the relation's row set
+            if !key.is_empty() && key.len() < args.len() {
                 *index = db.rel_mut(*rel).ensure_index(key);
             }
         }

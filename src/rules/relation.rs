@@ -2,12 +2,17 @@
 //!
 //! Rows are numbered in insertion order, so "the rows before mark m" and "the rows added since
 //! m" are row ranges: semi-naive evaluation reads old, delta and full relations as ranges.
-//! An index maps the hash of the values at its columns to the newest row with that hash;
-//! `next` chains each row to the previous one, so a probe walks rows newest first.
+//! An index maps each key (the values at its columns) to the newest row with that key; `next`
+//! chains each row to the previous one with the same key, so a probe walks rows newest first.
+//!
+//! The set and the index heads hold row numbers only (4 bytes a slot, hashed and compared
+//! through the rows themselves), not a copy of each key or its hash: a long episode's
+//! relations grow by the same rows every command, and tables three times smaller keep the
+//! random probes of each insertion in cache for longer.
 
-use std::collections::HashMap;
+use hashbrown::hash_table::{Entry, HashTable};
 
-use super::value::{hash_ids, IdBuild, ValueId};
+use super::value::{hash_ids, ValueId};
 
 /// No row.
 pub(crate) const NO_ROW: u32 = u32::MAX;
@@ -32,7 +37,8 @@ pub(crate) struct Index {
     pub(crate) cols: Box<[usize]>,
     /// Maintained on insert; an index is built on its first probe (`activate`).
     active: bool,
-    heads: HashMap<u64, u32, IdBuild>,
+    /// The newest row of each key.
+    heads: HashTable<u32>,
     next: Vec<u32>,
 }
 
@@ -42,8 +48,8 @@ pub(crate) struct Relation {
     pub(crate) arity: usize,
     rows: usize,
     data: Vec<ValueId>,
-    set: HashMap<u64, u32, IdBuild>,
-    overflow: HashMap<u64, Vec<u32>, IdBuild>,
+    /// Every row, by the hash of its values.
+    set: HashTable<u32>,
     pub(crate) origins: Vec<Origin>,
     /// Premise rows of derived rows, `rule.slots` of them from `Origin::premises`.
     pub(crate) premises: Vec<u32>,
@@ -56,6 +62,44 @@ pub(crate) enum Inserted {
     Present(u32),
 }
 
+/// Row `r` of `data` with `arity` values a row.
+#[inline]
+fn row_of(data: &[ValueId], arity: usize, r: u32) -> &[ValueId] {
+    let start = r as usize * arity;
+    data.get(start..start + arity).unwrap_or(&[])
+}
+
+/// The hash of the values of `t` at `cols`.
+#[inline]
+fn key_hash(cols: &[usize], t: &[ValueId]) -> u64 {
+    hash_ids(cols.iter().map(|&c| t.get(c).copied().unwrap_or(ValueId::NONE)))
+}
+
+/// Whether `t` has the values `key` at `cols`.
+#[inline]
+fn has_key(cols: &[usize], t: &[ValueId], key: impl Iterator<Item = ValueId>) -> bool {
+    cols.iter().zip(key).all(|(&c, k)| t.get(c).copied().unwrap_or(ValueId::NONE) == k)
+}
+
+impl Index {
+    /// Makes `row` (with values `t`) the newest of its key; the previous newest, or `NO_ROW`.
+    fn push(&mut self, data: &[ValueId], arity: usize, row: u32, t: &[ValueId]) {
+        let cols = &self.cols;
+        let h = key_hash(cols, t);
+        let key = || cols.iter().map(|&c| t.get(c).copied().unwrap_or(ValueId::NONE));
+        let same = |&r: &u32| has_key(cols, row_of(data, arity, r), key());
+        let rehash = |&r: &u32| key_hash(cols, row_of(data, arity, r));
+        let prev = match self.heads.entry(h, same, rehash) {
+            Entry::Occupied(mut e) => std::mem::replace(e.get_mut(), row),
+            Entry::Vacant(v) => {
+                v.insert(row);
+                NO_ROW
+            }
+        };
+        self.next.push(prev);
+    }
+}
+
 impl Relation {
     pub(crate) fn new(name: &str, arity: usize) -> Relation {
         Relation {
@@ -63,8 +107,7 @@ impl Relation {
             arity,
             rows: 0,
             data: Vec::new(),
-            set: HashMap::default(),
-            overflow: HashMap::default(),
+            set: HashTable::new(),
             origins: Vec::new(),
             premises: Vec::new(),
             indexes: Vec::new(),
@@ -77,42 +120,25 @@ impl Relation {
 
     #[inline]
     pub(crate) fn row(&self, row: u32) -> &[ValueId] {
-        let start = row as usize * self.arity;
-        self.data.get(start..start + self.arity).unwrap_or(&[])
+        row_of(&self.data, self.arity, row)
     }
 
     pub(crate) fn find(&self, tuple: &[ValueId]) -> Option<u32> {
-        self.find_hashed(hash_ids(tuple.iter().copied()), tuple)
-    }
-
-    fn find_hashed(&self, h: u64, tuple: &[ValueId]) -> Option<u32> {
-        let &row = self.set.get(&h)?;
-        if self.row(row) == tuple {
-            return Some(row);
-        }
-        self.overflow.get(&h)?.iter().copied().find(|&r| self.row(r) == tuple)
+        let (data, arity) = (&self.data, self.arity);
+        self.set.find(hash_ids(tuple.iter().copied()), |&r| row_of(data, arity, r) == tuple).copied()
     }
 
     /// Appends `tuple` unless present. `premises` are copied when the row is new.
     pub(crate) fn insert(&mut self, tuple: &[ValueId], origin: Origin, premises: &[u32]) -> Inserted {
-        use std::collections::hash_map::Entry;
         let h = hash_ids(tuple.iter().copied());
         let row = self.rows as u32;
         let (data, arity) = (&self.data, self.arity);
-        let row_of = |r: u32| data.get(r as usize * arity..(r as usize + 1) * arity).unwrap_or(&[]);
-        match self.set.entry(h) {
+        let same = |&r: &u32| row_of(data, arity, r) == tuple;
+        let rehash = |&r: &u32| hash_ids(row_of(data, arity, r).iter().copied());
+        match self.set.entry(h, same, rehash) {
+            Entry::Occupied(e) => return Inserted::Present(*e.get()),
             Entry::Vacant(v) => {
                 v.insert(row);
-            }
-            Entry::Occupied(o) => {
-                if row_of(*o.get()) == tuple {
-                    return Inserted::Present(*o.get());
-                }
-                let more = self.overflow.entry(h).or_default();
-                if let Some(&r) = more.iter().find(|&&r| row_of(r) == tuple) {
-                    return Inserted::Present(r);
-                }
-                more.push(row);
             }
         }
         self.data.extend_from_slice(tuple);
@@ -120,10 +146,9 @@ impl Relation {
         let premises_at = self.premises.len() as u32;
         self.premises.extend_from_slice(premises);
         self.origins.push(Origin { premises: premises_at, ..origin });
+        let (data, arity) = (&self.data, self.arity);
         for index in self.indexes.iter_mut().filter(|ix| ix.active) {
-            let key = hash_ids(index.cols.iter().map(|&c| tuple.get(c).copied().unwrap_or(ValueId::NONE)));
-            let prev = index.heads.insert(key, row).unwrap_or(NO_ROW);
-            index.next.push(prev);
+            index.push(data, arity, row, tuple);
         }
         Inserted::New
     }
@@ -142,7 +167,7 @@ impl Relation {
         if let Some(i) = self.indexes.iter().position(|ix| &*ix.cols == cols) {
             return i;
         }
-        self.indexes.push(Index { cols: cols.into(), active: false, heads: HashMap::default(), next: Vec::new() });
+        self.indexes.push(Index { cols: cols.into(), active: false, heads: HashTable::new(), next: Vec::new() });
         self.indexes.len() - 1
     }
 
@@ -156,17 +181,17 @@ impl Relation {
         index.active = true;
         index.next = Vec::with_capacity(rows);
         for row in 0..rows as u32 {
-            let t = data.get(row as usize * arity..(row as usize + 1) * arity).unwrap_or(&[]);
-            let key = hash_ids(index.cols.iter().map(|&c| t.get(c).copied().unwrap_or(ValueId::NONE)));
-            let prev = index.heads.insert(key, row).unwrap_or(NO_ROW);
-            index.next.push(prev);
+            index.push(data, arity, row, row_of(data, arity, row));
         }
     }
 
-    /// The newest row whose indexed columns hash to `key` (walk on with `next_in`).
+    /// The newest row whose columns of index `index` hold `key` (walk on with `next_in`).
     #[inline]
-    pub(crate) fn first_in(&self, index: usize, key: u64) -> u32 {
-        self.indexes.get(index).and_then(|ix| ix.heads.get(&key).copied()).unwrap_or(NO_ROW)
+    pub(crate) fn first_in(&self, index: usize, key: &[ValueId]) -> u32 {
+        let Some(ix) = self.indexes.get(index) else { return NO_ROW };
+        let (data, arity, cols) = (&self.data, self.arity, &ix.cols);
+        let same = |&r: &u32| has_key(cols, row_of(data, arity, r), key.iter().copied());
+        ix.heads.find(hash_ids(key.iter().copied()), same).copied().unwrap_or(NO_ROW)
     }
 
     #[inline]
@@ -200,7 +225,7 @@ impl Relation {
 pub(crate) struct Db {
     pub(crate) interner: super::value::Interner,
     pub(crate) rels: Vec<Relation>,
-    pub(crate) by_name: HashMap<String, super::RelId>,
+    pub(crate) by_name: std::collections::HashMap<String, super::RelId>,
     /// Where each relation was first used (for arity-clash reports).
     pub(crate) first_use: Vec<crate::lang::ast::Span>,
 }

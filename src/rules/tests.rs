@@ -777,3 +777,49 @@ fn interned_numbers_spread_over_buckets() {
     // uniform hashes fill about 1 - 1/e of 4096 buckets (2589); one bucket is the failure
     assert!(low.len() > 2000, "{} distinct buckets of 4096", low.len());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// A relation's row set and an index (built before or after the rows) answer as a scan of
+    /// the rows does: `find` gives a tuple's row, and an index's chain for a key gives exactly
+    /// the rows with that key, newest first.
+    #[test]
+    fn relation_probes_agree_with_a_scan(
+        tuples in prop::collection::vec(prop::collection::vec(0u32..4, 3), 0..80),
+        cols in prop::sample::subsequence(vec![0usize, 1, 2], 1..=3),
+        early in any::<bool>(),
+    ) {
+        use relation::{Inserted, Origin, Relation, NO_ROW};
+        use value::ValueId;
+        let mut r = Relation::new("r", 3);
+        let slot = r.ensure_index(&cols);
+        if early {
+            r.activate(slot);
+        }
+        let mut rows: Vec<Vec<ValueId>> = Vec::new();
+        for t in &tuples {
+            let t: Vec<ValueId> = t.iter().map(|&v| ValueId(v)).collect();
+            let new = matches!(r.insert(&t, Origin::FACT, &[]), Inserted::New);
+            prop_assert_eq!(new, !rows.contains(&t));
+            if new {
+                rows.push(t);
+            }
+        }
+        r.activate(slot);
+        prop_assert_eq!(r.len(), rows.len());
+        let all: Vec<Vec<ValueId>> = (0..64u32).map(|i| vec![ValueId(i / 16), ValueId(i / 4 % 4), ValueId(i % 4)]).collect();
+        for t in &all {
+            prop_assert_eq!(r.find(t), rows.iter().position(|x| x == t).map(|p| p as u32));
+            let key: Vec<ValueId> = cols.iter().map(|&c| t[c]).collect();
+            let mut chain = Vec::new();
+            let mut row = r.first_in(slot, &key);
+            while row != NO_ROW {
+                chain.push(row);
+                row = r.next_in(slot, row);
+            }
+            let want: Vec<u32> = (0..rows.len() as u32).rev().filter(|&i| cols.iter().all(|&c| rows[i as usize][c] == t[c])).collect();
+            prop_assert_eq!(chain, want);
+        }
+    }
+}
