@@ -284,6 +284,11 @@ fn suggestions_carry_bindings_and_cancelled_ones_never_activate() {
     // PutDown(4, 4, A, table) suggests stacking A on the table, which cannot be: cancelled at 4
     assert!(x.timeline.iter().any(|e| e.event == "cancelled" && e.command == 4 && e.schema == "Stack" && e.bindings.contains(&("p".into(), "A".into()))));
     assert!(x.trace_text().lines().count() > x.timeline.len());
+    // an activation names the instance as far as it got with its command, not the empty carry
+    // right after the grasp
+    let carries: Vec<(u32, &str)> =
+        x.timeline.iter().filter(|e| e.event == "activated" && e.schema == "Carry").map(|e| (e.command, e.instance.as_deref().unwrap_or(""))).collect();
+    assert_eq!(carries, [(3, "Carry(3, 3, A)"), (7, "Carry(7, 7, D)"), (13, "Carry(13, 13, C)"), (17, "Carry(17, 17, D)")]);
 }
 
 // ---- property: needed means needed, over random noisy versions of the paper's episode ----

@@ -8,7 +8,7 @@
 //!   an instance, the roles the suggested schema shares with it through the step (or the body
 //!   atom of its rule) that the instance fills.
 //! - **Activated**: a live suggestion is activated by a recognised instance of its schema
-//!   whose role values agree with its bindings.
+//!   whose role values agree with its bindings (named by the one that ends latest).
 //! - **Cancelled**: a suggestion is removed from the working set once no instance can still
 //!   activate it. A task instance covers consecutive commands and must contain its trigger, so
 //!   when the trigger fills step k of n steps, the instance can only be completed while a chain
@@ -135,7 +135,15 @@ impl<'l> Tracker<'l> {
         let mut keep = Vec::new();
         for l in std::mem::take(&mut self.live) {
             let sc = &self.lib.schemata()[l.schema];
-            let hit = new.iter().find(|s| s.schema == sc.id.0 && agrees(sc, s, &l.bindings));
+            // of the agreeing instances, the one that ends latest (the carry as far as it got
+            // with command t, not the empty carry right after the grasp), then the first
+            let hit = new
+                .iter()
+                .filter(|s| s.schema == sc.id.0 && agrees(sc, s, &l.bindings))
+                .fold(None::<&Seen>, |best, s| match best {
+                    Some(b) if b.interval.map(|i| i.1) >= s.interval.map(|i| i.1) => Some(b),
+                    _ => Some(s),
+                });
             if let Some(s) = hit {
                 self.events.push(event(t, "activated", sc, &l, Some(s.text.clone()), None));
                 continue;
