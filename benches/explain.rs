@@ -1,8 +1,9 @@
 //! Explaining the paper's episode with the built-in library plus 10 to 10,000 distractor schemata that no command suggests, and with 1,000 and 10,000 irrelevant commands before it (episode length).
 //!
-//! The episode-length runs are measured once each (a 10,000-command explanation takes
-//! seconds) and printed as `one_shot/...` lines: time, the ratio of the two, and the growth of
-//! the process's peak resident memory per command.
+//! The episode-length runs are measured three times each, in turn, in fresh processes (a
+//! 10,000-command explanation takes seconds) and printed as `one_shot/...` lines: each run's
+//! time, the fastest of each length, their ratio, and the growth of the process's peak
+//! resident memory per command.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use robbie::{explain, Doc, ExplainConfig, Kb, Library};
@@ -133,32 +134,46 @@ fn measure_in_child(n: usize) {
 }
 
 /// Each length is explained in a fresh process (this benchmark binary, run again), so that
-/// its peak memory is its own.
+/// its peak memory is its own; the lengths take turns for [`ROUNDS`] rounds, and the ratio is
+/// taken between the fastest run of each, so that a run slowed by another process on a shared
+/// machine does not decide it (every run is printed).
 fn episode_length(_c: &mut Criterion) {
     let exe = std::env::current_exe().unwrap();
-    let mut rows = Vec::new();
-    for n in [0usize, 1_000, 10_000] {
-        let out = std::process::Command::new(&exe).env(CHILD, n.to_string()).output().unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
-        let v: Vec<f64> = text.lines().last().unwrap_or("").split_whitespace().filter_map(|x| x.parse().ok()).collect();
-        assert!(out.status.success() && v.len() == 3, "child for {n}: {text} {}", String::from_utf8_lossy(&out.stderr));
-        rows.push((n, v[0], v[1], v[2]));
+    let lengths = [0usize, 1_000, 10_000];
+    // per length: (wall, cpu, peak KiB) of each round
+    let mut runs: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); lengths.len()];
+    for round in 1..=ROUNDS {
+        for (i, &n) in lengths.iter().enumerate() {
+            let out = std::process::Command::new(&exe).env(CHILD, n.to_string()).output().unwrap();
+            let text = String::from_utf8_lossy(&out.stdout);
+            let v: Vec<f64> = text.lines().last().unwrap_or("").split_whitespace().filter_map(|x| x.parse().ok()).collect();
+            assert!(out.status.success() && v.len() == 3, "child for {n}: {text} {}", String::from_utf8_lossy(&out.stderr));
+            if n > 0 {
+                println!("one_shot/explain_episode_length/{n}/run{round}: {:.2} s ({:.2} s CPU)", v[0], v[1]);
+            }
+            runs[i].push((v[0], v[1], v[2]));
+        }
     }
-    let base_kib = rows[0].3;
-    for &(n, secs, cpu, kib) in &rows[1..] {
+    let min = |i: usize, f: fn(&(f64, f64, f64)) -> f64| runs[i].iter().map(f).fold(f64::INFINITY, f64::min);
+    let base_kib = min(0, |r| r.2);
+    for (i, &n) in lengths.iter().enumerate().skip(1) {
+        let (secs, cpu, kib) = (min(i, |r| r.0), min(i, |r| r.1), min(i, |r| r.2));
         let commands = (n + 19) as f64;
         println!(
-            "one_shot/explain_episode_length/{n}: {secs:.2} s ({cpu:.2} s CPU), {:.0} us per command; peak memory {:.0} MiB, {:.1} KiB per command over the 19-command episode's",
+            "one_shot/explain_episode_length/{n}: fastest {secs:.2} s ({cpu:.2} s CPU), {:.0} us per command; peak memory {:.0} MiB, {:.1} KiB per command over the 19-command episode's",
             secs * 1e6 / commands,
             kib / 1024.0,
             (kib - base_kib) / n as f64
         );
     }
-    let (wall, cpu) = (rows[2].1 / rows[1].1, rows[2].2 / rows[1].2.max(0.01));
+    let (wall, cpu) = (min(2, |r| r.0) / min(1, |r| r.0), min(2, |r| r.1) / min(1, |r| r.1).max(0.01));
     println!(
-        "one_shot/explain_episode_length/ratio_10000_to_1000: {wall:.1}x wall, {cpu:.1}x CPU (target at most 12x, and under 60 s)"
+        "one_shot/explain_episode_length/ratio_10000_to_1000: {wall:.1}x wall, {cpu:.1}x CPU, fastest of {ROUNDS} runs each (target at most 12x, and under 60 s)"
     );
 }
+
+/// How many times each episode length is explained.
+const ROUNDS: usize = 3;
 
 /// Set in the child process of [`episode_length`]: the episode length to measure.
 const CHILD: &str = "ROBBIE_BENCH_EPISODE_LENGTH";
