@@ -341,6 +341,20 @@ fn a_refusal_names_the_shaft_that_comes_closest() {
     assert!(!why.contains("cap"), "{why}");
 }
 
+/// A goal that holds from the start takes no command, as the oracle says (regression: the
+/// planner ran the schema's insertion anyway, 5 commands pulling the stud out with the stand
+/// and pushing it back).
+#[test]
+fn a_goal_that_holds_already_takes_no_command() {
+    let (kb, ep, lib) = setup("tests/fixtures/assembled.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    assert!(p.commands.is_empty(), "{p:#?}");
+    assert_eq!(p.skipped, ["WheelAndPegAssembly(Stand, Rim)"]);
+    replays(&ep, &lib, &p);
+    assert_eq!(optimum(&ep, &lib, Merge::Exact, 50), 0);
+}
+
 #[test]
 fn running_out_of_budget_is_an_outcome_not_a_crash() {
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");

@@ -242,6 +242,14 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
         }
         Ok(true)
     };
+    // a goal that holds from the start takes no command (not a schema's steps redone)
+    if reached(&start) == Ok(true) {
+        let mut p = refuse(String::new(), 0);
+        p.verified = true;
+        p.stop = StopReason::Verified;
+        p.skipped = vec![text.clone()];
+        return (p, Some(start));
+    }
     let found = ctx.search(&start, &roots, &reached);
     let nodes = ctx.nodes.get();
     let plan_of = |root: usize, st: &State, verified: bool, stop: StopReason| {
