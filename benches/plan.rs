@@ -1,4 +1,4 @@
-//! Planning the wheel-and-peg goal in workspaces of 5 to 50 pieces, and with 5 to 100 extra blocks stacked over the needed pieces, hierarchically from the library and by exhaustive search.
+//! Planning the wheel-and-peg goal in workspaces of 5 to 100 pieces, and with 2 to 100 extra blocks stacked over the needed pieces, hierarchically from the library and by exhaustive search, side by side.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use robbie::{exhaustive_plan, generalize, plan, Budget, Doc, ExplainConfig, Kb, Library, StopReason};
@@ -40,36 +40,52 @@ fn setup_world(text: &str, name: &str) -> (Kb, robbie::Episode, Library) {
     (kb, ep, lib)
 }
 
+/// The exhaustive planner's budget in the benchmark: nodes and time (checked between nodes).
+const ORACLE: Budget = Budget { nodes: 5_000, time: Duration::from_secs(10) };
+
+/// One run of each planner on one world, side by side: the hierarchical planner's plan, nodes
+/// and time, the exhaustive planner's, and the ratio of their times. Returns the line.
+fn side_by_side(label: &str, ep: &robbie::Episode, lib: &Library, schemata: &[&robbie::Schema], budget: Budget) -> String {
+    let goal = ep.goal.clone().unwrap();
+    let t = Instant::now();
+    let p = plan(&ep.world, &goal, lib, schemata, budget);
+    let h_time = t.elapsed();
+    assert_eq!(p.stop, StopReason::Verified, "{label}: {:?}", p.stop);
+    let t = Instant::now();
+    let o = exhaustive_plan(&ep.world, &goal, lib, ORACLE);
+    let ex_time = t.elapsed();
+    let oracle = match (&o.stop, &o.commands) {
+        (StopReason::Verified, Some(cmds)) => {
+            // where the exhaustive planner finishes, its optimum is the plan's length
+            assert_eq!(cmds.len(), p.commands.len(), "{label}: the hierarchical plan is not the optimum");
+            format!("{} commands", cmds.len())
+        }
+        (StopReason::OutOfBudget { .. }, _) => String::from("out of budget"),
+        (stop, _) => format!("no plan ({stop:?})"),
+    };
+    format!(
+        "{label}: hierarchical {} commands, {} nodes, {:.1} ms; exhaustive {oracle}, {} nodes, {} generator calls, {:.2} s; time ratio {:.0}x",
+        p.commands.len(),
+        p.nodes,
+        h_time.as_secs_f64() * 1e3,
+        o.nodes,
+        o.generated,
+        ex_time.as_secs_f64(),
+        ex_time.as_secs_f64() / h_time.as_secs_f64()
+    )
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("plan_wheel_and_peg");
     group.sample_size(10);
-    group.measurement_time(Duration::from_secs(20));
-    for n in [5usize, 10, 20, 50] {
+    group.measurement_time(Duration::from_secs(5));
+    for n in [5usize, 10, 20, 50, 100] {
         let (kb, ep, lib) = setup(n);
         let goal = ep.goal.clone().unwrap();
         let names = kb.schemata_for_goal(&goal.pred).unwrap();
         let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|s| lib.schema(s)).collect();
-        // one run of each to report nodes, plan lengths and single-run times side by side
-        let t = Instant::now();
-        let p = plan(&ep.world, &goal, &lib, &schemata, Budget::default());
-        let schema_time = t.elapsed();
-        assert_eq!(p.stop, StopReason::Verified);
-        let t = Instant::now();
-        let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 60, time: Duration::from_secs(120) });
-        let ex_time = t.elapsed();
-        println!(
-            "one_shot/{n}_pieces: schema planner {} commands, {} node(s), {:.3} s; built-in only (exhaustive) {} after {} node(s), {:.3} s",
-            p.commands.len(),
-            p.nodes,
-            schema_time.as_secs_f64(),
-            match (&o.stop, &o.commands) {
-                (StopReason::Verified, Some(cmds)) => format!("{} commands", cmds.len()),
-                (stop, _) => format!("no plan ({stop:?})"),
-            },
-            o.nodes,
-            ex_time.as_secs_f64()
-        );
-        group.bench_with_input(BenchmarkId::new("schema", n), &n, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, Budget::default())));
+        println!("one_shot/{}", side_by_side(&format!("{n}_pieces"), &ep, &lib, &schemata, Budget::default()));
+        group.bench_with_input(BenchmarkId::new("hierarchical", n), &n, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, Budget::default())));
     }
     group.finish();
 }
@@ -113,38 +129,28 @@ fn clutter_world(extra: usize, deep: usize, h: usize) -> String {
 }
 
 /// Needed pieces buried under clutter: 5 to 100 extra blocks, the hierarchical planner timed
-/// by criterion, the exhaustive one run once with a 10 s budget.
+/// by criterion, both planners run once side by side; and the target, 50 extra blocks
+/// planned and proved in under 100 ms (the criterion mean is the figure; the line says whether
+/// the one-shot run met it).
 fn bench_clutter(c: &mut Criterion) {
     let mut group = c.benchmark_group("plan_clutter");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(5));
-    for (extra, deep, h) in [(5usize, 2usize, 1usize), (10, 3, 1), (20, 5, 1), (50, 5, 2), (100, 10, 4)] {
+    for (extra, deep, h) in [(2usize, 1usize, 1usize), (5, 2, 1), (10, 3, 1), (20, 5, 1), (50, 5, 2), (50, 25, 0), (100, 10, 4), (100, 50, 0)] {
         let (kb, ep, lib) = setup_world(&clutter_world(extra, deep, h), "deep");
         let goal = ep.goal.clone().unwrap();
         let names = kb.schemata_for_goal(&goal.pred).unwrap();
         let schemata: Vec<&robbie::Schema> = names.iter().filter_map(|s| lib.schema(s)).collect();
         let budget = Budget { nodes: 100_000, ..Budget::default() };
-        let t = Instant::now();
-        let p = plan(&ep.world, &goal, &lib, &schemata, budget);
-        let h_time = t.elapsed();
-        assert_eq!(p.stop, StopReason::Verified, "{extra} extra blocks: {:?}", p.stop);
-        let t = Instant::now();
-        let o = exhaustive_plan(&ep.world, &goal, &lib, Budget { nodes: 200, time: Duration::from_secs(10) });
-        let ex_time = t.elapsed();
-        println!(
-            "clutter/{extra}_extra ({} over the base and the wheel): hierarchical {} commands, {} node(s), {:.3} s; exhaustive {} after {} node(s), {:.3} s",
-            2 * deep.min(extra),
-            p.commands.len(),
-            p.nodes,
-            h_time.as_secs_f64(),
-            match (&o.stop, &o.commands) {
-                (StopReason::Verified, Some(cmds)) => format!("{} commands", cmds.len()),
-                (stop, _) => format!("no plan ({stop:?})"),
-            },
-            o.nodes,
-            ex_time.as_secs_f64()
-        );
-        group.bench_with_input(BenchmarkId::new("hierarchical", extra), &extra, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, budget)));
+        let over = deep.min(extra) + deep.min(extra - deep.min(extra));
+        println!("clutter/{}", side_by_side(&format!("{extra}_extra_{over}_over"), &ep, &lib, &schemata, budget));
+        if extra == 50 && deep == 5 {
+            let t = Instant::now();
+            let p = plan(&ep.world, &goal, &lib, &schemata, budget);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            println!("target/50_extra: planned and proved ({} commands, {:?}) in {ms:.1} ms: {}", p.commands.len(), p.stop, if ms < 100.0 { "under 100 ms" } else { "NOT under 100 ms" });
+        }
+        group.bench_with_input(BenchmarkId::new("hierarchical", format!("{extra}_extra_{over}_over")), &extra, |b, _| b.iter(|| plan(&ep.world, &goal, &lib, &schemata, budget)));
     }
     group.finish();
 }

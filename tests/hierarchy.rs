@@ -360,13 +360,14 @@ fn a_hundred_extra_blocks_plan_and_verify() {
 }
 
 /// Where the exhaustive planner can still run (it stacks any clear piece on any other, so its
-/// states grow fast with the blocks: three extra blocks take it about 1,500 nodes): blocks over
-/// the base, and over both the base and the wheel, cost the oracle's optimum.
+/// states grow fast with the blocks: three extra blocks take it about 1,500 nodes, four more
+/// than 10,000): blocks over the base, and over both the base and the wheel, cost the
+/// oracle's optimum.
 #[test]
 fn with_blocks_stacked_over_the_needed_pieces_the_plan_is_the_exhaustive_optimum() {
-    for (n, deep) in [(2, 2), (2, 1)] {
+    for (n, deep) in [(2, 2), (2, 1), (3, 2)] {
         let (p, ep, lib) = clutter_plan(n, deep, 0);
         assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
-        assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 1_000), "{n} blocks, {deep} deep: {p:#?}");
+        assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 3_000), "{n} blocks, {deep} deep: {p:#?}");
     }
 }

@@ -58,6 +58,8 @@ fn figure_5_takes_five_commands_and_no_fewer() {
 pub fn optimum(ep: &robbie::Episode, lib: &Library, merge: Merge, nodes: usize) -> usize {
     let o: ExhaustiveResult = exhaustive_plan_with(&ep.world, ep.goal.as_ref().unwrap(), lib, ExhaustiveConfig { budget: Budget { nodes, ..Budget::default() }, merge });
     assert_eq!(o.stop, StopReason::Verified, "{}: oracle ({merge:?}) after {} nodes", ep.name, o.nodes);
+    // the search's order was the commands' (every call's count was its commands)
+    assert_eq!(o.overcounted, 0, "{}: calls with fewer commands than counted", ep.name);
     let cmds = o.commands.unwrap();
     let trace = robbie::simulate(&ep.world, &cmds).unwrap();
     let model = robbie::Model::build(&ep.world).unwrap();
@@ -452,7 +454,7 @@ fn an_upturned_base_carrying_the_peg_is_planned_at_the_optimum() {
 /// search (only equal emulator states merged) finds a plan of the same length.
 #[test]
 fn merging_states_by_fluents_keeps_the_exact_optimum() {
-    for (rel, nodes) in [("facts/paper/fig5.robbie", 100), ("facts/worlds/square-peg.robbie", 300), ("facts/worlds/decoy.robbie", 600)] {
+    for (rel, nodes) in [("facts/paper/fig5.robbie", 100), ("facts/paper/fig6.robbie", 2_000), ("facts/worlds/square-peg.robbie", 300), ("facts/worlds/decoy.robbie", 600), ("facts/worlds/lying.robbie", 2_000)] {
         let (_, ep, lib) = setup(rel);
         assert_eq!(optimum(&ep, &lib, Merge::Fluents, nodes), optimum(&ep, &lib, Merge::Exact, nodes), "{rel}");
     }

@@ -14,6 +14,9 @@
 //! never longer than its plans (within the budget). A child is kept when the generator
 //! (`plan::generate_run`, the one the hierarchical planner calls) succeeds. The cost is the
 //! number of commands, so the first state popped where the goal holds ends a shortest plan.
+//! A call is made lazily, when it is first in the queue at its parent's cost plus its
+//! commands as counted beforehand (`plan::command_count`, tested equal to the generators'):
+//! the calls that would end past the optimum are never made.
 //!
 //! What the optimum is over ([`Merge`]): with [`Merge::Exact`] a state is the emulator's
 //! whole state (every fluent with the pieces' and the hotspot's poses, numbers at 1e-6), so
@@ -31,13 +34,14 @@ use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::{match_term, substitute};
-use crate::plan::{fluents, generate_run, Arg as GenArg, Operators, GENERATORS};
+use crate::plan::{command_count, fluents, generate_run, Arg as GenArg, Operators, GENERATORS};
 use crate::solid::Model;
 use crate::vocab::goal::{goal_holds, goal_rules};
 use crate::vocab::relations::{relation, Arg as RelArg};
 use crate::vocab::Library;
 use crate::world::{Command, World};
 use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::rc::Rc;
 
 /// Which states the search takes for one (what its optimum is over).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -68,13 +72,19 @@ pub struct ExhaustiveResult {
     pub nodes: usize,
     /// Generator calls made (each runs its commands in an emulator), failed ones included.
     pub generated: usize,
+    /// Calls whose commands were fewer than counted beforehand (`plan::command_count`, the
+    /// order of the search): 0 when the result is the optimum the module doc says.
+    pub overcounted: usize,
     pub stop: StopReason,
 }
 
+/// An entry of the search's queue: a state reached (`call` None), or a generator call from
+/// the state `emu` not yet made, at the cost its commands are counted to reach.
 struct Node {
     cost: usize,
     order: usize,
-    emu: Emulator,
+    emu: Rc<Emulator>,
+    call: Option<Term>,
     commands: Vec<Command>,
     calls: Vec<String>,
 }
@@ -255,11 +265,16 @@ pub fn exhaustive_plan(world: &World, goal: &Atom, lib: &Library, budget: Budget
 }
 
 /// [`exhaustive_plan`] with the states merged as `config.merge` says.
+///
+/// A generator call is made only when it comes first in the queue, at its parent's cost plus
+/// its commands as `plan::command_count` counts them without running it (lazy, as A*'s
+/// deferred evaluation: the calls that would end past the optimum are never made); a call
+/// whose commands come to more is queued again at its real cost.
 pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: ExhaustiveConfig) -> ExhaustiveResult {
     let started = std::time::Instant::now();
     let budget = config.budget;
     let (Ok(model), Ok(start)) = (Model::build(world), Emulator::new(world)) else {
-        return ExhaustiveResult { commands: None, calls: Vec::new(), nodes: 0, generated: 0, stop: StopReason::Refused("the world's solids are not valid".into()) };
+        return ExhaustiveResult { commands: None, calls: Vec::new(), nodes: 0, generated: 0, overcounted: 0, stop: StopReason::Refused("the world's solids are not valid".into()) };
     };
     let rules = goal_rules(lib);
     let ops = Operators::new(world);
@@ -268,32 +283,60 @@ pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: E
     let mut heap = BinaryHeap::new();
     let mut seen = HashSet::new();
     let mut order = 0;
-    heap.push(Node { cost: 0, order, emu: start, commands: Vec::new(), calls: Vec::new() });
-    let mut nodes = 0;
-    let mut generated = 0;
-    while let Some(n) = heap.pop() {
+    heap.push(Node { cost: 0, order, emu: Rc::new(start), call: None, commands: Vec::new(), calls: Vec::new() });
+    let (mut nodes, mut generated, mut overcounted) = (0, 0, 0);
+    while let Some(mut n) = heap.pop() {
+        if let Some(call) = n.call.take() {
+            // make the call now that it is the cheapest entry
+            generated += 1;
+            let Ok((cmds, emu)) = generate_run(&ops, &n.emu, world, &call) else { continue };
+            let base = n.commands.len();
+            let real = base + cmds.len();
+            order += 1;
+            n.commands.extend(cmds);
+            n.calls.push(call.to_string());
+            let node = Node { cost: real, order, emu: Rc::new(emu), call: None, commands: n.commands, calls: n.calls };
+            if real > n.cost {
+                heap.push(node);
+                continue;
+            }
+            if real < n.cost {
+                overcounted += 1;
+            }
+            n = node;
+        }
         let now = fluents(&n.emu, world);
         if !seen.insert(key(&now, config.merge)) {
             continue;
         }
         let state = n.emu.state_facts(0);
         if goal_holds(&rules, world, &model, &state, goal).unwrap_or(false) {
-            return ExhaustiveResult { commands: Some(n.commands), calls: n.calls, nodes, generated, stop: StopReason::Verified };
+            return ExhaustiveResult { commands: Some(n.commands), calls: n.calls, nodes, generated, overcounted, stop: StopReason::Verified };
         }
         nodes += 1;
         if nodes > budget.nodes || started.elapsed() > budget.time {
-            return ExhaustiveResult { commands: None, calls: Vec::new(), nodes, generated, stop: StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() } };
+            return ExhaustiveResult {
+                commands: None,
+                calls: Vec::new(),
+                nodes,
+                generated,
+                overcounted,
+                stop: StopReason::OutOfBudget { nodes, elapsed_ms: started.elapsed().as_millis() },
+            };
         }
         for m in moves(lib, &statics, &domain, &now) {
-            generated += 1;
-            let Ok((cmds, emu)) = generate_run(&ops, &n.emu, world, &m.call) else { continue };
+            let count = match &m.call {
+                Term::Compound(name, args, _) => {
+                    let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+                    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+                    // a call that cannot be counted is queued at its parent's cost (a lower bound)
+                    command_count(&n.emu, name, &args).unwrap_or(0)
+                }
+                _ => 0,
+            };
             order += 1;
-            let mut commands = n.commands.clone();
-            commands.extend(cmds);
-            let mut calls = n.calls.clone();
-            calls.push(m.call.to_string());
-            heap.push(Node { cost: commands.len(), order, emu, commands, calls });
+            heap.push(Node { cost: n.commands.len() + count, order, emu: Rc::clone(&n.emu), call: Some(m.call), commands: n.commands.clone(), calls: n.calls.clone() });
         }
     }
-    ExhaustiveResult { commands: None, calls: Vec::new(), nodes, generated, stop: StopReason::Refused("no sequence of generator applications reaches the goal".into()) }
+    ExhaustiveResult { commands: None, calls: Vec::new(), nodes, generated, overcounted, stop: StopReason::Refused("no sequence of generator applications reaches the goal".into()) }
 }
