@@ -359,6 +359,17 @@ fn a_hundred_extra_blocks_plan_and_verify() {
     assert!(p.commands.len() <= 20 * 4 + 4 + 5, "{} commands", p.commands.len());
 }
 
+/// Fifty blocks over the base and fifty over the wheel, nothing else: the table fills before
+/// the towers are gone, and the rest are stacked on blocks already put aside, never on the
+/// base or the wheel once cleared (each block moved once).
+#[test]
+fn a_hundred_blocks_fifty_deep_over_each_needed_piece_plan_and_verify() {
+    let (p, ep, lib) = clutter_plan(100, 50, 0);
+    assert_eq!(p.stop, StopReason::Verified, "{:?}", p.stop);
+    replays(&ep, &lib, &p);
+    assert_eq!(p.commands.len(), 100 * 4 + 4 + 5, "{} commands", p.commands.len());
+}
+
 /// Where the exhaustive planner can still run (it stacks any clear piece on any other, so its
 /// states grow fast with the blocks: three extra blocks take it about 1,500 nodes, four more
 /// than 10,000): blocks over the base, and over both the base and the wheel, cost the

@@ -38,7 +38,8 @@ fn examples(doc: &str) -> Vec<Example> {
 }
 
 /// Where `actual` differs in shape from `example`: keys, kinds of values, array elements
-/// (each against the example's first); `null` in either stands for a value that may be absent.
+/// (each against the example's first), and a `nodes` count's value; `null` in either stands
+/// for a value that may be absent.
 fn shape_errors(path: &str, example: &Value, actual: &Value, out: &mut Vec<String>) {
     match (example, actual) {
         (Value::Null, _) | (_, Value::Null) => {}
@@ -64,6 +65,9 @@ fn shape_errors(path: &str, example: &Value, actual: &Value, out: &mut Vec<Strin
                 }
             }
         }
+        // a plan's search nodes are shown as the planner counts them (the example's own
+        // elements: a later one of an array is checked against the first only in shape)
+        (Value::Number(e), Value::Number(a)) if path.ends_with(".nodes") && e != a && !later_element(path) => out.push(format!("{path}: {a}, documented as {e}")),
         (Value::Number(_), Value::Number(_)) | (Value::String(_), Value::String(_)) | (Value::Bool(_), Value::Bool(_)) => {}
         (e, a) => out.push(format!("{path}: {a}, documented as {e}")),
     }
@@ -106,6 +110,11 @@ fn every_subcommand_prints_the_json_shape_docs_json_md_shows() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Whether `path` goes through an array element after the first (`.plans[1].nodes`).
+fn later_element(path: &str) -> bool {
+    path.split('[').skip(1).any(|p| !p.starts_with("0]"))
 }
 
 /// The subcommands `robbie [SUB] --help` lists.

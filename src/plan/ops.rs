@@ -150,13 +150,26 @@ impl Operators<'_> {
                 require(&end, &[("on", &[&name, "table"])])?;
                 end
             }
-            // the table is full: onto the top of a clear piece it does not rest on
+            // the table is full: onto the top of a clear piece it does not rest on, like on
+            // like first (the piece whose plan-view size is nearest its own: the steadiest
+            // tower, and pieces of other kinds stay uncovered), ties in the world's order
             Err(first) => {
                 let mut placed = None;
-                for q in (0..emu.poses().len() as u32).map(PieceId) {
-                    if q == p || below.contains(&q) || !self.resting_on(&sim, q).is_empty() {
-                        continue;
-                    }
+                let size = |q: PieceId| sim.pose(q).and_then(|pose| footprint_piece(sim.model(), q, pose)).map(|f| (f.x_max - f.x_min, f.y_max - f.y_min));
+                let own = size(p);
+                let mut tops: Vec<(f64, PieceId)> = (0..emu.poses().len() as u32)
+                    .map(PieceId)
+                    .filter(|&q| q != p && !below.contains(&q) && self.resting_on(&sim, q).is_empty())
+                    .map(|q| {
+                        let d = match (own, size(q)) {
+                            (Some((w, h)), Some((wq, hq))) => (w - wq).abs() + (h - hq).abs(),
+                            _ => f64::INFINITY,
+                        };
+                        (d, q)
+                    })
+                    .collect();
+                tops.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1 .0.cmp(&b.1 .0)));
+                for (_, q) in tops {
                     if let Ok(r) = self.put_on_top(&sim, p, q) {
                         placed = Some(r);
                         break;
