@@ -219,7 +219,13 @@ impl Robbie {
     /// joint `RevoluteJoint(X, Y)` finds the schema learned for `Concept(?a, ?c) :=
     /// RevoluteJoint(?a, ?c)`).
     pub fn plan(&self, ep: &Episode, goal: &Atom, lib: &Library, budget: Budget) -> Result<Plan, RobbieError> {
+        if lib.is_static_concept(&goal.pred) {
+            return self.plan_all(ep, std::slice::from_ref(goal), lib, budget);
+        }
         let (as_goal, names) = self.retrieve(goal, lib)?;
+        if names.is_empty() && conjuncts_of(goal, lib).is_some() {
+            return self.plan_all(ep, std::slice::from_ref(goal), lib, budget);
+        }
         let schemata: Vec<&Schema> = names.iter().filter_map(|n| lib.schema(n)).collect();
         self.kb.flush()?;
         let mut p = crate::planner::plan(&ep.world, &as_goal, lib, &schemata, budget);
@@ -236,15 +242,32 @@ impl Robbie {
         Ok(crate::pddl::export(&ep.world, &ep.name, &as_goal, lib, &schemata)?)
     }
 
-    /// Plan a conjunction of goals (`X, Y`), each conjunct retrieved as [`Robbie::plan`] does.
+    /// Plan a conjunction of goals (`X, Y`), each conjunct retrieved as [`Robbie::plan`] does;
+    /// a conjunct that is a condition on pieces (an object concept, `Peg(Pin, ?s)`: see
+    /// [`Library::is_static_concept`]) ties the roles of a goal's schema instead
+    /// ([`crate::planner::plan_constrained`]).
     pub fn plan_all(&self, ep: &Episode, goals: &[Atom], lib: &Library, budget: Budget) -> Result<Plan, RobbieError> {
         let mut conj: Vec<(Atom, Vec<&Schema>)> = Vec::new();
-        for g in goals {
-            let (as_goal, names) = self.retrieve(g, lib)?;
+        let mut constraints: Vec<Atom> = Vec::new();
+        let mut todo: Vec<Atom> = goals.iter().rev().cloned().collect();
+        let mut expanded = 0;
+        while let Some(g) = todo.pop() {
+            if lib.is_static_concept(&g.pred) {
+                constraints.push(g);
+                continue;
+            }
+            let (as_goal, names) = self.retrieve(&g, lib)?;
+            // a goal concept no schema achieves, defined over one that some does and
+            // conditions on pieces: its conjuncts
+            if let (true, Some(parts)) = (names.is_empty() && expanded < 16, conjuncts_of(&g, lib)) {
+                expanded += 1;
+                todo.extend(parts.into_iter().rev());
+                continue;
+            }
             conj.push((as_goal, names.iter().filter_map(|n| lib.schema(n)).collect()));
         }
         self.kb.flush()?;
-        let mut p = crate::planner::plan_all(&ep.world, &conj, lib, budget);
+        let mut p = crate::planner::plan_constrained(&ep.world, &conj, &constraints, lib, budget);
         p.goal = goals.iter().map(|g| g.to_string()).collect::<Vec<_>>().join(", ");
         Ok(p)
     }
@@ -271,4 +294,20 @@ impl Robbie {
         }
         Ok((goal.clone(), Vec::new()))
     }
+}
+
+/// The conjuncts of `goal`'s one definition, when it has exactly one, whose body is atoms only
+/// and holds at least one condition on pieces (an object concept): `PinnedWheel(A, C, P) :=
+/// PulleyOnPin(A, C), Pin(P, ?s)` gives its two atoms, the head's variables replaced
+/// by the goal's arguments (the others kept, as the definition's own).
+fn conjuncts_of(goal: &Atom, lib: &Library) -> Option<Vec<Atom>> {
+    use crate::lang::ast::{ClauseKind, Literal, Term};
+    let mut defs = lib.clauses().iter().filter(|c| c.kind == ClauseKind::Definition && c.head.pred == goal.pred && c.head.args.len() == goal.args.len());
+    let d = defs.next()?;
+    if defs.next().is_some() {
+        return None;
+    }
+    let env: std::collections::HashMap<String, Term> = d.head.args.iter().zip(&goal.args).filter_map(|(h, t)| if let Term::Var(v, _) = h { Some((v.clone(), t.clone())) } else { None }).collect();
+    let parts: Vec<Atom> = d.body.iter().map(|l| if let Literal::Pos(a) = l { Some(crate::lang::term::substitute_atom(a, &env)) } else { None }).collect::<Option<_>>()?;
+    parts.iter().any(|a| lib.is_static_concept(&a.pred)).then_some(parts)
 }

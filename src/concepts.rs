@@ -309,15 +309,19 @@ impl Concept {
 
 /// Every object concept of the library's schemata, schema by schema, in each schema's role order.
 pub fn concepts(lib: &Library) -> Vec<Concept> {
+    lib.schemata().iter().flat_map(schema_concepts).collect()
+}
+
+/// The object concepts of one schema, in its role order: each role's absolute concept, then
+/// its relational one.
+pub fn schema_concepts(s: &Schema) -> Vec<Concept> {
     let mut out = Vec::new();
-    for s in lib.schemata() {
-        for cr in &s.concept_roles {
-            let names = std::iter::once((&cr.absolute, None)).chain(cr.relational.iter().map(|r| (r, Some(cr.absolute.clone()))));
-            for (name, of) in names {
-                let Some(d) = s.concepts.iter().find(|d| d.head.pred == *name) else { continue };
-                let args = d.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect();
-                out.push(Concept { name: name.clone(), schema: s.id.0.clone(), role: cr.role.clone(), of, args, definition: d.clone() });
-            }
+    for cr in &s.concept_roles {
+        let names = std::iter::once((&cr.absolute, None)).chain(cr.relational.iter().map(|r| (r, Some(cr.absolute.clone()))));
+        for (name, of) in names {
+            let Some(d) = s.concepts.iter().find(|d| d.head.pred == *name) else { continue };
+            let args = d.head.args.iter().filter_map(|a| if let Term::Var(v, _) = a { Some(v.clone()) } else { None }).collect();
+            out.push(Concept { name: name.clone(), schema: s.id.0.clone(), role: cr.role.clone(), of, args, definition: d.clone() });
         }
     }
     out
@@ -381,7 +385,8 @@ pub fn classify(schema: &Schema, lib: &Library, world: &crate::world::World, mod
     engine.evaluate();
     engine.check_budget().map_err(|e| ClassifyError::Rules(e.to_string()))?;
     let fixed: Vec<(String, String)> = goal
-        .and_then(|g| crate::planner::goal_binding(schema, g))
+        .and_then(|g| schema_goal(schema, g, lib))
+        .and_then(|g| crate::planner::goal_binding(schema, &g))
         .map(|b| schema.roles.iter().filter_map(|r| b.get(r).map(|t| (r.clone(), t.to_string()))).collect())
         .unwrap_or_default();
     let mut roles = Vec::new();
@@ -403,6 +408,19 @@ pub fn classify(schema: &Schema, lib: &Library, world: &crate::world::World, mod
         roles.push(RoleClass { role: cr.role.clone(), concept: name, pieces });
     }
     Ok(Classification { schema: schema.id.0.clone(), fixed, roles })
+}
+
+/// `goal` as `schema` achieves it: itself when it names the schema's goal concept, else the
+/// goal concept over the same arguments when both unfold to the same joints (the retrieval
+/// `plan` does: `RollerOnBracket(B, R) := RevoluteJoint(B, R)` is the goal of a schema
+/// learned for `PulleyOnPin(?base, ?wheel) := RevoluteJoint(?base, ?wheel)`).
+pub fn schema_goal(schema: &Schema, goal: &Atom, lib: &Library) -> Option<Atom> {
+    let concept = schema.goal_concept()?;
+    if concept == goal.pred {
+        return Some(goal.clone());
+    }
+    let other = Atom::new(concept, goal.args.clone());
+    (crate::planner::unfold(&other, lib.clauses()) == crate::planner::unfold(goal, lib.clauses())).then_some(other)
 }
 
 /// A role's conditions in order: its absolute concept's (expanded), then the rest of its
@@ -536,9 +554,29 @@ impl Words<'_> {
             (Literal::Pos(a), Literal::Pos(g)) if a.pred == relations::SHAFT_FIT && g.args.len() == 5 => self.fit_words(engine, a, g, &values),
             (Literal::Pos(a), Literal::Pos(g)) if is_measure(&g.pred) && matches!(a.args.first(), Some(Term::Var(..))) => {
                 let Some(Term::Var(p, _)) = a.args.first() else { return String::new() };
-                let measure = g.pred.split_once('_').map(|(_, m)| m.replace('_', " ")).unwrap_or_default();
-                let f = g.args.get(1).map(|t| if matches!(t, Term::Var(..)) { "feature".to_string() } else { t.to_string() }).unwrap_or_default();
+                let (kind, measure) = g.pred.split_once('_').map(|(k, m)| (k.to_string(), m.replace('_', " "))).unwrap_or_default();
+                // "its shaft axle", "its shaft" (a feature named after its kind), "its shaft"
+                let f = match g.args.get(1) {
+                    Some(Term::Var(..)) | None => kind,
+                    Some(t) if t.to_string() == kind => kind,
+                    Some(t) => format!("{kind} {t}"),
+                };
                 format!("{} {f} has no {measure}", self.piece_words(p, &g.args[0], true))
+            }
+            // a piece without the feature at all: "it has no hole (socket or bore)"
+            (Literal::Pos(a), Literal::Pos(g)) if has_feature_relation(&g.pred) && matches!((a.args.first(), g.args.get(1)), (Some(Term::Var(..)), Some(Term::Var(..)))) => {
+                let Some(Term::Var(p, _)) = a.args.first() else { return String::new() };
+                let what = relations::relation(&g.pred)
+                    .and_then(|r| r.doc.split_once(&format!(" a {} (", g.pred)))
+                    .and_then(|(_, rest)| rest.split_once(')'))
+                    .map(|(paren, _)| format!(" ({paren})"))
+                    .unwrap_or_default();
+                format!("{} has no {}{what}", self.piece_words(p, &g.args[0], false), g.pred.replace('_', " "))
+            }
+            // a property of the piece alone: "it is not graspable (not so: Big is no wider ...)"
+            (Literal::Pos(a), Literal::Pos(g)) if g.args.len() == 1 && matches!(a.args.first(), Some(Term::Var(..))) && relation_words(g).is_some() => {
+                let Some(Term::Var(p, _)) = a.args.first() else { return String::new() };
+                format!("{} is not {} ({})", self.piece_words(p, &g.args[0], false), g.pred.replace('_', " "), relation_words(g).unwrap_or_default())
             }
             (_, Literal::Pos(g)) => match relation_words(g) {
                 Some(w) => w,
@@ -648,6 +686,11 @@ fn doc_with(text: &str, params: &[&str], args: &[Term], vars: bool) -> String {
             out
         })
         .collect()
+}
+
+/// Whether `pred` is a static relation saying a piece has a feature (`hole(p, h)`, `shaft(p, s)`).
+fn has_feature_relation(pred: &str) -> bool {
+    relations::relation(pred).is_some_and(|r| r.kind == relations::RelKind::Static && r.args == [Arg::Piece, Arg::Feature])
 }
 
 /// Whether `pred` is a static measure of a feature (`shaft_stop(p, s, r)`, `hole_depth(..)`).

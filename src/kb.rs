@@ -481,13 +481,15 @@ impl Kb {
     }
 
     /// The schema stored for `schema`'s goal that is `schema` but for its provenance (`doc`,
-    /// `learned_from`, `replaced`), if any: storing `schema` would store nothing new.
+    /// `learned_from`, `replaced`) and its object concepts (which the user may have renamed),
+    /// if any: storing `schema` would store nothing new.
     pub fn stored_alike(&self, schema: &Schema) -> Result<Option<String>, LoadError> {
         let concept = schema.goal_concept().unwrap_or_default();
         let essence = |b: &crate::lang::ast::Block| -> Vec<Item> {
             b.items
                 .iter()
-                .filter(|i| !matches!(i, Item::Clause(c) if c.head.pred == "doc" || c.head.pred == "learned_from" || c.head.pred == "replaced"))
+                // the object concepts too: the user may have renamed them (`concepts rename`)
+                .filter(|i| !matches!(i, Item::Clause(c) if c.head.pred == "doc" || c.head.pred == "learned_from" || c.head.pred == "replaced" || c.head.pred == "concept" || c.kind == crate::lang::ast::ClauseKind::Definition))
                 .cloned()
                 .collect()
         };
@@ -505,7 +507,8 @@ impl Kb {
     }
 
     /// Store a schema under its goal, from `file` (`learned from ...`). The same schema stored
-    /// again (the same block but for its provenance: `doc`, `learned_from`, `replaced`) is not stored twice; a
+    /// again (the same block but for its provenance and object concepts, see
+    /// [`Kb::stored_alike`]) is not stored twice; a
     /// different one for the same goal gets the next free name (`MakeGoal_2`, ...).
     pub fn store_schema(&self, schema: &Schema, file: String) -> Result<StoredSchema, LoadError> {
         let concept = schema.goal_concept().unwrap_or_default();

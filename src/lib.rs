@@ -50,7 +50,7 @@ pub use world::{
     Command, CommandIndex, FingerSpec, GripperSpec, GripperStart, PieceDef, PieceId, Pose, Primitive, Solid, Table, Tolerances, World,
 };
 pub use checks::{check_rules, check_solids};
-pub use concepts::{classify, concepts, Classification, ClassifyError, Concept, Failing, RoleClass, Verdict};
+pub use concepts::{classify, concepts, schema_concepts, schema_goal, Classification, ClassifyError, Concept, Failing, RoleClass, Verdict};
 pub use suggest::did_you_mean;
 pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
 pub use explain::{answers as explanation_answers, command_list as explanation_command_list, digest as explanation_digest, digest_by as explanation_digest_by, Build as ExplanationBuild, from_answers as explanation_from_answers, episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Source, to_svg as explanation_svg, Why, WhyStep};
@@ -61,7 +61,7 @@ pub use rules::{
 };
 pub use learn::{generalize, LearnError, Learned, Reduced, Replaced};
 pub use planner::{
-    bindings, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, plan_sequential, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
+    bindings, bindings_with, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, plan_constrained, plan_sequential, static_holds, tie, Tie, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
 };
 pub use pddl::{export as export_pddl, Pddl, PddlError};
 pub use plan::{command_count, count_args, command_text, fluents, generate, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS};

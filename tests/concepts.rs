@@ -133,12 +133,129 @@ fn classify_says_which_peg_fits_and_why_the_others_do_not() {
             ("p1", "Bare", Expect::Fails(&["its shaft has no stop"])),
             // the travel bound of the learned `applicable`: the disc would slide 33 mm
             ("p1", "Lanky", Expect::Fails(&["its shaft length 60 - the wheel Disc's bore depth 12 - the base block Plinth's socket depth 15 (= 33) is not <= revolute_max_travel 10"])),
-            ("p1", "Plinth", Expect::Fails(&["Plinth has a cylinder s", "that can serve as a shaft"])),
+            ("p1", "Plinth", Expect::Fails(&["it has no shaft"])),
             ("a", "Plinth", Expect::Fits),
             ("a", "Disc", Expect::Fails(&["it is the wheel Disc already"])),
             ("c", "Disc", Expect::Fits),
         ],
     );
+}
+
+#[test]
+fn classify_tells_a_fitting_spindle_from_a_fat_a_long_a_short_and_a_wide_one() {
+    // a world of other names and sizes; the goal (another name for the same joint) fixes the
+    // bracket and the roller, so every failure is said against them, with the numbers
+    check(
+        "tests/fixtures/concepts/rollers.robbie",
+        &[
+            ("p1", "Spindle", Expect::Fits),
+            ("p1", "Chunky", Expect::Fails(&["its axle (radius 7.6) does not fit loosely in the wheel Roller's eye (radius 8): the fit is snug"])),
+            ("p1", "Pole", Expect::Fails(&["its axle length 45 - the wheel Roller's eye depth 10 - the base block Bracket's recess depth 10 (= 25) is not <= revolute_max_travel 10"])),
+            ("p1", "Stub", Expect::Fails(&["its axle length 15 is not >= the wheel Roller's eye depth 10 + the base block Bracket's recess depth 10 (= 20)"])),
+            ("p1", "Wide", Expect::Fails(&["it is not graspable (not so: Wide is no wider than the gripper's opening"])),
+            ("p1", "Crate", Expect::Fails(&["it has no shaft"])),
+            ("p1", "Roller", Expect::Fails(&["its shaft cylinder has no stop"])),
+            ("a", "Bracket", Expect::Fits),
+            ("a", "Roller", Expect::Fails(&["it is the wheel Roller already: one piece cannot play two roles"])),
+            ("a", "Spindle", Expect::Fails(&["it has no hole (socket or bore)"])),
+            ("a", "Crate", Expect::Fails(&["does not fit snugly in its recess (radius 7.5)"])),
+            ("c", "Roller", Expect::Fits),
+            ("c", "Bracket", Expect::Fails(&["it is the base block Bracket already"])),
+            ("c", "Ring", Expect::Fails(&["does not fit loosely in its hub (radius 6)"])),
+        ],
+    );
+}
+
+#[test]
+fn learning_says_which_concepts_it_learned_in_text_and_json() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    let run = robbie_at(&store, &["learn", "facts/paper/fig4.robbie", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: Value = serde_json::from_str(&run.stdout).unwrap();
+    let learned: Vec<Value> = j["concepts"].as_array().unwrap().clone();
+    // the same concepts, in the same form, as `robbie concepts --json` lists afterwards
+    assert_eq!(learned, concepts_json(&store));
+    assert_eq!(learned.len(), 6, "{learned:?}");
+    let text = robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).stdout;
+    for line in ["#   ?a: BaseBlock, BaseBlockForWheelAndPegAssembly", "#   ?c: Wheel, WheelForWheelAndPegAssembly", "#   ?p1: Peg, PegForWheelAndPegAssembly"] {
+        assert!(text.lines().any(|l| l == line), "{line:?} not in:\n{text}");
+    }
+}
+
+/// Plan `goal` in `file` after learning the paper's example: the exit code, and fragments the
+/// output (stdout and stderr) holds.
+fn check_goals(file: &str, cases: &[(&str, i32, &[&str])]) {
+    let (_dir, store) = learned_store();
+    let mut failures = Vec::new();
+    for (goal, code, words) in cases {
+        let run = robbie_at(&store, &["plan", file, "--goal", goal]);
+        let out = format!("{}{}", run.stdout, run.stderr);
+        if run.code != *code {
+            failures.push(format!("--goal {goal:?}: exit {} (want {code}):\n{out}", run.code));
+        }
+        for w in *words {
+            if !out.contains(w) {
+                failures.push(format!("--goal {goal:?}: {w:?} not in:\n{out}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn a_goal_with_a_concept_conjunct_binds_the_role_the_concept_was_learned_for() {
+    check_goals(
+        "tests/fixtures/concepts/rollers.robbie",
+        &[
+            // the goal alone: the planner picks the spindle that fits
+            ("RollerOnBracket(Bracket, Roller)", 0, &["?p1 = Spindle", "verified"]),
+            // a concept of the schema's peg role names the piece that plays it
+            ("RollerOnBracket(Bracket, Roller), Peg(Spindle, ?s)", 0, &["?p1 = Spindle, ?f1 = axle", "verified"]),
+            ("RollerOnBracket(Bracket, Roller), Peg(Spindle, axle)", 0, &["?p1 = Spindle", "verified"]),
+            ("RollerOnBracket(Bracket, Roller), Peg(Pole, ?s)", 6, &["?p1 = Pole: (45 - 10) - 10 <= 10 does not hold (from shaft_length(Pole, axle, 45)"]),
+            ("RollerOnBracket(Bracket, Roller), Peg(Chunky, ?s)", 6, &["?p1 = Chunky: shaft_fit(Chunky, axle, Roller, eye, loose) does not hold"]),
+            // the relational concept over the goal's own pieces, the peg left open
+            ("RollerOnBracket(Bracket, Roller), PegForWheelAndPegAssembly(?p, ?s, Bracket, Roller, ?h, ?g)", 0, &["?p1 = Spindle", "verified"]),
+            // a goal concept the user defined with a concept (RollerOnSpindle, in the world's file)
+            ("RollerOnSpindle(Bracket, Roller, Spindle)", 0, &["plan for RollerOnSpindle(Bracket, Roller, Spindle)", "?p1 = Spindle", "verified"]),
+            ("RollerOnSpindle(Bracket, Roller, Stub)", 6, &["?p1 = Stub: 15 >= 10 + 10 does not hold"]),
+            // a concept that ties no role of the goal's schema must hold of the world's pieces
+            ("RollerOnBracket(Bracket, Roller), Wheel(Spindle, ?h)", 6, &["Wheel(Spindle, ?h) does not hold of this world's pieces: hole(Spindle, ?h) does not hold"]),
+            // a concept alone: nothing to do when it holds, refused naming the condition when not
+            ("Peg(Spindle, axle)", 0, &["0 command(s)"]),
+            ("Peg(Wide, ?s)", 6, &["Peg(Wide, ?s) does not hold of this world's pieces: graspable(Wide) does not hold"]),
+            // a mistyped piece is a usage error
+            ("RollerOnBracket(Bracket, Roller), Peg(Spindel, ?s)", 2, &["did you mean `Spindle`"]),
+        ],
+    );
+}
+
+#[test]
+fn a_goal_concept_defined_with_an_object_concept_is_explained_and_learned() {
+    let (dir, store) = learned_store();
+    // the paper's episode, its goal a concept of the user's that asks for a base block too
+    let fig4 = std::fs::read_to_string(root().join("facts/paper/fig4.robbie")).unwrap();
+    let text = fig4.replace("goal(WheelAndPegAssembly(A, C))", "goal(BlockedWheel(A, C))").replace("episode fig4 {", "episode blocked {")
+        + "BlockedWheel(?a, ?c) := WheelAndPegAssembly(?a, ?c), BaseBlock(?a, ?h).\n";
+    let file = dir.path().join("blocked.robbie");
+    std::fs::write(&file, text).unwrap();
+    let f = file.display().to_string();
+    let x = robbie_at(&store, &["explain", &f, "--json"]);
+    assert_eq!(x.code, 0, "{}", x.stderr);
+    let j: Value = serde_json::from_str(&x.stdout).unwrap();
+    assert_eq!(j["achieved"], true, "{j}");
+    let plain = robbie_at(&store, &["learn", "facts/paper/fig4.robbie", "--json"]);
+    let plain: Value = serde_json::from_str(&plain.stdout).unwrap();
+    let run = robbie_at(&store, &["learn", &f, "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let l: Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(l["goal"], "BlockedWheel(?a, ?c)");
+    // the base block's conditions were regressed through the concept into the new schema
+    let n = |v: &Value| v["constraints"].as_array().unwrap().len();
+    assert!(n(&l) > n(&plain), "{} vs {}", l["constraints"], plain["constraints"]);
+    let c = l["constraints"].as_array().unwrap();
+    assert!(c.iter().filter(|x| x.as_str().unwrap().starts_with("hole_depth(?a, ")).count() >= 2, "{c:?}");
 }
 
 #[test]
@@ -159,6 +276,20 @@ fn renamed_concepts_round_trip_through_schemas_show_and_load_replace() {
     assert!(names.contains(&"Dowel".to_string()) && names.contains(&"DowelInAssembly".to_string()) && !names.contains(&"Peg".to_string()), "{names:?}");
     let run = robbie_at(&store, &["classify", "tests/fixtures/concepts/pins.robbie"]);
     assert!(run.stdout.contains("?p1 DowelInAssembly: Pin"), "{}", run.stdout);
+    // the renamed concepts serve goals and queries under their new names
+    let plan = robbie_at(&store, &["plan", "tests/fixtures/concepts/pins.robbie", "--goal", "WheelAndPegAssembly(Plinth, Disc), Dowel(Pin, ?s)"]);
+    assert_eq!(plan.code, 0, "{}", plan.stderr);
+    let plan = robbie_at(&store, &["plan", "tests/fixtures/concepts/pins.robbie", "--goal", "WheelAndPegAssembly(Plinth, Disc), Dowel(Stout, ?s)"]);
+    assert_eq!(plan.code, 6, "{}", plan.stderr);
+    // learning the same example again keeps the user's names: nothing new is stored
+    let again = robbie_at(&store, &["learn", "facts/paper/fig4.robbie", "--json"]);
+    assert_eq!(again.code, 0, "{}", again.stderr);
+    let again: Value = serde_json::from_str(&again.stdout).unwrap();
+    assert_eq!(again["new"], false);
+    assert_eq!(again["text"].as_str().unwrap(), renamed);
+    let names: Vec<&str> = again["concepts"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert!(names.contains(&"Dowel") && !names.contains(&"Peg"), "{names:?}");
+    assert_eq!(robbie_at(&store, &["schemas", "--json"]).stdout.matches("MakeWheelAndPegAssembly").count(), 1);
     // a concept declared but not defined is refused at load, naming it
     let broken = renamed.replace("Dowel(?p1, ?f1) :=", "Peg(?p1, ?f1) :=");
     std::fs::write(&file, &broken).unwrap();

@@ -63,7 +63,7 @@ fn show_text(c: &Concept) -> String {
     s
 }
 
-fn concept_json(c: &Concept) -> serde_json::Value {
+pub fn concept_json(c: &Concept) -> serde_json::Value {
     json!({
         "name": c.name,
         "schema": c.schema,
@@ -88,7 +88,7 @@ pub fn run_classify(store: &Path, target: &str, which: Option<&str>, schema: Opt
             CliError::Usage(format!("no schema `{n}` in the store{}; schemata with concepts: {}", did_you_mean(n, all.iter().copied()), names()))
         })?,
         None => {
-            let by_goal = ep.goal.as_ref().and_then(|g| with_concepts.iter().find(|s| s.goal_concept().as_deref() == Some(g.pred.as_str())));
+            let by_goal = ep.goal.as_ref().and_then(|g| with_concepts.iter().find(|s| robbie::schema_goal(s, g, &lib).is_some()));
             match (by_goal, with_concepts.as_slice()) {
                 (Some(s), _) => s,
                 (None, [one]) => one,

@@ -20,6 +20,11 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
     // learn the goal afresh: explain without what was learned of this goal before
     let lib = super::input::library(&robbie, file.as_ref())?;
     let (x, learned, stored) = super::progress::during(format!("learning from {}", ep.name), || robbie.learn(&ep, &lib))?;
+    // what is stored under the name: the schema just learned, or the one already there (whose
+    // concepts the user may have renamed)
+    let text = robbie.kb().schema_records()?.into_iter().find(|r| r.name == stored.name).map(|r| r.text).unwrap_or_else(|| learned.text.clone());
+    let now = super::input::library(robbie, None)?;
+    let concepts = now.schema(&stored.name).map(robbie::schema_concepts).unwrap_or_default();
     if json {
         super::json::print(serde_json::json!({
             "episode": x.episode,
@@ -43,7 +48,8 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
                 "reaches_goal": learned.reduced.reaches_goal,
                 "failure": learned.reduced.failure,
             },
-            "text": learned.text,
+            "concepts": concepts.iter().map(super::concepts::concept_json).collect::<Vec<_>>(),
+            "text": text,
         }));
     } else {
         if stored.new {
@@ -51,12 +57,21 @@ fn learn_in(robbie: &Robbie, target: &str, which: Option<&str>, json: bool) -> R
         } else {
             println!("# the schema learned from {} is already stored as {} (not duplicated)", x.episode, stored.name);
         }
-        print!("{}", learned.text);
+        print!("{text}");
         println!("# steps:");
         for s in &learned.steps {
             println!("#   {s}");
         }
         print!("{}", replaced_text(&x.episode, &learned));
+        if !concepts.is_empty() {
+            println!("# object concepts (robbie concepts show NAME):");
+            let mut roles: Vec<&str> = concepts.iter().map(|c| c.role.as_str()).collect();
+            roles.dedup();
+            for r in roles {
+                let names: Vec<&str> = concepts.iter().filter(|c| c.role == r).map(|c| c.name.as_str()).collect();
+                println!("#   ?{r}: {}", names.join(", "));
+            }
+        }
     }
     Ok(())
 }

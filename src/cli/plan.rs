@@ -60,11 +60,14 @@ pub fn goals(text: Option<&str>, ep: &robbie::Episode, target: &str) -> Result<V
                     other => return Err(anyhow::anyhow!("--goal: expected a goal such as Concept(A, C), or goals separated by commas, found {}", other.describe()).into()),
                 });
             }
-            // a name on the command line that is no piece of the world is a usage error, as `why --piece`
+            // a name on the command line that is no piece of the world is a usage error, as `why
+            // --piece`; a concept conjunct may name a feature too (`Peg(Pin, shaft)`)
             let names: Vec<&str> = ep.world.pieces.iter().map(|p| p.name.as_str()).collect();
+            let model = robbie::Model::build(&ep.world).ok();
+            let features: Vec<&str> = model.iter().flat_map(|m| m.pieces()).flat_map(|p| p.holes().iter().map(|h| h.name.as_str()).chain(p.shafts().iter().map(|s| s.name.as_str()))).collect();
             for t in goals.iter().flat_map(|g: &Atom| &g.args) {
                 if let Term::Sym(p, _) = t {
-                    if !names.contains(&p.as_str()) {
+                    if !names.contains(&p.as_str()) && !features.contains(&p.as_str()) {
                         let hint = super::input::did_you_mean(p, names.iter().copied());
                         return Err(CliError::Usage(format!("--goal names `{p}`, which is not a piece of {}{hint}; its pieces: {}", ep.name, names.join(", "))));
                     }

@@ -13,9 +13,18 @@ use std::collections::HashMap;
 pub type Binding = Vec<(String, String)>;
 
 /// An engine holding the world's static facts and the domain parameters `body` names
-/// (`revolute_max_travel(10)`); an error names the fact the engine refused.
+/// (`revolute_max_travel(10)`), and the library's rules when `body` calls a definition (an
+/// object concept); an error names the fact the engine refused.
 fn static_engine(world: &World, model: &Model, lib: &Library, body: &[Literal]) -> Result<Engine, String> {
-    let mut e = Engine::new(Config { provenance: false, ..Config::default() });
+    let derived = body.iter().any(|l| match l {
+        Literal::Pos(a) | Literal::Neg(a) => lib.clauses().iter().any(|c| c.head.pred == a.pred && !c.body.is_empty()),
+        _ => false,
+    });
+    let mut e = Engine::new(Config { provenance: false, ..Config::default() }.with_budget(lib.budget()));
+    if derived {
+        let rules: Vec<&Clause> = lib.rules().iter().collect();
+        e.add_clauses(&rules).map_err(|err| format!("the library's rules do not load: {err}"))?;
+    }
     let mut facts = base::static_facts(world, model);
     for l in body {
         if let Literal::Pos(a) = l {
@@ -44,10 +53,80 @@ pub fn goal_binding(schema: &Schema, goal: &Atom) -> Option<HashMap<String, Term
     Some(b)
 }
 
+/// What a goal's concept conjuncts ask of one schema's roles (`Peg(Pin, ?s)` beside
+/// `PulleyOnPin(Plate, Pulley)`): roles fixed to the conjuncts' pieces and features, and the
+/// concepts over the roles, which must hold with the schema's `applicable` conditions.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tie {
+    /// Role (without `?`) -> the constant a conjunct puts there.
+    pub fixed: Vec<(String, Term)>,
+    /// The concepts, over the role variables (`Peg(?p1, ?f1)`), and `?r1 = ?r2` where one
+    /// variable of the goal stands in two roles.
+    pub lits: Vec<Literal>,
+}
+
+/// `conjuncts` that are object concepts of `schema` (declared by its `concept(..)`s), as a
+/// [`Tie`] on its roles, and the indices of the conjuncts it took. A concept's arguments are
+/// its definition's head variables, which are the schema's roles.
+pub fn tie(schema: &Schema, conjuncts: &[Atom]) -> (Tie, Vec<usize>) {
+    let mut out = Tie::default();
+    let mut used = Vec::new();
+    // a variable of the goal -> the role it first stood in
+    let mut seen: HashMap<String, String> = HashMap::new();
+    for (i, c) in conjuncts.iter().enumerate() {
+        let Some(d) = schema.concepts.iter().find(|d| d.head.pred == c.pred && d.head.args.len() == c.args.len()) else { continue };
+        out.lits.push(Literal::Pos(Atom::new(d.head.pred.clone(), d.head.args.clone())));
+        for (h, t) in d.head.args.iter().zip(&c.args) {
+            let Term::Var(role, _) = h else { continue };
+            match t {
+                Term::Var(u, _) => match seen.get(u) {
+                    Some(first) if first != role => out.lits.push(Literal::Cmp { op: crate::lang::ast::CmpOp::Eq, left: Term::Var(first.clone(), Span::default()), right: h.clone(), span: Span::default() }),
+                    Some(_) => {}
+                    None => {
+                        seen.insert(u.clone(), role.clone());
+                    }
+                },
+                other => out.fixed.push((role.clone(), other.clone())),
+            }
+        }
+        used.push(i);
+    }
+    (out, used)
+}
+
+/// Whether the condition on pieces `c` (a static relation or an object concept, its
+/// variables free) holds of some pieces of `world`; else the reason: its first condition
+/// that fails, as tried.
+pub fn static_holds(c: &Atom, world: &World, model: &Model, lib: &Library) -> Result<(), String> {
+    let goal = [Literal::Pos(c.clone())];
+    let mut engine = static_engine(world, model, lib, &goal)?;
+    if !engine.query(&Query { body: goal.to_vec(), span: Span::default() }).map_err(|e| e.to_string())?.is_empty() {
+        return Ok(());
+    }
+    // the definition's body under the conjunct's arguments
+    let why = lib
+        .clauses()
+        .iter()
+        .find(|d| d.kind == crate::lang::ast::ClauseKind::Definition && d.head.pred == c.pred && d.head.args.len() == c.args.len())
+        .and_then(|d| {
+            let env: HashMap<String, Term> = d.head.args.iter().zip(&c.args).filter_map(|(h, t)| if let Term::Var(v, _) = h { Some((v.clone(), t.clone())) } else { None }).collect();
+            let body: Vec<Literal> = d.body.iter().map(|l| substitute_literal(l, &env)).collect();
+            first_failing(&body, &mut engine).map(|(k, l, at)| format!(": {l} does not hold{}", sources(&body, k, &at)))
+        })
+        .unwrap_or_default();
+    Err(format!("{c} does not hold of this world's pieces{why}"))
+}
+
 /// Every binding of the schema's roles under which its `applicable` conditions hold, the
 /// goal's pieces fixed; or the reason there is none.
 pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model, lib: &Library) -> Result<Vec<Binding>, String> {
-    let Some(fixed) = goal_binding(schema, goal) else {
+    bindings_with(schema, goal, &Tie::default(), world, model, lib)
+}
+
+/// [`bindings`] with the goal's concept conjuncts tied to the roles: their constants fixed,
+/// their concepts holding with the `applicable` conditions.
+pub fn bindings_with(schema: &Schema, goal: &Atom, tie: &Tie, world: &World, model: &Model, lib: &Library) -> Result<Vec<Binding>, String> {
+    let Some(mut fixed) = goal_binding(schema, goal) else {
         return Err(format!("schema {} does not achieve {goal}", schema.id));
     };
     for a in &goal.args {
@@ -57,7 +136,17 @@ pub fn bindings(schema: &Schema, goal: &Atom, world: &World, model: &Model, lib:
             }
         }
     }
-    let body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.iter().map(|l| substitute_literal(l, &fixed)).collect()).unwrap_or_default();
+    for (r, t) in &tie.fixed {
+        match fixed.get(r) {
+            Some(old) if old.to_string() != t.to_string() => return Err(format!("the goal gives schema {}'s role ?{r} {old}, and a concept conjunct gives it {t}", schema.id)),
+            _ => {
+                fixed.insert(r.clone(), t.clone());
+            }
+        }
+    }
+    let mut body: Vec<Literal> = schema.applicable.first().map(|c: &Clause| c.body.clone()).unwrap_or_default();
+    body.extend(tie.lits.iter().cloned());
+    let body: Vec<Literal> = body.iter().map(|l| substitute_literal(l, &fixed)).collect();
     let mut engine = static_engine(world, model, lib, &body)?;
     let roles: Vec<Term> = schema.roles.iter().map(|r| fixed.get(r).cloned().unwrap_or_else(|| Term::Var(r.clone(), Span::default()))).collect();
     let q = Query { body: body.clone(), span: Span::default() };

@@ -20,7 +20,7 @@ mod bind;
 mod exhaustive;
 mod expand;
 
-pub use bind::{bindings, goal_binding, Binding};
+pub use bind::{bindings, bindings_with, goal_binding, static_holds, tie, Binding, Tie};
 pub use exhaustive::{exhaustive_plan, exhaustive_plan_with, ExhaustiveConfig, ExhaustiveResult, Merge};
 pub use crate::vocab::goal::{goal_holds, goal_rules, unfold};
 
@@ -91,7 +91,7 @@ pub struct Plan {
 
 /// Plan `goal` in `world` with `schemata` (those the library's goal index gave for it).
 pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], budget: Budget) -> Plan {
-    plan_from(world, None, &BTreeSet::new(), &[(goal.clone(), schemata.to_vec())], lib, budget).0
+    plan_from(world, None, &BTreeSet::new(), &[(goal.clone(), schemata.to_vec())], &[Vec::new()], lib, budget).0
 }
 
 /// Plan a conjunction of goals, each with the schemata retrieved for it (N assemblies: the
@@ -101,7 +101,60 @@ pub fn plan(world: &World, goal: &Atom, lib: &Library, schemata: &[&Schema], bud
 /// does not fix never takes a piece another conjunct's binding or goal took (distinct roles
 /// bind distinct pieces), and every conjunct must hold at the end.
 pub fn plan_all(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> Plan {
-    plan_from(world, None, &BTreeSet::new(), goals, lib, budget).0
+    plan_constrained(world, goals, &[], lib, budget)
+}
+
+/// [`plan_all`] with conditions on pieces among the conjuncts (`constraints`: object concepts
+/// or static relations, which no plan makes true). A constraint that is an object concept of a
+/// goal's schema (`Peg(Pin, ?s)`) binds that schema's roles: it goes to the first goal one of
+/// whose schemata declares it (and whose pieces do not contradict it), fixing the roles to its
+/// constants, its concept holding with the `applicable` conditions; a schema of that goal
+/// without the concept is not used. Any other constraint must hold of some of the world's
+/// pieces. With no goal left, the plan is empty and verified when every constraint holds.
+pub fn plan_constrained(world: &World, goals: &[(Atom, Vec<&Schema>)], constraints: &[Atom], lib: &Library, budget: Budget) -> Plan {
+    let text = goals.iter().map(|(g, _)| g.to_string()).chain(constraints.iter().map(|c| c.to_string())).collect::<Vec<_>>().join(", ");
+    let mut out = Plan { goal: text.clone(), schema: None, bindings: Vec::new(), commands: Vec::new(), verified: false, stop: StopReason::Refused("no goal".into()), nodes: 0, bindings_tried: 0, skipped: Vec::new() };
+    // each constraint's goal: the first whose schemata declare its concept, its pieces agreeing
+    let mut mine: Vec<Vec<Atom>> = vec![Vec::new(); goals.len()];
+    let mut free: Vec<&Atom> = Vec::new();
+    for c in constraints {
+        let target = goals.iter().position(|(g, ss)| {
+            ss.iter().any(|s| {
+                let (t, used) = tie(s, std::slice::from_ref(c));
+                let fixed = goal_binding(s, g).unwrap_or_default();
+                !used.is_empty() && t.fixed.iter().all(|(r, v)| fixed.get(r).is_none_or(|old| old.to_string() == v.to_string()))
+            })
+        });
+        match target {
+            Some(i) => mine[i].push(c.clone()),
+            None => free.push(c),
+        }
+    }
+    if !free.is_empty() {
+        let model = match Model::build(world) {
+            Ok(m) => m,
+            Err(e) => {
+                out.stop = StopReason::Refused(e.to_string());
+                return out;
+            }
+        };
+        for c in free {
+            if let Err(why) = static_holds(c, world, &model, lib) {
+                out.stop = StopReason::Refused(why);
+                return out;
+            }
+        }
+        if goals.is_empty() {
+            out.verified = true;
+            out.stop = StopReason::Verified;
+            return out;
+        }
+    }
+    let mut p = plan_from(world, None, &BTreeSet::new(), goals, &mine, lib, budget).0;
+    if !constraints.is_empty() {
+        p.goal = text;
+    }
+    p
 }
 
 /// Plan a conjunction one conjunct after the other, each planned (best-first) from the state
@@ -114,7 +167,7 @@ pub fn plan_sequential(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Libr
     let mut state: Option<State> = None;
     let mut names: Vec<String> = Vec::new();
     for (i, conjunct) in goals.iter().enumerate() {
-        let (p, st) = plan_from(world, state.take(), &used, std::slice::from_ref(conjunct), lib, budget);
+        let (p, st) = plan_from(world, state.take(), &used, std::slice::from_ref(conjunct), &[Vec::new()], lib, budget);
         out.nodes += p.nodes;
         out.bindings_tried += p.bindings_tried;
         if p.stop != StopReason::Verified {
@@ -155,9 +208,10 @@ pub fn plan_sequential(world: &World, goals: &[(Atom, Vec<&Schema>)], lib: &Libr
 const COMBINATIONS: usize = 256;
 
 /// Plan the conjunction `goals` from `start` (the world's placement when `None`), no open
-/// role taking a piece of `used`; the plan's commands include the start's. Returns the final
-/// state as well.
-fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals: &[(Atom, Vec<&Schema>)], lib: &Library, budget: Budget) -> (Plan, Option<State>) {
+/// role taking a piece of `used`, each goal's roles tied by its object concepts
+/// (`constraints[i]` for `goals[i]`: a schema without them is not used); the plan's commands
+/// include the start's. Returns the final state as well.
+fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals: &[(Atom, Vec<&Schema>)], constraints: &[Vec<Atom>], lib: &Library, budget: Budget) -> (Plan, Option<State>) {
     let started = std::time::Instant::now();
     let text = goals.iter().map(|(g, _)| g.to_string()).collect::<Vec<_>>().join(", ");
     let refuse = |why: String, nodes: usize| Plan {
@@ -177,7 +231,8 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
     };
     // every conjunct's (schema, binding) options, or why it has none
     let mut options: Vec<Vec<(&Schema, Binding)>> = Vec::new();
-    for (goal, schemata) in goals {
+    for (i, (goal, schemata)) in goals.iter().enumerate() {
+        let tied_by: &[Atom] = constraints.get(i).map_or(&[], |c| c.as_slice());
         if schemata.is_empty() {
             return (refuse(format!("no schema in the library achieves {}; learn one from an episode that builds it (robbie learn)", goal.pred), 0), None);
         }
@@ -190,7 +245,13 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
             if let Err(why) = check_hows(s, lib) {
                 return (refuse(why, 0), None);
             }
-            match bindings(s, goal, world, &model, lib) {
+            let (tied, took) = tie(s, tied_by);
+            if took.len() < tied_by.len() {
+                let missing: Vec<String> = tied_by.iter().enumerate().filter(|(k, _)| !took.contains(k)).map(|(_, c)| c.pred.clone()).collect();
+                reasons.push(format!("schema {} has no object concept {}", s.id, missing.join(", ")));
+                continue;
+            }
+            match bindings_with(s, goal, &tied, world, &model, lib) {
                 Ok(bs) => opts.extend(
                     bs.into_iter()
                         .filter(|b| !b.iter().any(|(_, v)| !fixed.contains(v) && (used.contains(v) || others.contains(v))))

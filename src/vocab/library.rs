@@ -136,6 +136,36 @@ impl Library {
         args.extend(goal.args.iter().cloned());
         crate::lang::ast::Atom::new(goal.pred.clone(), args)
     }
+    /// Whether `pred` holds of the pieces alone, whatever their state: a static relation
+    /// (`shaft(p, s)`), a domain parameter, or a definition whose every atom is one of these
+    /// (an object concept, `Peg(?p, ?s)`). A goal conjunct of this kind is a condition on the
+    /// pieces, never a fluent a plan makes true.
+    pub fn is_static_concept(&self, pred: &str) -> bool {
+        // memo: `false` while a definition is being looked at (a cycle is no static concept)
+        fn go(lib: &Library, pred: &str, memo: &mut HashMap<String, bool>) -> bool {
+            if crate::vocab::relations::is_static(pred) || lib.is_knowledge_fact(pred) {
+                return true;
+            }
+            if lib.is_timed(pred) {
+                return false;
+            }
+            if let Some(&known) = memo.get(pred) {
+                return known;
+            }
+            memo.insert(pred.to_string(), false);
+            let defs: Vec<&Clause> = lib.clauses.iter().filter(|c| c.head.pred == pred && c.kind == crate::lang::ast::ClauseKind::Definition).collect();
+            let yes = !defs.is_empty()
+                && defs.iter().all(|d| {
+                    d.body.iter().all(|l| match l {
+                        crate::lang::ast::Literal::Pos(a) | crate::lang::ast::Literal::Neg(a) => go(lib, &a.pred, memo),
+                        _ => true,
+                    })
+                });
+            memo.insert(pred.to_string(), yes);
+            yes
+        }
+        go(self, pred, &mut HashMap::new())
+    }
     /// Whether `pred` is a relation given by facts of the knowledge (a domain parameter such
     /// as `revolute_max_travel`), not derived by a rule.
     pub fn is_knowledge_fact(&self, pred: &str) -> bool {
