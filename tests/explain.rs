@@ -289,6 +289,10 @@ fn suggestions_carry_bindings_and_cancelled_ones_never_activate() {
     let carries: Vec<(u32, &str)> =
         x.timeline.iter().filter(|e| e.event == "activated" && e.schema == "Carry").map(|e| (e.command, e.instance.as_deref().unwrap_or(""))).collect();
     assert_eq!(carries, [(3, "Carry(3, 3, A)"), (7, "Carry(7, 7, D)"), (13, "Carry(13, 13, C)"), (17, "Carry(17, 17, D)")]);
+    // one move inserts D into both holes: both insertions activate the suggestion of command 18
+    let inserts: Vec<&str> =
+        x.timeline.iter().filter(|e| e.event == "activated" && e.schema == "InsertMove").map(|e| e.instance.as_deref().unwrap_or("")).collect();
+    assert_eq!(inserts, ["InsertMove(18, 18, D, shaft, A, socket)", "InsertMove(18, 18, D, shaft, C, bore)"]);
 }
 
 // ---- property: needed means needed, over random noisy versions of the paper's episode ----

@@ -8,7 +8,8 @@
 //!   an instance, the roles the suggested schema shares with it through the step (or the body
 //!   atom of its rule) that the instance fills.
 //! - **Activated**: a live suggestion is activated by a recognised instance of its schema
-//!   whose role values agree with its bindings (named by the one that ends latest).
+//!   whose role values agree with its bindings (one activation for each such instance that
+//!   ends latest: two insertions of one move, not the empty carry beside the carry).
 //! - **Cancelled**: a suggestion is removed from the working set once no instance can still
 //!   activate it. A task instance covers consecutive commands and must contain its trigger, so
 //!   when the trigger fills step k of n steps, the instance can only be completed while a chain
@@ -135,17 +136,14 @@ impl<'l> Tracker<'l> {
         let mut keep = Vec::new();
         for l in std::mem::take(&mut self.live) {
             let sc = &self.lib.schemata()[l.schema];
-            // of the agreeing instances, the one that ends latest (the carry as far as it got
-            // with command t, not the empty carry right after the grasp), then the first
-            let hit = new
-                .iter()
-                .filter(|s| s.schema == sc.id.0 && agrees(sc, s, &l.bindings))
-                .fold(None::<&Seen>, |best, s| match best {
-                    Some(b) if b.interval.map(|i| i.1) >= s.interval.map(|i| i.1) => Some(b),
-                    _ => Some(s),
-                });
-            if let Some(s) = hit {
-                self.events.push(event(t, "activated", sc, &l, Some(s.text.clone()), None));
+            // the agreeing instances that end latest (the carry as far as it got with command
+            // t, not the empty carry right after the grasp), each an activation
+            let hits: Vec<&Seen> = new.iter().filter(|s| s.schema == sc.id.0 && agrees(sc, s, &l.bindings)).collect();
+            let latest = hits.iter().map(|s| s.interval.map(|i| i.1)).max();
+            if let Some(latest) = latest {
+                for s in hits.iter().filter(|s| s.interval.map(|i| i.1) == latest) {
+                    self.events.push(event(t, "activated", sc, &l, Some(s.text.clone()), None));
+                }
                 continue;
             }
             match self.still_possible(sc, &l, t, last) {
