@@ -86,6 +86,22 @@ fn names_that_do_not_exist_are_usage_errors_with_a_suggestion() {
     assert!(sub.stderr.contains("simulate"), "{}", sub.stderr);
 }
 
+/// A query of an episode's facts with no episode named says so (regression: "nothing
+/// defines `on/3`", as if the relation did not exist).
+#[test]
+fn a_query_of_episode_facts_without_an_episode_says_to_name_one() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_raw(&store, &["query", "tests/fixtures/no-episode-query.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stderr.contains("warning: nothing defines `on/3` (in `?- on(4, ?p, ?q)`): `on` is a fact of an episode, and none is named (--episode NAME, or an `episode(NAME).` fact in the file)"), "{}", run.stderr);
+    let named = robbie_raw(&store, &["query", "tests/fixtures/no-episode-query.robbie", "--episode", "fig4"]);
+    assert_eq!(named.code, 0, "{}", named.stderr);
+    assert!(!named.stderr.contains("warning"), "{}", named.stderr);
+    assert!(named.stdout.contains("?p = D, ?q = C"), "{}", named.stdout);
+}
+
 #[test]
 fn a_query_predicate_nothing_defines_is_warned_about() {
     let dir = scratch();

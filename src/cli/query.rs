@@ -54,7 +54,13 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
             let (robbie::lang::ast::Literal::Pos(a) | robbie::lang::ast::Literal::Neg(a)) = l else { continue };
             if !engine.defines(&a.pred) {
                 let names = engine.relation_names();
-                let w = format!("nothing defines `{}/{}` (in `?- {}`){}", a.pred, a.args.len(), q.body.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", "), super::input::did_you_mean(&a.pred, names.iter().map(String::as_str)));
+                // a relation of an episode's pieces or states, with no episode named
+                let hint = if ep.is_none() && robbie::relation(&a.pred).is_some() {
+                    format!(": `{}` is a fact of an episode, and none is named (--episode NAME, or an `episode(NAME).` fact in the file)", a.pred)
+                } else {
+                    super::input::did_you_mean(&a.pred, names.iter().map(String::as_str))
+                };
+                let w = format!("nothing defines `{}/{}` (in `?- {}`){hint}", a.pred, a.args.len(), q.body.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", "));
                 if !warnings.contains(&w) {
                     eprintln!("warning: {w}");
                     warnings.push(w);
