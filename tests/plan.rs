@@ -357,6 +357,18 @@ fn a_goal_that_holds_already_takes_no_command() {
     assert_eq!(optimum(&ep, &lib, Merge::Exact, 50), 0);
 }
 
+/// A condition on the goal's own pieces that fails whatever the other roles take is named
+/// as such: the rim the goal names is wider than the gripper opens (regression: "no piece can
+/// be ?p1: ... Stud fails graspable(Rim)", as if the stud were at fault).
+#[test]
+fn a_refusal_names_the_goals_own_piece_when_it_is_at_fault() {
+    let (kb, ep, lib) = setup("tests/fixtures/wide-rim.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.ends_with("cannot be used with ?a = Stand, ?c = Rim: graspable(Rim) does not hold"), "{why}");
+    assert!(!why.contains("no piece can be"), "{why}");
+}
+
 #[test]
 fn running_out_of_budget_is_an_outcome_not_a_crash() {
     let (kb, ep, lib) = setup("facts/paper/fig6.robbie");

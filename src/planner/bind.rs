@@ -190,6 +190,14 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
         }
         return msg;
     };
+    // a condition on the goal's own pieces alone fails whatever the open roles take: say that
+    let given: Vec<Literal> = body.iter().map(|l| substitute_literal(l, fixed)).collect();
+    if let Some((k, l, at)) = first_failing(&given, engine) {
+        if literal_vars(&given[k]).is_empty() {
+            msg.push_str(&format!(": {l} does not hold{}{}", instead(&l, engine), sources(&given, k, &at)));
+            return msg;
+        }
+    }
     msg.push_str(&format!("; no piece can be ?{open}:"));
     for id in world.piece_ids() {
         let p = world.name(id);
