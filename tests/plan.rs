@@ -6,9 +6,14 @@ use robbie::{exhaustive_plan, exhaustive_plan_with, Budget, Doc, ExhaustiveConfi
 /// A store in memory holding the built-in library, the schema learned from the paper's
 /// training episode, and the facts file `rel`; returns the world's episode and the library.
 pub fn setup(rel: &str) -> (Kb, robbie::Episode, Library) {
-    let kb = memory_store(&["facts/paper/fig4.robbie"]);
+    setup_from("facts/paper/fig4.robbie", rel)
+}
+
+/// [`setup`] with the schema learned from the training file `lesson` (its one episode).
+pub fn setup_from(lesson: &str, rel: &str) -> (Kb, robbie::Episode, Library) {
+    let kb = memory_store(&[lesson]);
     let lib = library(&kb);
-    let train = kb.episode("fig4").unwrap().unwrap();
+    let train = kb.episode(&kb.episode_names().unwrap()[0]).unwrap().unwrap();
     let x = robbie::explain(&train, &lib, robbie::ExplainConfig::default()).unwrap();
     kb.store_learned(&robbie::generalize(&x, &train, &lib).unwrap()).unwrap();
     let text = std::fs::read_to_string(root().join(rel)).unwrap();
@@ -244,6 +249,60 @@ fn a_hexagonal_peg_too_big_for_the_round_bore_is_refused_with_both_radii() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     let bolt = run.stdout.lines().find(|l| l.trim_start().starts_with("Bolt") && l.contains("shaft_fit")).unwrap_or_else(|| panic!("{}", run.stdout));
     assert!(bolt.contains("(radius 11)") && bolt.contains("(radius 10.5)") && bolt.contains("too_big"), "{bolt}");
+}
+
+/// Stacked holes that must be lined up: the schema learned from a keyed hub whose pieces all
+/// start square to the world (facts/examples/keyed.robbie) plans a world of other sizes whose
+/// block, gear and spline start turned 25, 62 and 11 degrees about Z. The gear's square bore
+/// and the block's square socket are both too tight for the square spline to turn in, so the
+/// stack turns the gear to line its bore up with the socket (refused before: "holes
+/// Gear.bore, Block.socket are not on one axis", as no turn of the spline entered both) and
+/// the insertion turns the spline to both; as long as the exact oracle's plan. The joints
+/// follow from the shapes: the gear slides on the spline without turning (prismatic, rz fixed
+/// at a multiple of 90 degrees), the spline is rigid in the block.
+#[test]
+fn stacked_square_holes_are_lined_up_before_the_key_goes_through_both() {
+    let rel = "facts/worlds/keyed-hub.robbie";
+    let (kb, ep, lib) = setup_from("facts/examples/keyed.robbie", rel);
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    assert!(p.bindings.contains(&("p1".to_string(), "Spline".to_string())), "{:?}", p.bindings);
+    replays(&ep, &lib, &p);
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Exact, 300), "{p:#?}");
+    let commands: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+    let planned = robbie::Episode { name: String::from("keyed_plan"), command_text: commands.iter().map(robbie::command_text).collect(), commands, ..ep.clone() };
+    let x = robbie::explain(&planned, &lib, robbie::ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    let joint = |kind: &str| x.joints.iter().find(|j| j.kind == kind).unwrap_or_else(|| panic!("no {kind}: {:#?}", x.joints));
+    let free = |kind: &str| joint(kind).free.iter().map(|(v, _)| v.name()).collect::<Vec<_>>();
+    assert_eq!(free("PrismaticJoint"), ["tz"]);
+    assert_eq!(free("RigidJoint"), Vec::<&str>::new());
+    assert!(x.joints.iter().all(|j| j.kind != "RevoluteJoint" && j.kind != "CylindricalJoint"), "{:#?}", x.joints);
+    assert!(x.joints.iter().all(|j| j.holds.is_ok()), "{:#?}", x.joints);
+    for kind in ["PrismaticJoint", "RigidJoint"] {
+        let rz = joint(kind).values.iter().find(|(v, _)| v.name() == "rz").map(|(_, x)| *x).unwrap();
+        assert!((rz / 90.0 - (rz / 90.0).round()).abs() < 1e-3, "{kind}: the spline sits turned by {rz} degrees in its hole");
+    }
+}
+
+/// The same schema refuses a gear whose bore is round and clears the spline's half-diagonal
+/// (the gear would turn, not slide keyed), naming the condition and both numbers; classify
+/// says the same of the collar role.
+#[test]
+fn a_round_bored_gear_is_no_collar_for_the_keyed_hub() {
+    let (kb, ep, lib) = setup_from("facts/examples/keyed.robbie", "facts/worlds/keyed-round-gear.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    let StopReason::Refused(why) = &p.stop else { panic!("{p:#?}") };
+    assert!(why.contains("Spline fails 8.485281 >= 9.5 (from shaft_radius(Spline, shaft, 8.485281), hole_radius(Gear, bore, 9.5))"), "{why}");
+    assert!(p.commands.is_empty());
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/examples/keyed.robbie"]).code, 0);
+    let run = robbie_at(&store, &["classify", "facts/worlds/keyed-round-gear.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("SquareCollarForKeyedHub: no piece"), "{}", run.stdout);
+    let gear = run.stdout.lines().find(|l| l.trim_start().starts_with("Gear") && l.contains(">=")).unwrap_or_else(|| panic!("{}", run.stdout));
+    assert!(gear.contains("8.485281") && gear.contains("9.5"), "{gear}");
 }
 
 /// The learned rule says the peg is neither the base nor the wheel (they were different pieces

@@ -6,7 +6,7 @@ use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use super::space::{extent_piece_dir, footprint_piece};
 use super::{require, run_commands, run_rest, Operators, PlanFailure, Run};
 use crate::emulator::{Blocker, Emulator, Outcome};
-use crate::solid::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, lineup_profile_profile, turn_shaft_hole, Hole, HoleKind, Obstacle, Shaft};
+use crate::solid::{clearance_shaft_hole, coaxial_axis_axis, enter_shaft_hole, lineup_profile_profile, turn_shaft_hole, Hole, HoleKind, Obstacle, Profile, Shaft};
 use crate::world::{Command, PieceId, Pose};
 
 /// The turn about the insertion axis `u` that the shaft (held at rotation `rot`, its tip to go
@@ -16,23 +16,38 @@ use crate::world::{Command, PieceId, Pose};
 /// symmetries: every 60 degrees for a hexagon, 120 for a triangle, 90 for a square) that
 /// enters them all. The identity when no hole needs it; `None` when no turn enters them all.
 fn align_about_axis(s: &Shaft, rot: &UnitQuaternion<f64>, frames: &[(PieceId, Hole, Pose)], u: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
-    use std::f64::consts::{PI, TAU};
     let locking: Vec<&(PieceId, Hole, Pose)> =
         frames.iter().filter(|(_, h, _)| clearance_shaft_hole(s, h) >= 0.0 && !turn_shaft_hole(s, h)).collect();
     let Some(first) = locking.first() else { return Some(UnitQuaternion::identity()) };
     let axis = Unit::new_normalize(*u);
+    lineup_turns(&s.profile, &(rot * s.axis.rotation), &first.1.profile, &first.2.rotation, u)
+        .into_iter()
+        .map(|d| UnitQuaternion::from_axis_angle(&axis, d))
+        .find(|turn| {
+            locking.iter().all(|(_, h, f)| {
+                let tip = Pose::from_parts(f.translation, turn * rot * s.axis.rotation);
+                enter_shaft_hole(s, &tip, h, f, 0.0)
+            })
+        })
+}
+
+/// The turns about `u` (radians, smallest first) that line profile `a` (in a frame at world
+/// rotation `ra`) up with profile `b` (at `rb`), both across `u`: the best lineup of `a` in
+/// `b` ([`lineup_profile_profile`]) repeated by both shapes' symmetries.
+fn lineup_turns(a: &Profile, ra: &UnitQuaternion<f64>, b: &Profile, rb: &UnitQuaternion<f64>, u: &Vector3<f64>) -> Vec<f64> {
+    use std::f64::consts::{PI, TAU};
     let flat = |v: Vector3<f64>| v - *u * v.dot(u);
-    let sx = flat(rot * s.axis.rotation * Vector3::x());
-    let hx = flat(first.2.rotation * Vector3::x());
-    // where the shaft's X stands about the axis against the hole's X
-    let theta = hx.cross(&sx).dot(u).atan2(hx.dot(&sx));
-    let (best, _) = lineup_profile_profile(&s.profile, &first.1.profile);
+    let ax = flat(ra * Vector3::x());
+    let bx = flat(rb * Vector3::x());
+    // where a's X stands about the axis against b's X
+    let theta = bx.cross(&ax).dot(u).atan2(bx.dot(&ax));
+    let (best, _) = lineup_profile_profile(a, b);
     let repeats = |p: Option<f64>| p.map_or(1, |p| (TAU / p).round().max(1.0) as u32);
-    let (ps, ph) = (s.profile.symmetry().unwrap_or(TAU), first.1.profile.symmetry().unwrap_or(TAU));
+    let (pa, pb) = (a.symmetry().unwrap_or(TAU), b.symmetry().unwrap_or(TAU));
     let mut turns: Vec<f64> = Vec::new();
-    for k in 0..repeats(s.profile.symmetry()) {
-        for m in 0..repeats(first.1.profile.symmetry()) {
-            let d = best + f64::from(k) * ps + f64::from(m) * ph - theta;
+    for k in 0..repeats(a.symmetry()) {
+        for m in 0..repeats(b.symmetry()) {
+            let d = best + f64::from(k) * pa + f64::from(m) * pb - theta;
             let d = (d + PI).rem_euclid(TAU) - PI;
             if !turns.iter().any(|t| (t - d).abs() < 1e-9) {
                 turns.push(d);
@@ -40,12 +55,7 @@ fn align_about_axis(s: &Shaft, rot: &UnitQuaternion<f64>, frames: &[(PieceId, Ho
         }
     }
     turns.sort_by(|a, b| a.abs().total_cmp(&b.abs()).then(a.total_cmp(b)));
-    turns.into_iter().map(|d| UnitQuaternion::from_axis_angle(&axis, d)).find(|turn| {
-        locking.iter().all(|(_, h, f)| {
-            let tip = Pose::from_parts(f.translation, turn * rot * s.axis.rotation);
-            enter_shaft_hole(s, &tip, h, f, 0.0)
-        })
-    })
+    turns
 }
 
 /// The world frame of a hole's opening that faces up most (a bore has two), Z out of the solid.
@@ -268,8 +278,10 @@ impl Operators<'_> {
 
     /// Pick `p` and put it resting on `q` with hole `hp` of `p` on the axis of hole `hq` of
     /// `q` (which must face up): `p` is turned (shortest turn) so that its hole axis is
-    /// vertical, moved so that the axis lines coincide, and lowered onto the highest support
-    /// below. Verified: `on(p, q)` and `coaxial(p, hp, q, hq)`.
+    /// vertical, turned about it to line its hole's sides up with `hq`'s when both holes are
+    /// polygonal (so that a shaft that cannot turn in them passes through both), moved so that
+    /// the axis lines coincide, and lowered onto the highest support below. Verified:
+    /// `on(p, q)` and `coaxial(p, hp, q, hq)`.
     pub fn stack_aligned(&self, emu: &Emulator, p: PieceId, hp: &str, q: PieceId, hq: &str) -> Result<Vec<Command>, PlanFailure> {
         self.stack_aligned_run(emu, p, hp, q, hq).map(|r| r.0)
     }
@@ -291,6 +303,15 @@ impl Operators<'_> {
         let vertical = if zp.z >= 0.0 { Vector3::z() } else { -Vector3::z() };
         let (mut cmds, sim, pending) = self.pick_turned(emu, p, &zp, &vertical, None)?;
         let rot = pending * sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
+        // Two polygonal holes are lined up too (the smallest turn about the vertical by both
+        // shapes' symmetries), so that a shaft locked in either can pass through both.
+        let rot = match (ph.profile.symmetry(), qh.profile.symmetry()) {
+            (Some(_), Some(_)) => {
+                let d = lineup_turns(&ph.profile, &(rot * ph.axis.rotation), &qh.profile, &fq.rotation, &Vector3::z()).first().copied().unwrap_or(0.0);
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d) * rot
+            }
+            _ => rot,
+        };
         let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
         let o = rot * ph.axis.translation.vector;
         let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
