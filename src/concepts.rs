@@ -25,7 +25,7 @@
 use crate::explain::Explanation;
 use crate::knowledge::{Doc, Episode};
 use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
-use crate::lang::term::{literal_vars, var};
+use crate::lang::term::{arith_value as eval, literal_vars, var};
 use crate::learn::{LearnError, Learned};
 use crate::schema::Schema;
 use crate::vocab::relations::{self, Arg};
@@ -696,24 +696,6 @@ fn has_feature_relation(pred: &str) -> bool {
 /// Whether `pred` is a static measure of a feature (`shaft_stop(p, s, r)`, `hole_depth(..)`).
 fn is_measure(pred: &str) -> bool {
     relations::relation(pred).is_some_and(|r| r.kind == relations::RelKind::Static && r.args == [Arg::Piece, Arg::Feature, Arg::Number])
-}
-
-/// The value of a ground arithmetic term.
-fn eval(t: &Term) -> Option<f64> {
-    use crate::lang::ast::ArithOp;
-    match t {
-        Term::Num(x, _) => Some(*x),
-        Term::Arith(op, a, b, _) => {
-            let (a, b) = (eval(a)?, eval(b)?);
-            Some(match op {
-                ArithOp::Add => a + b,
-                ArithOp::Sub => a - b,
-                ArithOp::Mul => a * b,
-                ArithOp::Div => a / b,
-            })
-        }
-        _ => None,
-    }
 }
 
 /// `BaseBlock` -> `base block`.

@@ -10,6 +10,24 @@
 use super::ast::{Atom, Clause, Literal, Span, Term};
 use std::collections::HashMap;
 
+/// The value of a ground arithmetic term (`12`, `10 + 2 * 3`); `None` for anything else.
+pub fn arith_value(t: &Term) -> Option<f64> {
+    use super::ast::ArithOp;
+    match t {
+        Term::Num(x, _) => Some(*x),
+        Term::Arith(op, a, b, _) => {
+            let (a, b) = (arith_value(a)?, arith_value(b)?);
+            Some(match op {
+                ArithOp::Add => a + b,
+                ArithOp::Sub => a - b,
+                ArithOp::Mul => a * b,
+                ArithOp::Div => a / b,
+            })
+        }
+        _ => None,
+    }
+}
+
 /// A variable with an empty span.
 pub fn var(name: &str) -> Term {
     Term::Var(name.to_string(), Span::default())

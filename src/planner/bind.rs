@@ -1,7 +1,7 @@
 //! Role binding: the pieces (and features) a learned schema's roles can take in a world, or why none can.
 
 use crate::lang::ast::{Atom, Clause, Literal, Query, Span, Term};
-use crate::lang::term::{literal_vars, substitute, substitute_literal};
+use crate::lang::term::{arith_value as value, literal_vars, substitute, substitute_literal};
 use crate::vocab::{base, relations, Library};
 use crate::rules::{Config, Engine};
 use crate::schema::Schema;
@@ -255,24 +255,6 @@ fn first_failing(body: &[Literal], engine: &mut Engine) -> Option<(usize, Litera
         }
     }
     None
-}
-
-/// The value of a ground arithmetic term.
-fn value(t: &Term) -> Option<f64> {
-    use crate::lang::ast::ArithOp;
-    match t {
-        Term::Num(x, _) => Some(*x),
-        Term::Arith(op, a, b, _) => {
-            let (a, b) = (value(a)?, value(b)?);
-            Some(match op {
-                ArithOp::Add => a + b,
-                ArithOp::Sub => a - b,
-                ArithOp::Mul => a * b,
-                ArithOp::Div => a / b,
-            })
-        }
-        _ => None,
-    }
 }
 
 /// For a failing comparison (`body[k]`), the conditions before it that gave its numbers,
