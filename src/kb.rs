@@ -10,7 +10,7 @@
 //! computed above it and handed in as records). A load validates everything it would store, together with what is stored,
 //! and writes one atomic batch; a failed load writes nothing.
 
-use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src};
+use crate::knowledge::{check_doc, check_shapes, read_episode, Doc, Episode, Src, FROM_MARK};
 use crate::load_doc::{Forms, LoadDoc};
 use crate::lang::ast::{Item, Module};
 use crate::lang::LangError;
@@ -558,12 +558,8 @@ pub(crate) fn chunk_seq(key: &[u8]) -> Option<u64> {
     u64::from_str_radix(hex, 16).ok()
 }
 
-/// The knowledge text: each `k/` key's clause on its line, each chunk's clauses, then each
-/// schema record's text.
-/// The comment line the stored knowledge's text gives each chunk: `# from FILE`, the file its
-/// clauses were loaded from (errors name it beside the line in the stored text).
-pub const FROM_MARK: &str = "# from ";
-
+/// The knowledge text: each `k/` key's clause on its line, each chunk's clauses (each after
+/// its [`FROM_MARK`] line), then each schema record's text.
 fn knowledge_text<K: AsRef<[u8]>, V: AsRef<[u8]>>(k: &[(K, V)], c: &[(K, V)], s: &[(K, V)]) -> Result<String, StoreError> {
     let mut text = String::new();
     for (key, _) in k {

@@ -511,13 +511,17 @@ fn read_shapes<'a>(globals: &[Src<'a>], scope: Option<&Doc>) -> Result<BTreeMap<
     Ok(shapes)
 }
 
+/// The comment line the stored knowledge's text gives each chunk: `# from FILE`, the file its
+/// clauses were loaded from (errors name it beside the line in the stored text).
+pub const FROM_MARK: &str = "# from ";
+
 /// Where a shape definition was written: its document, line and column, and for the stored
 /// knowledge the file it was loaded from (the `# from FILE` line its chunk starts with).
 fn origin(s: &Src<'_>) -> String {
     let (l, c) = crate::lang::line_col(&s.doc.text, s.clause.span.start);
     let from = s.doc.text[..s.clause.span.start.min(s.doc.text.len())]
-        .rfind(crate::kb::FROM_MARK)
-        .and_then(|i| s.doc.text[i + crate::kb::FROM_MARK.len()..].lines().next())
+        .rfind(FROM_MARK)
+        .and_then(|i| s.doc.text[i + FROM_MARK.len()..].lines().next())
         .map(|f| format!(" (loaded from {f})"))
         .unwrap_or_default();
     format!("{} at line {l}, column {c}{from}", s.doc.file)
