@@ -43,6 +43,10 @@ use std::collections::{BTreeSet, HashMap};
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum LearnError {
+    /// A command of the training episode the emulator refused: what the episode shows is not
+    /// what its commands say, so nothing is learned from it.
+    #[error("cannot learn from episode {episode}: command {command} ({text}) could not be executed: {reason}; fix or remove it (robbie simulate shows each step)")]
+    Unexecuted { episode: String, command: u32, text: String, reason: String },
     #[error("the goal {goal} of episode {episode} is not reached ({unmet}); there is nothing to learn")]
     NotAchieved { episode: String, goal: String, unmet: String },
     #[error("the explanation of {episode} has no proof to generalize")]
@@ -139,6 +143,9 @@ struct Ebg<'a> {
 
 /// Generalize the explanation `x` of episode `ep` into a learned schema named `Make<Concept>`.
 pub fn generalize(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Learned, LearnError> {
+    if let Some(r) = x.refused.first() {
+        return Err(LearnError::Unexecuted { episode: x.episode.clone(), command: r.command, text: r.text.clone(), reason: r.reason.clone() });
+    }
     if !x.achieved {
         return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
     }

@@ -634,3 +634,52 @@ fn needed_means_needed_on_the_example_episodes() {
     assert!(why.chain.iter().any(|s| s.text.contains("PickUp(7, 8, Spindle)")), "{why:?}");
     assert!(x.to_text().contains("needed as a start: 6, the pose command 7 moves on from"), "{}", x.to_text());
 }
+
+/// Episodes with a command the emulator refuses in the middle: (fixture, the command's
+/// number, a part of the refusal in words); the rest of each reaches its goal.
+pub const REFUSED: [(&str, u32, &str); 2] = [
+    ("tests/fixtures/failures/refused.robbie", 4, "the gripper is already closed"),
+    ("tests/fixtures/failures/refused-move.robbie", 3, "Dowel would end interpenetrating Plate"),
+];
+
+#[test]
+fn a_refused_command_is_named_in_the_text_and_the_json() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    for (rel, command, reason) in REFUSED {
+        // the emulator refuses it: simulate exits 5 naming it
+        let sim = robbie_at(&store, &["simulate", rel]);
+        assert_eq!(sim.code, 5, "{rel}: {}", sim.stderr);
+        assert!(sim.stderr.contains(&format!("command {command} (")) && sim.stderr.contains(reason), "{rel}: {}", sim.stderr);
+        let x = explain_file(rel);
+        assert!(x.achieved, "{rel}: the rest reaches the goal\n{}", x.to_text());
+        assert_eq!(x.refused.len(), 1, "{rel}: {:?}", x.refused);
+        let r = &x.refused[0];
+        assert_eq!((r.command, r.text.as_str()), (command, x.commands[command as usize - 1].as_str()), "{rel}");
+        assert!(r.reason.contains(reason), "{rel}: {:?}", r.reason);
+        assert!(!x.needed.contains(&command), "{rel}: a refused command changed nothing, so it is not needed: {:?}", x.needed);
+        // the CLI: text and JSON, exit 0 (an explanation, not an error)
+        let text = robbie_at(&store, &["explain", rel]);
+        assert_eq!(text.code, 0, "{rel}: {}", text.stderr);
+        let line = format!("refused command: {command} {}: ", r.text);
+        let said = text.stdout.lines().find(|l| l.starts_with(&line)).unwrap_or_else(|| panic!("{rel}: no {line:?} in\n{}", text.stdout));
+        assert!(said.contains(reason), "{rel}: {said}");
+        let json = robbie_at(&store, &["explain", rel, "--json"]);
+        assert_eq!(json.code, 0, "{rel}: {}", json.stderr);
+        let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
+        let refused = v["refused"].as_array().unwrap_or_else(|| panic!("{rel}: no refused array in {}", json.stdout));
+        assert_eq!(refused.len(), 1, "{rel}: {refused:?}");
+        assert_eq!(refused[0]["command"], command, "{rel}");
+        assert_eq!(refused[0]["text"], r.text.as_str(), "{rel}");
+        assert!(refused[0]["reason"].as_str().is_some_and(|s| s.contains(reason)), "{rel}: {refused:?}");
+    }
+}
+
+#[test]
+fn an_episode_the_emulator_runs_whole_has_nothing_refused() {
+    for rel in ["facts/paper/fig4.robbie", "tests/fixtures/failures/offset.robbie", "tests/fixtures/failures/empty.robbie"] {
+        let x = explain_file(rel);
+        assert!(x.refused.is_empty(), "{rel}: {:?}", x.refused);
+        assert!(!x.to_text().contains("refused command"), "{rel}");
+    }
+}

@@ -309,3 +309,32 @@ fn a_malformed_replaced_declaration_is_refused() {
     let err = robbie::read_schemata(&[&doc]).unwrap_err().to_string();
     assert!(err.contains("expected replaced(STEP(..), PART, [COMMAND, ..], move_to or nothing"), "{err}");
 }
+
+#[test]
+fn an_episode_with_a_refused_command_is_not_learned_from() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    for (rel, command, reason) in crate::explain::REFUSED {
+        // in the library: a typed error naming the command and the refusal
+        let x = explain_file(rel);
+        let kb = memory_store(&[rel]);
+        let ep = kb.episode(&episode_name(rel)).unwrap().unwrap();
+        match generalize(&x, &ep, &library(&kb)) {
+            Err(robbie::LearnError::Unexecuted { command: c, reason: r, .. }) => {
+                assert_eq!(c, command, "{rel}");
+                assert!(r.contains(reason), "{rel}: {r}");
+            }
+            other => panic!("{rel}: learned from an episode with a refused command: {:?}", other.map(|l| l.text)),
+        }
+        // the CLI: exit 5, as simulate exits for the same command, once on stderr, nothing stored
+        let run = robbie_at(&store, &["learn", rel]);
+        assert_eq!(run.code, 5, "{rel}: {}{}", run.stdout, run.stderr);
+        let want = format!("command {command} ({}) could not be executed: ", x.commands[command as usize - 1]);
+        assert!(run.stderr.contains(&want) && run.stderr.contains(reason), "{rel}: {}", run.stderr);
+        assert_eq!(run.stderr.matches(&want).count(), 1, "{rel}: {}", run.stderr);
+        assert!(run.stdout.is_empty(), "{rel}: {}", run.stdout);
+        let goal = ep.goal.as_ref().unwrap().pred.clone();
+        let schemas = robbie_at(&store, &["schemas"]);
+        assert!(!schemas.stdout.contains(&format!("Make{goal}")), "{rel}: stored\n{}", schemas.stdout);
+    }
+}

@@ -378,6 +378,8 @@ impl From<robbie::RobbieError> for CliError {
             robbie::RobbieError::Facts(f) => CliError::Facts(f),
             robbie::RobbieError::Store(s) => CliError::Store(s),
             robbie::RobbieError::Load(l) => CliError::from(l),
+            // a training episode with a command the emulator refused: as `simulate` exits
+            robbie::RobbieError::Learn(l @ robbie::LearnError::Unexecuted { .. }) => CliError::Unexecuted(l.to_string()),
             robbie::RobbieError::Explain { episode, source: robbie::ExplainError::Stopped(e) } => CliError::RulesStopped(format!("cannot explain {episode}: {e}")),
             // no schema or no binding for the goal: the planner's refusal, as `plan` gives it
             robbie::RobbieError::Pddl(p @ (robbie::PddlError::NoSchema(_) | robbie::PddlError::NoBinding(_))) => CliError::Refused(p.to_string()),

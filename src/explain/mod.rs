@@ -101,6 +101,8 @@ pub struct Explanation {
     pub failure: Option<Failure>,
     /// When not achieved: the unmet state conditions in words (from the relations' table).
     pub unmet_in_words: Vec<String>,
+    /// The commands the emulator refused (reached goal or not): each changed nothing.
+    pub refused: Vec<Refusal>,
     pub network: Network,
     /// Command texts, index 0 = command 1.
     pub commands: Vec<String>,
@@ -176,6 +178,7 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
         unmet: None,
         failure: None,
         unmet_in_words: Vec::new(),
+        refused: refusals(ep, &trace),
         network: Network::default(),
         commands: ep.command_text.clone(),
         needed: Vec::new(),
@@ -438,6 +441,31 @@ fn keepers(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Ato
         }
     }
     Ok(out)
+}
+
+/// A command the emulator refused to execute: it changed nothing.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Refusal {
+    pub command: u32,
+    /// The command as written.
+    pub text: String,
+    /// The emulator's refusal, in words ("the gripper is already closed").
+    pub reason: String,
+}
+
+/// The commands of `ep` the emulator refused, in order.
+pub fn refusals(ep: &Episode, trace: &Trace) -> Vec<Refusal> {
+    trace
+        .steps
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| match &s.report.outcome {
+            crate::emulator::Outcome::Refused { reason } => {
+                Some(Refusal { command: i as u32 + 1, text: ep.command_text.get(i).cloned().unwrap_or_default(), reason: reason.clone() })
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// The command named as the cause of a missed goal, with the emulator's event for it.

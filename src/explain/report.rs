@@ -43,6 +43,9 @@ impl Explanation {
     pub fn to_text(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "episode {}: goal {} {}", self.episode, self.goal, if self.achieved { "is reached" } else { "is NOT reached" });
+        for r in &self.refused {
+            let _ = writeln!(s, "refused command: {} {}: {} (the emulator did not execute it; it changed nothing)", r.command, r.text, r.reason);
+        }
         if let Some(u) = &self.unmet {
             if let Some(f) = &self.failure {
                 let _ = writeln!(s, "failing command: {} {}: {}", f.command, f.text, f.event);
@@ -128,6 +131,7 @@ impl Explanation {
             "achieved": self.achieved,
             "unmet": self.unmet,
             "failure": self.failure,
+            "refused": self.refused,
             "unmet_in_words": self.unmet_in_words,
             "needed": self.needed,
             "not_needed": self.not_needed,

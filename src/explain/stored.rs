@@ -9,7 +9,7 @@
 //! clauses and schemata), in their debug form, which holds every field, so any change to
 //! either gives another digest.
 
-use super::{Crucial, Event, Explanation, Failure, Network, Redundant, Support};
+use super::{Crucial, Event, Explanation, Failure, Network, Redundant, Refusal, Support};
 use crate::knowledge::Episode;
 use crate::vocab::Library;
 
@@ -21,6 +21,8 @@ struct Answers {
     achieved: bool,
     unmet: Option<String>,
     failure: Option<Failure>,
+    #[serde(default)]
+    refused: Vec<Refusal>,
     commands: Vec<String>,
     needed: Vec<u32>,
     not_needed: Vec<u32>,
@@ -68,7 +70,7 @@ pub fn digest(ep: &Episode, lib: &Library) -> String {
 /// The digest of `ep` explained with `lib` by `build`.
 pub fn digest_by(build: Build<'_>, ep: &Episode, lib: &Library) -> String {
     let mut h = Fnv::default();
-    h.write(b"robbie-explanation 2\0");
+    h.write(b"robbie-explanation 3\0");
     h.write(format!("{}\0", build.version).as_bytes());
     for (file, text) in build.builtin {
         h.write(format!("{file}\0{}\0{text}\0", text.len()).as_bytes());
@@ -91,6 +93,7 @@ pub fn answers(x: &Explanation) -> serde_json::Value {
         achieved: x.achieved,
         unmet: x.unmet.clone(),
         failure: x.failure.clone(),
+        refused: x.refused.clone(),
         commands: x.commands.clone(),
         needed: x.needed.clone(),
         not_needed: x.not_needed.clone(),
@@ -119,6 +122,7 @@ pub fn from_answers(v: &serde_json::Value, digest: &str) -> Option<Explanation> 
         unmet: a.unmet,
         failure: a.failure,
         unmet_in_words: Vec::new(),
+        refused: a.refused,
         network: a.network,
         commands: a.commands,
         needed: a.needed,
