@@ -49,6 +49,8 @@ pub enum LearnError {
     Unexecuted { episode: String, command: u32, text: String, reason: String },
     #[error("the goal {goal} of episode {episode} is not reached ({unmet}); there is nothing to learn")]
     NotAchieved { episode: String, goal: String, unmet: String },
+    #[error("the goal {goal} of episode {episode} holds from the start: no command builds it, so there is nothing to learn")]
+    HeldAtStart { episode: String, goal: String },
     #[error("the explanation of {episode} has no proof to generalize")]
     NoProof { episode: String },
     #[error("the generalized schema does not read back: {0}")]
@@ -148,6 +150,9 @@ pub fn generalize(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Learne
     }
     if !x.achieved {
         return Err(LearnError::NotAchieved { episode: x.episode.clone(), goal: x.goal.clone(), unmet: x.unmet.clone().unwrap_or_default() });
+    }
+    if x.goal_first_held == Some(0) {
+        return Err(LearnError::HeldAtStart { episode: x.episode.clone(), goal: x.goal.clone() });
     }
     let proof = x.goal_proof.as_ref().ok_or_else(|| LearnError::NoProof { episode: x.episode.clone() })?;
     let concept = proof.head.pred.clone();

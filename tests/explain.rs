@@ -683,3 +683,43 @@ fn an_episode_the_emulator_runs_whole_has_nothing_refused() {
         assert!(!x.to_text().contains("refused command"), "{rel}");
     }
 }
+
+fn repo_text(rel: &str) -> String {
+    std::fs::read_to_string(repo_file(rel)).unwrap()
+}
+
+#[test]
+fn an_assembly_given_built_holds_from_the_start() {
+    // no command suggests a joint: the start state's own `inserted` facts do
+    let x = explain_file_with("tests/fixtures/assembled.robbie", &[("fig4.robbie", &repo_text("facts/paper/fig4.robbie"))], ExplainConfig::default());
+    assert!(x.achieved, "{}", x.to_text());
+    assert_eq!(x.goal_first_held, Some(0), "{}", x.to_text());
+    assert!(x.needed.is_empty() && x.commands.is_empty(), "{:?}", x.needed);
+    let mut joints: Vec<&str> = x.network.instances.iter().filter(|i| i.joint).map(|i| i.schema.0.as_str()).collect();
+    joints.sort_unstable();
+    assert_eq!(joints, ["CylindricalJoint", "RevoluteJoint", "RigidJoint"], "{}", x.to_text());
+    let text = x.to_text();
+    assert!(text.contains("the goal held from the start") && text.contains("needed commands: none"), "{text}");
+    // taken apart (the stud lifted out of the stand's well), the same start does not hold it
+    let apart = repo_file("tests/fixtures/assembled.robbie");
+    let apart = std::fs::read_to_string(apart).unwrap().replace("place(Stud, pose([-40, 60, 15]))", "place(Stud, pose([90, -60, 0]))");
+    let dir = scratch();
+    let f = dir.path().join("apart.robbie");
+    std::fs::write(&f, apart).unwrap();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_at(&store, &["explain", &f.display().to_string()]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("is NOT reached"), "{}", run.stdout);
+}
+
+#[test]
+fn an_assembly_given_built_teaches_nothing() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["load", "facts/paper/fig4.robbie"]).code, 0);
+    let run = robbie_at(&store, &["learn", "tests/fixtures/assembled.robbie"]);
+    assert_ne!(run.code, 0);
+    assert!(run.stderr.contains("holds from the start: no command builds it"), "{}", run.stderr);
+    assert!(!run.stderr.contains("panicked"), "{}", run.stderr);
+}

@@ -166,7 +166,9 @@ pub fn explain(ep: &Episode, lib: &Library, config: ExplainConfig) -> Result<Exp
     let trace = simulate(&ep.world, &ep.commands)?;
 
     // Suggestion: command kinds, then schemata through their `suggested_by` index.
-    let kinds: BTreeSet<String> = ep.commands.iter().map(|c| command_kind(c).to_string()).collect();
+    let mut kinds: BTreeSet<String> = ep.commands.iter().map(|c| command_kind(c).to_string()).collect();
+    // the start state suggests the joints it may already hold (an assembly given built)
+    kinds.extend(start_joints(lib, &trace));
     let selected: Vec<usize> = lib.suggestion_closure(&kinds).into_iter().collect();
     let (mut engine, observations, timeline) = recognise(ep, lib, &selected, &model, &trace, config)?;
 
@@ -441,6 +443,28 @@ fn keepers(lib: &Library, ep: &Episode, model: &Model, trace: &Trace, goal: &Ato
         }
     }
     Ok(out)
+}
+
+/// The joint schemata whose recognition reads a fluent the start state has (`inserted` of a
+/// shaft given in its hole): the start state suggests them, so that they are recognised at
+/// time 0 and not only after a command that suggests them.
+fn start_joints(lib: &Library, trace: &Trace) -> Vec<String> {
+    let have: BTreeSet<&str> = trace.initial.iter().map(|a| a.pred.as_str()).collect();
+    lib.schemata()
+        .iter()
+        .filter(|s| s.kind == crate::schema::SchemaKind::Joint)
+        .filter(|s| {
+            s.recognition_rules().iter().any(|r| {
+                r.body.iter().any(|l| match l {
+                    Literal::Pos(a) if a.pred == crate::vocab::relations::FL => {
+                        a.args.get(1).and_then(crate::lang::term::term_atom).is_some_and(|f| have.contains(f.pred.as_str()))
+                    }
+                    _ => false,
+                })
+            })
+        })
+        .map(|s| s.id.0.clone())
+        .collect()
 }
 
 /// A command the emulator refused to execute: it changed nothing.

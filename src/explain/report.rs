@@ -71,13 +71,19 @@ impl Explanation {
         for i in rest {
             write_instance(&mut s, net, i.id, 1, &mut printed);
         }
-        if let Some(t) = self.goal_first_held {
-            let _ = writeln!(s, "the goal first held after command {t} (and through the end)");
+        match self.goal_first_held {
+            Some(0) => {
+                let _ = writeln!(s, "the goal held from the start (and through the end)");
+            }
+            Some(t) => {
+                let _ = writeln!(s, "the goal first held after command {t} (and through the end)");
+            }
+            None => {}
         }
         if !self.keeps_goal.is_empty() {
             let _ = writeln!(s, "kept by: {} (without one of them the goal would not hold at the end)", list(&self.keeps_goal));
         }
-        let _ = writeln!(s, "needed commands: {}", list(&self.needed));
+        let _ = writeln!(s, "needed commands: {}", if self.needed.is_empty() { "none".into() } else { list(&self.needed) });
         for r in &self.redundant {
             let by = r.replacement.clone().unwrap_or_else(|| "nothing".into());
             let _ = writeln!(s, "redundant: {}, replaced by {by}: {}", list(&r.commands), r.why);
