@@ -143,7 +143,7 @@ fn explain_why_not(engine: &mut robbie::Engine, rules: &[Clause], q: &robbie::la
         let lit = &q.body[k - 1];
         let rules = match lit {
             // a ground fact: the engine's own why-not, rule by rule
-            robbie::lang::ast::Literal::Pos(a) if is_ground(a) => engine
+            robbie::lang::ast::Literal::Pos(a) if robbie::lang::term::literal_vars(lit).is_empty() => engine
                 .why_not(a)
                 .ok()
                 .map(|w| w.candidates.iter().map(|c| WhyNotRule { rule: c.rule_text.clone(), fails_at: c.literal_text.clone() }).collect()),
@@ -153,14 +153,6 @@ fn explain_why_not(engine: &mut robbie::Engine, rules: &[Clause], q: &robbie::la
         return Some(WhyNot { index: k, literal: lit.to_string(), after_earlier: k > 1, rules });
     }
     None
-}
-
-fn is_ground(a: &robbie::lang::ast::Atom) -> bool {
-    let mut vs = Vec::new();
-    for t in &a.args {
-        robbie::lang::term::vars_of(t, &mut vs);
-    }
-    vs.is_empty()
 }
 
 /// Why a literal with variables has no binding: for each rule whose head unifies with it, the

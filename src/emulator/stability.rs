@@ -9,6 +9,7 @@ use nalgebra::{Point2, Point3};
 use super::motion::{Movers, Ride};
 use super::Emulator;
 use crate::solid::{gripper_parts, overlap_aabb_aabb, Holes, Obstacle};
+use crate::lang::fmt_num;
 use crate::world::{PieceId, World};
 
 /// Grid of vertical probes over the plan-view overlap of a piece and its support.
@@ -37,15 +38,10 @@ impl fmt::Display for Unstable {
             (None, None) => write!(f, "{} would not stay on {on}: it touches {on} only at an edge or a point", self.piece)?,
         }
         if let Some([x0, x1, y0, y1]) = self.past_edge {
-            write!(f, " (the table is x {} to {}, y {} to {} mm: table(..) in the domain facts)", show(x0), show(x1), show(y0), show(y1))?;
+            write!(f, " (the table is x {} to {}, y {} to {} mm: table(..) in the domain facts)", fmt_num(x0), fmt_num(x1), fmt_num(y0), fmt_num(y1))?;
         }
         Ok(())
     }
-}
-
-/// A number as the facts write it (no trailing `.0`).
-fn show(x: f64) -> String {
-    format!("{}", (x * 1000.0).round() / 1000.0)
 }
 
 /// What is wrong with a world's start state, naming the pieces.

@@ -191,10 +191,10 @@ fn refusal(schema: &Schema, body: &[Literal], fixed: &HashMap<String, Term>, wor
         return msg;
     };
     // a condition on the goal's own pieces alone fails whatever the open roles take: say that
-    let given: Vec<Literal> = body.iter().map(|l| substitute_literal(l, fixed)).collect();
-    if let Some((k, l, at)) = first_failing(&given, engine) {
-        if literal_vars(&given[k]).is_empty() {
-            msg.push_str(&format!(": {l} does not hold{}{}", instead(&l, engine), sources(&given, k, &at)));
+    // (`body` has the goal's roles substituted already)
+    if let Some((k, l, at)) = first_failing(body, engine) {
+        if literal_vars(&body[k]).is_empty() {
+            msg.push_str(&format!(": {l} does not hold{}{}", instead(&l, engine), sources(body, k, &at)));
             return msg;
         }
     }
