@@ -159,6 +159,17 @@ pub fn vars_of(t: &Term, out: &mut Vec<String>) {
     }
 }
 
+/// Whether `t` has a variable anywhere: in a compound's arguments, a list's items or either
+/// side of an arithmetic expression (what [`vars_of`] would find, without collecting them).
+pub fn has_var(t: &Term) -> bool {
+    match t {
+        Term::Var(..) => true,
+        Term::Compound(_, a, _) | Term::List(a, _) => a.iter().any(has_var),
+        Term::Arith(_, l, r, _) => has_var(l) || has_var(r),
+        Term::Num(..) | Term::Sym(..) | Term::Str(..) => false,
+    }
+}
+
 /// The variables of a literal, in order of first appearance.
 pub fn literal_vars(l: &Literal) -> Vec<String> {
     let mut v = Vec::new();
@@ -257,6 +268,17 @@ mod tests {
         assert!(!b.contains_key("l") && !b.contains_key("d"));
         assert!(!match_term(&t("travel(?q, 0, ?l - ?d)"), &t("travel(C, 0, hard)"), &mut HashMap::new()));
         assert!(!match_term(&t("travel(?q, 0, ?l - ?d)"), &t("travel(C, 1, 5)"), &mut HashMap::new()));
+    }
+
+    #[test]
+    fn has_var_looks_into_lists_and_arithmetic() {
+        for (src, open) in [("f(a, [b, ?x])", true), ("?l - 2", true), ("g(1 + ?d)", true), ("[a, [b]]", false), ("3 * 4", false), ("f(a, \"s\")", false)] {
+            let term = t(src);
+            assert_eq!(has_var(&term), open, "{src}");
+            let mut vs = Vec::new();
+            vars_of(&term, &mut vs);
+            assert_eq!(has_var(&term), !vs.is_empty(), "{src}: has_var and vars_of disagree");
+        }
     }
 
     #[test]

@@ -33,7 +33,7 @@
 use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
-use crate::lang::term::{match_term, substitute};
+use crate::lang::term::{has_var, match_term, substitute};
 use crate::plan::{command_count, fluents, generate_run, Arg as GenArg, Operators, GENERATORS};
 use crate::solid::Model;
 use crate::vocab::goal::{goal_holds, goal_rules};
@@ -124,14 +124,6 @@ type Env = HashMap<String, Term>;
 /// One application of a generator: the call, every argument bound.
 struct Move {
     call: Term,
-}
-
-fn has_var(t: &Term) -> bool {
-    match t {
-        Term::Var(..) => true,
-        Term::Compound(_, a, _) => a.iter().any(has_var),
-        _ => false,
-    }
 }
 
 fn holds(f: &Term, now: &[Term]) -> bool {

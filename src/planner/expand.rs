@@ -33,7 +33,7 @@
 use super::{Budget, PlannedCommand};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
-use crate::lang::term::{match_term, substitute};
+use crate::lang::term::{has_var, match_term, substitute};
 use crate::plan::{command_floor, command_text, fluents, generate_run, Operators};
 use crate::schema::Schema;
 use crate::vocab::Library;
@@ -699,12 +699,4 @@ pub fn instance(s: &Schema, env: &Env) -> String {
 /// Whether the schema bottoms out in generators: it has one, or all its steps do.
 fn plannable(lib: &Library, s: &Schema, depth: usize) -> bool {
     s.by.is_some() || (depth < 16 && !s.steps.is_empty() && s.steps.iter().all(|st| lib.schema(&st.pred).is_some_and(|t| plannable(lib, t, depth + 1))))
-}
-
-fn has_var(t: &Term) -> bool {
-    match t {
-        Term::Var(..) => true,
-        Term::Compound(_, a, _) => a.iter().any(has_var),
-        _ => false,
-    }
 }
