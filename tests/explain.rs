@@ -676,6 +676,31 @@ fn a_refused_command_is_named_in_the_text_and_the_json() {
 }
 
 #[test]
+fn why_a_refused_command_gives_the_refusal_in_words() {
+    let dir = scratch();
+    let store = dir.path().join("store");
+    for (rel, command, reason) in REFUSED {
+        let n = command.to_string();
+        // twice: the first explains afresh, the second answers from the stored explanation
+        for pass in ["fresh", "stored"] {
+            let why = robbie_at(&store, &["why", rel, &n]);
+            assert_eq!(why.code, 0, "{rel} ({pass}): {}", why.stderr);
+            let line = format!("refused command: {command} ");
+            let said = why.stdout.lines().find(|l| l.trim_start().starts_with(&line)).unwrap_or_else(|| panic!("{rel} ({pass}): no {line:?} in\n{}", why.stdout));
+            assert!(said.contains(reason), "{rel} ({pass}): {said}");
+            assert!(why.stdout.contains("not needed") && why.stdout.contains("did not execute it"), "{rel} ({pass}): {}", why.stdout);
+            // not the chain of a command that ran and made something true nothing used
+            assert!(!why.stdout.contains("it did:") && !why.stdout.contains("redundant") && !why.stdout.contains("what it made true"), "{rel} ({pass}): {}", why.stdout);
+        }
+        let json = robbie_at(&store, &["why", rel, &n, "--json"]);
+        assert_eq!(json.code, 0, "{rel}: {}", json.stderr);
+        let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
+        assert_eq!(v["needed"], false, "{rel}: {}", json.stdout);
+        assert!(v["chain"][0].as_str().is_some_and(|s| s.starts_with(&format!("refused command: {command} ")) && s.contains(reason)), "{rel}: {}", json.stdout);
+    }
+}
+
+#[test]
 fn an_episode_the_emulator_runs_whole_has_nothing_refused() {
     for rel in ["facts/paper/fig4.robbie", "tests/fixtures/failures/offset.robbie", "tests/fixtures/failures/empty.robbie"] {
         let x = explain_file(rel);

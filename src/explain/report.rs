@@ -197,6 +197,14 @@ impl Explanation {
         let text = self.commands.get(t.checked_sub(1)? as usize)?.clone();
         let subject = format!("command {t}: {text}");
         let net = &self.network;
+        // a refused command did nothing: its refusal, in the words `explain` lists it with
+        if let Some(r) = self.refused.iter().find(|r| r.command == t) {
+            let chain = vec![
+                WhyStep { text: format!("refused command: {} {}: {}", r.command, r.text, r.reason) },
+                WhyStep { text: "the emulator did not execute it, so it changed nothing and does not matter for the goal".into() },
+            ];
+            return Some(Why { subject, needed: false, chain });
+        }
         if !self.achieved {
             return Some(Why {
                 subject,
