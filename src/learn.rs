@@ -101,9 +101,10 @@ pub struct Reduced {
     pub commands: Vec<String>,
     /// How many commands the training episode had.
     pub observed: usize,
-    /// Every command was carried out and the goal holds after the last.
+    /// Every command went as in the episode and the goal holds after the last.
     pub reaches_goal: bool,
-    /// When not: what went wrong (the command the emulator did not carry out, or the goal).
+    /// When not: what went wrong (the command the emulator did not carry out, or carried out
+    /// otherwise than in the episode, or the goal).
     pub failure: Option<String>,
 }
 
@@ -193,7 +194,8 @@ pub fn generalize(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Learne
 
 /// The training episode without the commands it did not need and with each redundant run
 /// replaced (`move_to` the hotspot's pose after the run, or nothing), replayed from the
-/// world's start: carried out command by command, and the goal tested after the last.
+/// world's start: each command must go as the training command it repeats went (a replacing
+/// move_to must be done; see [`replay_divergence`]), and the goal is tested after the last.
 fn reduce(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Reduced, LearnError> {
     let replay_err = |detail: String| LearnError::Replay { episode: ep.name.clone(), detail };
     let trace = match &x.trace {
@@ -203,6 +205,8 @@ fn reduce(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Reduced, Learn
     let n = ep.commands.len() as u32;
     let mut commands = Vec::new();
     let mut texts = Vec::new();
+    // the training command each replayed one is (None: a move_to replacing a run)
+    let mut origin: Vec<Option<u32>> = Vec::new();
     for t in 1..=n {
         let run = x.redundant.iter().find(|r| r.commands.contains(&t));
         match run {
@@ -214,22 +218,22 @@ fn reduce(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Reduced, Learn
                     let m = crate::world::Command::MoveTo(step.gripper.hotspot);
                     texts.push(format!("move_to({})", pose_term(&step.gripper.hotspot)));
                     commands.push(m);
+                    origin.push(None);
                 }
             }
             None if x.needed.contains(&t) => {
                 commands.push(ep.commands[t as usize - 1].clone());
                 texts.push(x.commands.get(t as usize - 1).cloned().unwrap_or_default());
+                origin.push(Some(t));
             }
             None => {}
         }
     }
     let replay = simulate(&ep.world, &commands).map_err(|e| replay_err(e.to_string()))?;
-    let mut failure = replay
-        .steps
-        .iter()
-        .enumerate()
-        .find(|(_, s)| s.report.outcome != Outcome::Done)
-        .map(|(i, s)| format!("its command {} ({}) was not carried out: {}", i + 1, texts[i], s.report.outcome));
+    let mut failure = replay.steps.iter().enumerate().find_map(|(i, s)| {
+        let trained = origin[i].and_then(|t| trace.steps.get(t as usize - 1)).map(|st| &st.report.outcome);
+        replay_divergence(trained, &s.report.outcome).map(|why| format!("its command {} ({}) {why}", i + 1, texts[i]))
+    });
     if failure.is_none() {
         let goal = ep.goal.as_ref().ok_or_else(|| replay_err("it has no goal".into()))?;
         let model = Model::build(&ep.world).map_err(|e| replay_err(e.to_string()))?;
@@ -240,6 +244,26 @@ fn reduce(x: &Explanation, ep: &Episode, lib: &Library) -> Result<Reduced, Learn
         }
     }
     Ok(Reduced { commands: texts, observed: ep.commands.len(), reaches_goal: failure.is_none(), failure })
+}
+
+/// How a replayed command's outcome departs from the training's, or `None` when it is
+/// faithful: done as the training's was (a move_to replacing a run, `trained` `None`, must be
+/// done), or the same kind of outcome as the training command it repeats, so a guarded move
+/// that stopped at contact in the episode may stop at contact with the same piece again (that
+/// is what it is for). A refused command was not carried out.
+fn replay_divergence(trained: Option<&Outcome>, replayed: &Outcome) -> Option<String> {
+    let same = match (trained.unwrap_or(&Outcome::Done), replayed) {
+        (Outcome::Done, Outcome::Done) => true,
+        (Outcome::StoppedAtContact { blocker: a, body: x, .. }, Outcome::StoppedAtContact { blocker: b, body: y, .. }) => a == b && x == y,
+        (Outcome::ClosedOnNothing { .. }, Outcome::ClosedOnNothing { .. }) => true,
+        _ => false,
+    };
+    match (same, replayed, trained) {
+        (true, ..) => None,
+        (false, Outcome::Refused { .. }, _) => Some(format!("was not carried out: {replayed}")),
+        (false, _, Some(t)) => Some(format!("went otherwise than in the episode: {replayed} (in the episode: {t})")),
+        (false, _, None) => Some(format!("did not do what the run it replaces did: {replayed}")),
+    }
 }
 
 impl<'a> Ebg<'a> {
@@ -1070,4 +1094,32 @@ fn dedupe_effects(effects: &[Term], roles: &BTreeSet<String>) -> Vec<Term> {
     let snapshot = out.clone();
     out.retain(|e| !snapshot.iter().any(|o| o != e && general(e, o) && !general(o, e)));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::emulator::Blocker;
+
+    fn contact(name: &str, travelled: f64) -> Outcome {
+        Outcome::StoppedAtContact { travelled, requested: 50.0, blocker: Blocker::Piece { id: crate::world::PieceId(0), name: name.into() }, body: None }
+    }
+
+    #[test]
+    fn a_replay_is_faithful_when_each_command_goes_as_in_the_episode() {
+        // a guarded move stopping at contact with the same piece, however far it went
+        assert_eq!(replay_divergence(Some(&contact("A", 40.0)), &contact("A", 39.5)), None);
+        assert_eq!(replay_divergence(Some(&Outcome::Done), &Outcome::Done), None);
+        // a move_to replacing a run must be done
+        assert_eq!(replay_divergence(None, &Outcome::Done), None);
+        let refused = Outcome::Refused { reason: "the palm would end in piece D".into() };
+        assert_eq!(replay_divergence(None, &refused).as_deref(), Some("was not carried out: refused: the palm would end in piece D"));
+        // stopping at contact where the episode's command went its whole way, or at another piece
+        let w = replay_divergence(Some(&Outcome::Done), &contact("A", 10.0)).unwrap();
+        assert!(w.starts_with("went otherwise than in the episode: stopped at contact with piece A after 10.000 of 50.000 mm (in the episode: done)"), "{w}");
+        let w = replay_divergence(Some(&contact("A", 40.0)), &contact("B", 40.0)).unwrap();
+        assert!(w.contains("with piece B") && w.contains("in the episode: stopped at contact with piece A"), "{w}");
+        let w = replay_divergence(Some(&contact("A", 40.0)), &Outcome::Done).unwrap();
+        assert!(w.starts_with("went otherwise than in the episode: done"), "{w}");
+    }
 }

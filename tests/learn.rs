@@ -338,3 +338,29 @@ fn an_episode_with_a_refused_command_is_not_learned_from() {
         assert!(!schemas.stdout.contains(&format!("Make{goal}")), "{rel}: stored\n{}", schemas.stdout);
     }
 }
+
+/// A guarded move asked to go further than it can stops at contact, in the episode and again
+/// in learn's replay of it: the replay is faithful (that is what a guarded move is for), so the
+/// check passes; the insertion of fig4 and of the keyed hub, each asked for more than it goes.
+#[test]
+fn an_over_long_guarded_move_replays_as_it_went() {
+    let dir = scratch();
+    for (rel, exact, longer, blocker) in [
+        ("facts/paper/fig4.robbie", "command(18, translate([0, 0, -1], 50))", "command(18, translate([0, 0, -1], 62))", "piece A"),
+        ("facts/examples/keyed.robbie", "command(8, translate([0, 0, -1], 40))", "command(8, translate([0, 0, -1], 47))", "piece Anvil"),
+    ] {
+        let text = std::fs::read_to_string(repo_file(rel)).unwrap();
+        assert!(text.contains(exact), "{rel}: no {exact}");
+        let file = dir.path().join(rel.rsplit('/').next().unwrap());
+        std::fs::write(&file, text.replace(exact, longer)).unwrap();
+        let f = file.display().to_string();
+        let store = dir.path().join(format!("store-{}", rel.len()));
+        let sim = robbie_at(&store, &["simulate", &f]);
+        assert_eq!(sim.code, 0, "{rel}: {}", sim.stderr);
+        assert!(sim.stdout.contains(&format!("stopped at contact with {blocker}")), "{rel}: the move is over-long\n{}", sim.stdout);
+        let run = robbie_at(&store, &["learn", &f]);
+        assert_eq!(run.code, 0, "{rel}: {}", run.stderr);
+        assert!(run.stdout.lines().any(|l| l.starts_with("# checked: ")), "{rel}:\n{}", run.stdout);
+        assert!(!run.stdout.contains("# not replaced") && !run.stdout.contains("not carried out"), "{rel}:\n{}", run.stdout);
+    }
+}
