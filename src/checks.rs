@@ -2,7 +2,7 @@
 //! or start error into a located facts error.
 
 use crate::knowledge::{Doc, Episode};
-use crate::lang::ast::{Item, Term};
+use crate::lang::ast::{Atom, Clause, Item, Literal, Span, Term};
 use crate::lang::LangError;
 use crate::solid::Model;
 
@@ -83,9 +83,84 @@ pub fn check_rules(knowledge: &Doc, incoming: &[&Doc]) -> Result<(), LangError> 
             }
         }
     }
+    // any other error (an unsafe variable, an arity clash, ...) at the incoming clause its
+    // labels point into, where in that clause they point
+    if let crate::explain::ExplainError::Rules(r) = &e {
+        if let Some((d, span)) = locate(r, &program, incoming) {
+            return Err(d.error(span, format!("refused: {text}")));
+        }
+    }
     let at = incoming.first();
     Err(match at {
         Some(d) => d.error(Default::default(), format!("refused: the rules as they would be stored are not a valid program: {text}")),
         None => LangError::meaning(Default::default(), text),
     })
+}
+
+/// The incoming file and the span in it that a rules error's labels (spans in the text of
+/// `program`, the knowledge as it would be stored) point at: the label's node in the stored
+/// clause, found by its place in the clause, in the incoming clause equal to it.
+fn locate<'a>(e: &crate::rules::RulesError, program: &Doc, incoming: &[&'a Doc]) -> Option<(&'a Doc, Span)> {
+    use miette::Diagnostic;
+    for label in e.labels().into_iter().flatten() {
+        let (o, len) = (label.offset(), label.len());
+        for kc in clauses_in(&program.module.items) {
+            if !(kc.span.start <= o && o < kc.span.end.max(kc.span.start + 1)) {
+                continue;
+            }
+            let ks = clause_spans(kc);
+            let Some(i) = ks.iter().position(|s| s.start == o && s.end - s.start == len).or_else(|| ks.iter().rposition(|s| s.start <= o && o < s.end)) else { continue };
+            for d in incoming {
+                if let Some(ic) = clauses_in(&d.module.items).into_iter().find(|ic| *ic == kc) {
+                    return Some((d, clause_spans(ic)[i]));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Every clause of `items`, those in blocks too.
+fn clauses_in(items: &[Item]) -> Vec<&Clause> {
+    items
+        .iter()
+        .flat_map(|i| match i {
+            Item::Clause(c) => vec![c],
+            Item::Block(b) => clauses_in(&b.items),
+            Item::Query(_) => Vec::new(),
+        })
+        .collect()
+}
+
+/// The spans of a clause's nodes in pre-order (the clause, its head and its terms, then each
+/// body literal and its terms): equal clauses list their nodes in the same order.
+fn clause_spans(c: &Clause) -> Vec<Span> {
+    fn atom(a: &Atom, out: &mut Vec<Span>) {
+        out.push(a.span);
+        a.args.iter().for_each(|t| term(t, out));
+    }
+    fn term(t: &Term, out: &mut Vec<Span>) {
+        out.push(t.span());
+        match t {
+            Term::Compound(_, args, _) | Term::List(args, _) => args.iter().for_each(|t| term(t, out)),
+            Term::Arith(_, l, r, _) => {
+                term(l, out);
+                term(r, out);
+            }
+            Term::Num(..) | Term::Sym(..) | Term::Str(..) | Term::Var(..) => {}
+        }
+    }
+    let mut out = vec![c.span];
+    atom(&c.head, &mut out);
+    for l in &c.body {
+        match l {
+            Literal::Pos(a) | Literal::Neg(a) => atom(a, &mut out),
+            Literal::Cmp { left, right, span, .. } => {
+                out.push(*span);
+                term(left, &mut out);
+                term(right, &mut out);
+            }
+        }
+    }
+    out
 }
