@@ -467,7 +467,9 @@ mod random_placements {
             let (kb, _, lib) = setup("facts/paper/fig5.robbie");
             let text = world_text((ax, ay), (cx, cy), (dx, dy), turn);
             let doc = Doc::parse("random.robbie", &text).unwrap();
-            kb.load(&[doc], true).unwrap();
+            // a start the load refuses (the base and the wheel interpenetrating, when they are
+            // drawn close) is no world to plan
+            prop_assume!(robbie::load_checked(&kb, &[doc], true).is_ok(), "not a physical start: {}", text);
             let ep = kb.episode("random").unwrap().unwrap();
             let p = plan_world(&kb, &ep, &lib);
             prop_assert_eq!(&p.stop, &StopReason::Verified, "{}", text);
