@@ -571,19 +571,32 @@ fn the_cli_retrieves_through_definitions_and_plans_a_conjunction() {
     assert!(bad.stderr.contains("Nothing"), "{}", bad.stderr);
 }
 
+/// The worlds of `facts/worlds/` written to be refused (each file's header says why; each has
+/// its own test of the refusal): no library plans them.
+const REFUSED_WORLDS: [&str; 6] =
+    ["fat-only.robbie", "hex-too-big.robbie", "keyed-round-gear.robbie", "long-pin.robbie", "self-peg.robbie", "square-too-big.robbie"];
+
 /// A plan is verified on the numbers the planner computed; the user gets it as text, numbers
-/// rounded to 1e-6. Every world of `facts/worlds/` that plans, saved with `--save` and read
-/// back, runs in the emulator as written (no command refused, `simulate` exits 0) and its
-/// explanation reaches the goal. Regression: the half turn that rights an upturned base
-/// (`upturned-rider.robbie`) was refused on replay, its rounded level approach read as from below.
+/// rounded to 1e-6. Every world of `facts/worlds/`, but those written to be refused, plans with
+/// one of the libraries below, and its plan, saved with `--save` and read back, runs in the
+/// emulator as written (no command refused, `simulate` exits 0) and its explanation reaches the
+/// goal; a world that plans with none of them, and is not one of [`REFUSED_WORLDS`], fails the
+/// test (it skipped keyed-hub.robbie, whose lesson none of its libraries had). Regression: the
+/// half turn that rights an upturned base (`upturned-rider.robbie`) was refused on replay, its
+/// rounded level approach read as from below.
 #[test]
 fn every_saved_plan_replays_as_written() {
-    // three libraries: the paper's unit; that unit with the two-assembly schema learned on it
-    // (whose example's shapes clash with some worlds' names, as knowledge is shared); the dowel
+    // four libraries: the paper's unit; that unit with the two-assembly schema learned on it
+    // (whose example's shapes clash with some worlds' names, as knowledge is shared); the
+    // dowel; the keyed hub
     let dir = scratch();
-    let stores: Vec<std::path::PathBuf> = (0..3).map(|i| dir.path().join(format!("store{i}"))).collect();
-    let lessons: [&[&str]; 3] =
-        [&["facts/paper/fig4.robbie"], &["facts/paper/fig4.robbie", "facts/examples/twin-rotors.robbie"], &["facts/examples/dowel.robbie"]];
+    let lessons: [&[&str]; 4] = [
+        &["facts/paper/fig4.robbie"],
+        &["facts/paper/fig4.robbie", "facts/examples/twin-rotors.robbie"],
+        &["facts/examples/dowel.robbie"],
+        &["facts/examples/keyed.robbie"],
+    ];
+    let stores: Vec<std::path::PathBuf> = (0..lessons.len()).map(|i| dir.path().join(format!("store{i}"))).collect();
     for (store, demos) in stores.iter().zip(lessons) {
         for demo in demos {
             let l = robbie_at(store, &["learn", demo]);
@@ -596,13 +609,26 @@ fn every_saved_plan_replays_as_written() {
         .filter(|n| n.ends_with(".robbie"))
         .collect();
     worlds.sort();
+    for w in REFUSED_WORLDS {
+        assert!(worlds.iter().any(|x| x == w), "{w} is listed as refused but is not in facts/worlds/");
+    }
     let mut planned = Vec::new();
     for w in &worlds {
         let saved = dir.path().join(format!("{w}.plan.robbie"));
         let s = saved.display().to_string();
-        let Some(store) = stores.iter().find(|st| robbie_at(st, &["plan", &format!("facts/worlds/{w}"), "--save", &s]).code == 0) else {
+        let mut codes = Vec::new();
+        let store = stores.iter().find(|st| {
+            let code = robbie_at(st, &["plan", &format!("facts/worlds/{w}"), "--save", &s]).code;
+            codes.push(code);
+            code == 0
+        });
+        let refused = REFUSED_WORLDS.contains(&w.as_str());
+        let Some(store) = store else {
+            assert!(refused, "{w}: no library plans it (exit codes {codes:?}) and it is not one of the worlds written to be refused");
+            assert!(codes.iter().all(|&c| c == 6), "{w}: refused, but not as a plan is (exit 6): {codes:?}");
             continue;
         };
+        assert!(!refused, "{w}: written to be refused, but the library of {:?} plans it", lessons[codes.len() - 1]);
         let sim = robbie_at(store, &["simulate", &s]);
         assert_eq!(sim.code, 0, "{w}: the saved plan does not replay: {}", sim.stderr);
         let x = robbie_at(store, &["explain", &s, "--json"]);
@@ -611,7 +637,7 @@ fn every_saved_plan_replays_as_written() {
         assert_eq!(j["achieved"], true, "{w}: the saved plan does not reach its goal");
         planned.push(w.as_str());
     }
-    assert!(planned.contains(&"upturned-rider.robbie") && planned.contains(&"twin-fresh.robbie") && planned.contains(&"thin-washer.robbie") && planned.len() >= 8, "planned: {planned:?}");
+    assert_eq!(planned.len(), worlds.len() - REFUSED_WORLDS.len(), "planned: {planned:?}");
 }
 
 /// A demonstration of our own: robbie's plan for `upturned-rider.robbie`, saved, where the base
