@@ -9,6 +9,12 @@
 //! through the rows themselves), not a copy of each key or its hash: a long episode's
 //! relations grow by the same rows every command, and tables three times smaller keep the
 //! random probes of each insertion in cache for longer.
+//!
+//! Each of these tables is split by the first value of its key (a `Parts` table): values
+//! are numbered in order of first appearance, so in a time-indexed program a step's new rows
+//! (whose first value is the time step just reached) and the lookups of the step before go
+//! to small recent tables, and the cost of a step does not grow with the rows of earlier
+//! steps for want of cache.
 
 use hashbrown::hash_table::{Entry, HashTable};
 
@@ -32,13 +38,48 @@ impl Origin {
     pub(crate) const FACT: Origin = Origin { rule: BASE, height: 0, premises: 0 };
 }
 
+/// A partition of a [`Parts`] table holds the keys whose first value's id agrees above its
+/// low `PART_SHIFT` bits (64 consecutive ids).
+const PART_SHIFT: u32 = 6;
+
+/// A table of row numbers split by the id of each key's first value: `ValueId`s are numbered
+/// in order of first appearance, so the rows whose first value is recent (a time step just
+/// reached, in a time-indexed program) live in small recent tables, and the random probes of
+/// a step's insertions and lookups stay in cache however many rows the older tables hold.
+/// Keys whose first values are few (a constant) share one table, as an unsplit table would.
+#[derive(Clone, Debug, Default)]
+struct Parts {
+    tables: Vec<HashTable<u32>>,
+}
+
+impl Parts {
+    #[inline]
+    fn part(lead: ValueId) -> usize {
+        if lead == ValueId::NONE { 0 } else { (lead.0 >> PART_SHIFT) as usize }
+    }
+
+    #[inline]
+    fn get(&self, lead: ValueId) -> Option<&HashTable<u32>> {
+        self.tables.get(Parts::part(lead))
+    }
+
+    #[inline]
+    fn get_mut(&mut self, lead: ValueId) -> &mut HashTable<u32> {
+        let p = Parts::part(lead);
+        if p >= self.tables.len() {
+            self.tables.resize_with(p + 1, HashTable::new);
+        }
+        &mut self.tables[p]
+    }
+}
+
 #[derive(Clone, Debug)]
 pub(crate) struct Index {
     pub(crate) cols: Box<[usize]>,
     /// Maintained on insert; an index is built on its first probe (`activate`).
     active: bool,
     /// The newest row of each key.
-    heads: HashTable<u32>,
+    heads: Parts,
     next: Vec<u32>,
 }
 
@@ -49,7 +90,7 @@ pub(crate) struct Relation {
     rows: usize,
     data: Vec<ValueId>,
     /// Every row, by the hash of its values.
-    set: HashTable<u32>,
+    set: Parts,
     pub(crate) origins: Vec<Origin>,
     /// Premise rows of derived rows, `rule.slots` of them from `Origin::premises`.
     pub(crate) premises: Vec<u32>,
@@ -89,7 +130,8 @@ impl Index {
         let key = || cols.iter().map(|&c| t.get(c).copied().unwrap_or(ValueId::NONE));
         let same = |&r: &u32| has_key(cols, row_of(data, arity, r), key());
         let rehash = |&r: &u32| key_hash(cols, row_of(data, arity, r));
-        let prev = match self.heads.entry(h, same, rehash) {
+        let lead = cols.first().and_then(|&c| t.get(c)).copied().unwrap_or(ValueId::NONE);
+        let prev = match self.heads.get_mut(lead).entry(h, same, rehash) {
             Entry::Occupied(mut e) => std::mem::replace(e.get_mut(), row),
             Entry::Vacant(v) => {
                 v.insert(row);
@@ -107,7 +149,7 @@ impl Relation {
             arity,
             rows: 0,
             data: Vec::new(),
-            set: HashTable::new(),
+            set: Parts::default(),
             origins: Vec::new(),
             premises: Vec::new(),
             indexes: Vec::new(),
@@ -125,7 +167,8 @@ impl Relation {
 
     pub(crate) fn find(&self, tuple: &[ValueId]) -> Option<u32> {
         let (data, arity) = (&self.data, self.arity);
-        self.set.find(hash_ids(tuple.iter().copied()), |&r| row_of(data, arity, r) == tuple).copied()
+        let lead = tuple.first().copied().unwrap_or(ValueId::NONE);
+        self.set.get(lead)?.find(hash_ids(tuple.iter().copied()), |&r| row_of(data, arity, r) == tuple).copied()
     }
 
     /// Appends `tuple` unless present. `premises` are copied when the row is new.
@@ -135,7 +178,8 @@ impl Relation {
         let (data, arity) = (&self.data, self.arity);
         let same = |&r: &u32| row_of(data, arity, r) == tuple;
         let rehash = |&r: &u32| hash_ids(row_of(data, arity, r).iter().copied());
-        match self.set.entry(h, same, rehash) {
+        let lead = tuple.first().copied().unwrap_or(ValueId::NONE);
+        match self.set.get_mut(lead).entry(h, same, rehash) {
             Entry::Occupied(e) => return Inserted::Present(*e.get()),
             Entry::Vacant(v) => {
                 v.insert(row);
@@ -167,7 +211,7 @@ impl Relation {
         if let Some(i) = self.indexes.iter().position(|ix| &*ix.cols == cols) {
             return i;
         }
-        self.indexes.push(Index { cols: cols.into(), active: false, heads: HashTable::new(), next: Vec::new() });
+        self.indexes.push(Index { cols: cols.into(), active: false, heads: Parts::default(), next: Vec::new() });
         self.indexes.len() - 1
     }
 
@@ -191,7 +235,9 @@ impl Relation {
         let Some(ix) = self.indexes.get(index) else { return NO_ROW };
         let (data, arity, cols) = (&self.data, self.arity, &ix.cols);
         let same = |&r: &u32| has_key(cols, row_of(data, arity, r), key.iter().copied());
-        ix.heads.find(hash_ids(key.iter().copied()), same).copied().unwrap_or(NO_ROW)
+        let lead = key.first().copied().unwrap_or(ValueId::NONE);
+        let Some(heads) = ix.heads.get(lead) else { return NO_ROW };
+        heads.find(hash_ids(key.iter().copied()), same).copied().unwrap_or(NO_ROW)
     }
 
     #[inline]

@@ -783,15 +783,19 @@ proptest! {
 
     /// A relation's row set and an index (built before or after the rows) answer as a scan of
     /// the rows does: `find` gives a tuple's row, and an index's chain for a key gives exactly
-    /// the rows with that key, newest first.
+    /// the rows with that key, newest first. The values are ids in one partition of the
+    /// tables (0, 63), the next (64) and a far one (4097), and a probe may lead with an id
+    /// beyond every partition.
     #[test]
     fn relation_probes_agree_with_a_scan(
-        tuples in prop::collection::vec(prop::collection::vec(0u32..4, 3), 0..80),
+        tuples in prop::collection::vec(prop::collection::vec(0usize..4, 3), 0..80),
         cols in prop::sample::subsequence(vec![0usize, 1, 2], 1..=3),
         early in any::<bool>(),
     ) {
         use relation::{Inserted, Origin, Relation, NO_ROW};
         use value::ValueId;
+        let ids = [0u32, 63, 64, 4097];
+        let id = |v: usize| ValueId(ids.get(v).copied().unwrap_or(1 << 20));
         let mut r = Relation::new("r", 3);
         let slot = r.ensure_index(&cols);
         if early {
@@ -799,7 +803,7 @@ proptest! {
         }
         let mut rows: Vec<Vec<ValueId>> = Vec::new();
         for t in &tuples {
-            let t: Vec<ValueId> = t.iter().map(|&v| ValueId(v)).collect();
+            let t: Vec<ValueId> = t.iter().map(|&v| id(v)).collect();
             let new = matches!(r.insert(&t, Origin::FACT, &[]), Inserted::New);
             prop_assert_eq!(new, !rows.contains(&t));
             if new {
@@ -808,7 +812,8 @@ proptest! {
         }
         r.activate(slot);
         prop_assert_eq!(r.len(), rows.len());
-        let all: Vec<Vec<ValueId>> = (0..64u32).map(|i| vec![ValueId(i / 16), ValueId(i / 4 % 4), ValueId(i % 4)]).collect();
+        // value 4 is the id beyond every partition
+        let all: Vec<Vec<ValueId>> = (0..125usize).map(|i| vec![id(i / 25), id(i / 5 % 5), id(i % 5)]).collect();
         for t in &all {
             prop_assert_eq!(r.find(t), rows.iter().position(|x| x == t).map(|p| p as u32));
             let key: Vec<ValueId> = cols.iter().map(|&c| t[c]).collect();
