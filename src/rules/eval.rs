@@ -310,14 +310,8 @@ pub(crate) fn build(p: &Pat, binding: &[ValueId], interner: &mut Interner) -> Op
     match p {
         Pat::Var(x) => binding.get(*x as usize).copied().filter(|v| *v != ValueId::NONE),
         Pat::Const(c) => Some(*c),
-        Pat::Compound(f, xs) => {
-            let args = xs.iter().map(|x| build(x, binding, interner)).collect::<Option<Box<[_]>>>()?;
-            Some(interner.intern(Node::Compound(*f, args)))
-        }
-        Pat::List(xs) => {
-            let items = xs.iter().map(|x| build(x, binding, interner)).collect::<Option<Box<[_]>>>()?;
-            Some(interner.intern(Node::List(items)))
-        }
+        Pat::Compound(f, xs) => interner.intern_with(Some(*f), xs, |i, x| build(x, binding, i)),
+        Pat::List(xs) => interner.intern_with(None, xs, |i, x| build(x, binding, i)),
         Pat::Arith(..) => {
             let x = eval_num(p, binding, interner)?;
             Some(interner.num(x))

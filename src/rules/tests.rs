@@ -766,13 +766,9 @@ proptest! {
 /// interning the k-th one cost O(k).
 #[test]
 fn interned_numbers_spread_over_buckets() {
-    use std::hash::{BuildHasher, Hash, Hasher};
-    let build = value::FxBuild::default();
     let mut low = BTreeSet::new();
     for k in 0..4096u32 {
-        let mut h = build.build_hasher();
-        value::Node::Num((k as f64).to_bits()).hash(&mut h);
-        low.insert(h.finish() & 4095);
+        low.insert(value::node_hash(value::NodeRef::Num((k as f64).to_bits())) & 4095);
     }
     // uniform hashes fill about 1 - 1/e of 4096 buckets (2589); one bucket is the failure
     assert!(low.len() > 2000, "{} distinct buckets of 4096", low.len());

@@ -4,7 +4,6 @@
 //! id equality. `Value` is the owned form handed to hosts (built-ins, answers, proofs).
 
 use std::cmp::Ordering;
-use std::collections::HashMap;
 use std::fmt;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -91,29 +90,97 @@ pub(crate) enum Node {
     List(Box<[ValueId]>),
 }
 
+/// A node borrowed (its strings and arguments not copied): what a lookup compares and hashes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum NodeRef<'a> {
+    Num(u64),
+    Sym(&'a str),
+    Str(&'a str),
+    Compound(ValueId, &'a [ValueId]),
+    List(&'a [ValueId]),
+}
+
+impl Node {
+    fn as_ref(&self) -> NodeRef<'_> {
+        match self {
+            Node::Num(x) => NodeRef::Num(*x),
+            Node::Sym(s) => NodeRef::Sym(s),
+            Node::Str(s) => NodeRef::Str(s),
+            Node::Compound(f, xs) => NodeRef::Compound(*f, xs),
+            Node::List(xs) => NodeRef::List(xs),
+        }
+    }
+}
+
+impl NodeRef<'_> {
+    fn to_node(self) -> Node {
+        match self {
+            NodeRef::Num(x) => Node::Num(x),
+            NodeRef::Sym(s) => Node::Sym(s.into()),
+            NodeRef::Str(s) => Node::Str(s.into()),
+            NodeRef::Compound(f, xs) => Node::Compound(f, xs.into()),
+            NodeRef::List(xs) => Node::List(xs.into()),
+        }
+    }
+}
+
+/// The hash of a node, by the interner's Fx hasher.
+pub(crate) fn node_hash(n: NodeRef<'_>) -> u64 {
+    use std::hash::BuildHasher;
+    FxBuild::default().hash_one(n)
+}
+
+/// Arguments a compound or list is interned from: up to 8 on the stack.
+const INLINE_ARGS: usize = 8;
+
 /// The table of interned values.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Interner {
     nodes: Vec<Node>,
     /// The height of each node's tree (a leaf is 1), saturating.
     depths: Vec<u16>,
-    map: HashMap<Node, ValueId, FxBuild>,
+    /// Every id, by the hash of its node (hashed and compared through `nodes`): each node is
+    /// stored once, and a lookup of a value already interned allocates nothing.
+    map: hashbrown::HashTable<ValueId>,
 }
 
 impl Interner {
-    pub(crate) fn intern(&mut self, node: Node) -> ValueId {
-        if let Some(&id) = self.map.get(&node) {
+    /// The id of `node`, interned if new (copied only then).
+    pub(crate) fn intern_ref(&mut self, node: NodeRef<'_>) -> ValueId {
+        let h = node_hash(node);
+        let Interner { nodes, depths, map } = self;
+        if let Some(&id) = map.find(h, |&id| nodes[id.0 as usize].as_ref() == node) {
             return id;
         }
-        let id = ValueId(self.nodes.len() as u32);
-        let depth = match &node {
-            Node::Compound(_, xs) | Node::List(xs) => xs.iter().map(|x| self.depths.get(x.0 as usize).copied().unwrap_or(1)).max().unwrap_or(0).saturating_add(1),
+        let id = ValueId(nodes.len() as u32);
+        let depth = match node {
+            NodeRef::Compound(_, xs) | NodeRef::List(xs) => xs.iter().map(|x| depths.get(x.0 as usize).copied().unwrap_or(1)).max().unwrap_or(0).saturating_add(1),
             _ => 1,
         };
-        self.nodes.push(node.clone());
-        self.depths.push(depth);
-        self.map.insert(node, id);
+        nodes.push(node.to_node());
+        depths.push(depth);
+        map.insert_unique(h, id, |&id| node_hash(nodes[id.0 as usize].as_ref()));
         id
+    }
+
+    /// The id of the compound `f(args..)` or (`f` = `None`) the list `[args..]`, its arguments
+    /// made by `arg` (`None` from one gives `None`), interned without a copy of them unless new.
+    pub(crate) fn intern_with<T>(&mut self, f: Option<ValueId>, items: &[T], mut arg: impl FnMut(&mut Interner, &T) -> Option<ValueId>) -> Option<ValueId> {
+        let mut inline = [ValueId::NONE; INLINE_ARGS];
+        let heap: Vec<ValueId>;
+        let args: &[ValueId] = if items.len() <= INLINE_ARGS {
+            for (slot, x) in inline.iter_mut().zip(items) {
+                *slot = arg(self, x)?;
+            }
+            &inline[..items.len()]
+        } else {
+            heap = items.iter().map(|x| arg(self, x)).collect::<Option<_>>()?;
+            &heap
+        };
+        Some(self.intern_ref(match f {
+            Some(f) => NodeRef::Compound(f, args),
+            None => NodeRef::List(args),
+        }))
     }
 
     /// The height of the value's tree (a leaf is 1).
@@ -123,11 +190,11 @@ impl Interner {
 
     pub(crate) fn num(&mut self, x: f64) -> ValueId {
         let x = if x == 0.0 { 0.0 } else { x };
-        self.intern(Node::Num(x.to_bits()))
+        self.intern_ref(NodeRef::Num(x.to_bits()))
     }
 
     pub(crate) fn sym(&mut self, s: &str) -> ValueId {
-        self.intern(Node::Sym(s.into()))
+        self.intern_ref(NodeRef::Sym(s))
     }
 
     pub(crate) fn node(&self, id: ValueId) -> Option<&Node> {
@@ -147,17 +214,13 @@ impl Interner {
             Value::Num(x) if x.is_finite() => self.num(*x),
             Value::Num(_) => return None,
             Value::Sym(s) => self.sym(s),
-            Value::Str(s) => self.intern(Node::Str(s.as_str().into())),
+            Value::Str(s) => self.intern_ref(NodeRef::Str(s)),
             Value::Compound(f, args) if !args.is_empty() => {
                 let f = self.sym(f);
-                let args = args.iter().map(|a| self.value(a)).collect::<Option<Box<[_]>>>()?;
-                self.intern(Node::Compound(f, args))
+                self.intern_with(Some(f), args, |i, a| i.value(a))?
             }
             Value::Compound(f, _) => self.sym(f),
-            Value::List(items) => {
-                let items = items.iter().map(|a| self.value(a)).collect::<Option<Box<[_]>>>()?;
-                self.intern(Node::List(items))
-            }
+            Value::List(items) => self.intern_with(None, items, |i, a| i.value(a))?,
         })
     }
 
@@ -168,17 +231,13 @@ impl Interner {
             Term::Num(x, _) if x.is_finite() => self.num(*x),
             Term::Num(..) | Term::Var(..) => return None,
             Term::Sym(s, _) => self.sym(s),
-            Term::Str(s, _) => self.intern(Node::Str(s.as_str().into())),
+            Term::Str(s, _) => self.intern_ref(NodeRef::Str(s)),
             Term::Compound(f, args, _) if !args.is_empty() => {
                 let f = self.sym(f);
-                let args = args.iter().map(|a| self.ground_term(a)).collect::<Option<Box<[_]>>>()?;
-                self.intern(Node::Compound(f, args))
+                self.intern_with(Some(f), args, |i, a| i.ground_term(a))?
             }
             Term::Compound(f, _, _) => self.sym(f),
-            Term::List(items, _) => {
-                let items = items.iter().map(|a| self.ground_term(a)).collect::<Option<Box<[_]>>>()?;
-                self.intern(Node::List(items))
-            }
+            Term::List(items, _) => self.intern_with(None, items, |i, a| i.ground_term(a))?,
             Term::Arith(op, a, b, _) => {
                 let a = self.ground_term(a)?;
                 let b = self.ground_term(b)?;
@@ -190,23 +249,32 @@ impl Interner {
 
     /// The id of a ground term if it was interned (read-only: an unseen term has no id).
     pub(crate) fn find_term(&self, t: &Term) -> Option<ValueId> {
+        let args: Vec<ValueId>;
         let node = match t {
-            Term::Num(x, _) if x.is_finite() => Node::Num((if *x == 0.0 { 0.0 } else { *x }).to_bits()),
+            Term::Num(x, _) if x.is_finite() => NodeRef::Num((if *x == 0.0 { 0.0 } else { *x }).to_bits()),
             Term::Num(..) | Term::Var(..) => return None,
-            Term::Sym(s, _) => Node::Sym(s.as_str().into()),
-            Term::Str(s, _) => Node::Str(s.as_str().into()),
-            Term::Compound(f, args, _) if !args.is_empty() => {
-                let f = self.find_term(&Term::sym(f.clone()))?;
-                Node::Compound(f, args.iter().map(|a| self.find_term(a)).collect::<Option<_>>()?)
+            Term::Sym(s, _) => NodeRef::Sym(s),
+            Term::Str(s, _) => NodeRef::Str(s),
+            Term::Compound(f, xs, _) if !xs.is_empty() => {
+                let f = self.find_ref(NodeRef::Sym(f))?;
+                args = xs.iter().map(|a| self.find_term(a)).collect::<Option<_>>()?;
+                NodeRef::Compound(f, &args)
             }
-            Term::Compound(f, _, _) => Node::Sym(f.as_str().into()),
-            Term::List(items, _) => Node::List(items.iter().map(|a| self.find_term(a)).collect::<Option<_>>()?),
+            Term::Compound(f, _, _) => NodeRef::Sym(f),
+            Term::List(items, _) => {
+                args = items.iter().map(|a| self.find_term(a)).collect::<Option<_>>()?;
+                NodeRef::List(&args)
+            }
             Term::Arith(op, a, b, _) => {
                 let x = arith(*op, self.as_num(self.find_term(a)?)?, self.as_num(self.find_term(b)?)?)?;
-                Node::Num((if x == 0.0 { 0.0 } else { x }).to_bits())
+                NodeRef::Num((if x == 0.0 { 0.0 } else { x }).to_bits())
             }
         };
-        self.map.get(&node).copied()
+        self.find_ref(node)
+    }
+
+    fn find_ref(&self, node: NodeRef<'_>) -> Option<ValueId> {
+        self.map.find(node_hash(node), |&id| self.nodes[id.0 as usize].as_ref() == node).copied()
     }
 
     /// The owned form of an id (an unknown id renders as the symbol `?`).
