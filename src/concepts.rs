@@ -379,7 +379,16 @@ pub fn classify(schema: &Schema, lib: &Library, world: &crate::world::World, mod
     }
     let config = crate::rules::Config { provenance: false, ..crate::rules::Config::default() }.with_budget(lib.budget());
     let mut engine = crate::rules::Engine::new(config);
-    let rules: Vec<&Clause> = lib.rules().iter().collect();
+    // the rules the roles' conditions call (and the top-level knowledge): the concepts
+    // themselves are asked condition by condition, never enumerated whole
+    let mut roots: Vec<String> = lib.top_level_heads().collect();
+    for cr in &schema.concept_roles {
+        roots.extend(conditions_of(schema, cr).iter().filter_map(|l| match l {
+            Literal::Pos(a) | Literal::Neg(a) => Some(a.pred.clone()),
+            _ => None,
+        }));
+    }
+    let rules: Vec<&Clause> = lib.rules_for(roots);
     engine.add_clauses(&rules).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.add_facts(&crate::vocab::static_facts(world, model)).map_err(|e| ClassifyError::Rules(e.to_string()))?;
     engine.evaluate();

@@ -53,11 +53,11 @@ pub use checks::{check_rules, check_solids};
 pub use concepts::{classify, concepts, schema_concepts, schema_goal, Classification, ClassifyError, Concept, Failing, RoleClass, Verdict};
 pub use suggest::did_you_mean;
 pub use api::{library, load_checked, load_files_checked, Robbie, RobbieError};
-pub use explain::{answers as explanation_answers, command_list as explanation_command_list, digest as explanation_digest, digest_by as explanation_digest_by, Build as ExplanationBuild, from_answers as explanation_from_answers, episode_engine, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Refusal, Source, to_svg as explanation_svg, Why, WhyStep};
+pub use explain::{answers as explanation_answers, command_list as explanation_command_list, digest as explanation_digest, digest_by as explanation_digest_by, Build as ExplanationBuild, from_answers as explanation_from_answers, episode_engine, episode_engine_for, explain, graph as explanation_graph, ExplainConfig, ExplainError, Explanation, ExplanationGraph, GraphEdge, GraphNode, FluentUse, Instance, InstanceId, Network, Observation, Refusal, Source, to_svg as explanation_svg, Why, WhyStep};
 pub use vocab::relations::{relation, Arg as RelationArg, RelKind, Relation, RELATIONS};
 pub use vocab::{GoalRules, Library};
 pub use rules::{
-    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalBudget, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS,
+    Answer, ArgMode, BuiltinFn, BuiltinId, Candidate, Config as RulesConfig, Engine, EvalBudget, EvalStats, Fact, FactId, Proof, RelId, RuleId, RulesError, Value, WhyNot, Stopped, Limit, MAX_DERIVED, MAX_MILLIS, relevant_clauses,
 };
 pub use learn::{generalize, LearnError, Learned, Reduced, Replaced};
 pub use planner::{

@@ -663,3 +663,32 @@ fn a_subgoal_that_is_a_means_to_a_later_one_may_be_undone_by_it() {
         assert_eq!(robbie_at(&store, &["simulate", &saved]).code, 0, "{world}");
     }
 }
+
+/// A schema learned from three assemblies in one demonstration (nine pieces, 33 commands)
+/// has object concepts of sixteen roles, more bindings than any budget enumerates: its own
+/// training episode is explained again with it in the library, its roles classify a fresh
+/// nine-piece world, and that world is planned and replays. Regression: every rule
+/// evaluation (the goal test, the explanation, classify) evaluated the whole library and
+/// stopped at its budget, "the rule that keeps growing: BracketForThreePulleys(..)".
+#[test]
+fn a_schema_of_three_assemblies_explains_its_lesson_and_plans_nine_pieces() {
+    let (kb, ep, lib) = setup_from("tests/fixtures/three-pulleys.robbie", "tests/fixtures/three-pulleys-world.robbie");
+    let train = kb.episode("three_pulleys").unwrap().unwrap();
+    let x = robbie::explain(&train, &lib, robbie::ExplainConfig::default()).unwrap();
+    assert!(x.achieved, "{}", x.to_text());
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    replays(&ep, &lib, &p);
+    // as a user runs it: learned with its concepts, which classify reads
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "tests/fixtures/three-pulleys.robbie"]).code, 0);
+    for args in [
+        vec!["explain", "three_pulleys"],
+        vec!["classify", "tests/fixtures/three-pulleys-world.robbie"],
+        vec!["plan", "tests/fixtures/three-pulleys-world.robbie"],
+    ] {
+        let run = robbie_at(&store, &args);
+        assert_eq!(run.code, 0, "robbie {}: {}{}", args.join(" "), run.stdout, run.stderr);
+    }
+}

@@ -40,7 +40,7 @@ fn which_piece_rests_on_which_after_command_10() {
 fn upright_pieces_with_their_proofs() {
     check(
         &["queries/upright.robbie", "--why"],
-        &["?p = A", "upright_at_end(A)  [rule 23: upright_at_end(?p) :- last(?n), upright(?n, ?p).]", "upright(19, A)  [fact]", "?- upright_at_start(?p).  # 3 answer(s) on episode fig4"],
+        &["?p = A", "upright_at_end(A)  [rule 0: upright_at_end(?p) :- last(?n), upright(?n, ?p).]", "upright(19, A)  [fact]", "?- upright_at_start(?p).  # 3 answer(s) on episode fig4"],
     );
 }
 
@@ -195,7 +195,15 @@ fn a_stored_rule_that_counts_forever_stops_explain_learn_and_plan_at_their_budge
         assert!(run.stderr.contains(rule), "{args:?}: {}", run.stderr);
         assert!(started.elapsed() < std::time::Duration::from_secs(10), "{args:?} took {:?}", started.elapsed());
     }
-    // the planner's goal test runs the same rules: it refuses, saying why
+    // the planner's goal test runs the rules its goal depends on, which `nat` is not: the
+    // plan is verified within the same budget
+    let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--max-facts", "5000"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    // once the goal depends on it (through the fluents its joints read), the goal test stops
+    // there, and the planner refuses, saying why
+    let counted = dir.path().join("counted.robbie");
+    std::fs::write(&counted, "fl(?t, counted(?n)) :- step(?t), nat(?n).\n").unwrap();
+    assert_eq!(robbie_at(&store, &["load", &counted.display().to_string()]).code, 0);
     let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--max-facts", "5000"]);
     assert_eq!(run.code, 6, "{}", run.stderr);
     assert!(run.stderr.contains("derived more than 5000 facts") && run.stderr.contains(rule), "{}", run.stderr);

@@ -34,8 +34,28 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
     };
     kb.flush()?;
     let lib = library(&robbie, None)?;
-    let mut engine = robbie::episode_engine(ep.as_ref(), &lib).map_err(|e| anyhow::anyhow!("{e}"))?;
     let own: Vec<&Clause> = doc.clauses().filter(|c| c.head.pred != "episode").collect();
+    // the library's rules that the file's queries and rules call (a learned concept nobody
+    // asks for is not enumerated)
+    let mut roots: Vec<String> = Vec::new();
+    let atoms = |body: &[robbie::lang::ast::Literal]| -> Vec<String> {
+        body.iter()
+            .filter_map(|l| match l {
+                robbie::lang::ast::Literal::Pos(a) | robbie::lang::ast::Literal::Neg(a) => Some(a.pred.clone()),
+                _ => None,
+            })
+            .collect()
+    };
+    for c in &own {
+        roots.push(c.head.pred.clone());
+        roots.extend(atoms(&c.body));
+    }
+    for i in &doc.module.items {
+        if let Item::Query(q) = i {
+            roots.extend(atoms(&q.body));
+        }
+    }
+    let mut engine = robbie::episode_engine_for(ep.as_ref(), &lib, Some(&roots)).map_err(|e| anyhow::anyhow!("{e}"))?;
     // the rules a why-not may descend into: the file's, the library's, the schemata's
     let mut all_rules: Vec<Clause> = own.iter().map(|c| (*c).clone()).collect();
     all_rules.extend(lib.rules().iter().cloned());
@@ -53,7 +73,10 @@ pub fn run(store: &Path, file: &Path, episode: Option<&str>, (why, why_not): (bo
         for l in &q.body {
             let (robbie::lang::ast::Literal::Pos(a) | robbie::lang::ast::Literal::Neg(a)) = l else { continue };
             if !engine.defines(&a.pred) {
-                let names = engine.relation_names();
+                // what the library defines, loaded into the engine or not
+                let mut names = engine.relation_names();
+                names.extend(lib.rules().iter().map(|c| c.head.pred.clone()));
+                names.extend(lib.schemata().iter().map(|s| s.id.0.clone()));
                 // a relation of an episode's pieces or states, with no episode named
                 let hint = if ep.is_none() && robbie::relation(&a.pred).is_some() {
                     format!(": `{}` is a fact of an episode, and none is named (--episode NAME, or an `episode(NAME).` fact in the file)", a.pred)

@@ -23,7 +23,7 @@ mod report;
 mod svg;
 
 pub use network::{FluentUse, Instance, InstanceId, Network, Source};
-pub use query::episode_engine;
+pub use query::{episode_engine, episode_engine_for};
 pub use redundancy::{Crucial, Redundant};
 pub use suggest::Event;
 pub use stored::{answers, digest, digest_by, from_answers, Build};
@@ -283,7 +283,13 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
     for &i in selected {
         clauses.extend(lib.schemata()[i].recognition_rules());
     }
-    let refs: Vec<&crate::lang::ast::Clause> = clauses.iter().collect();
+    // the top-level knowledge, the suggested schemata and the goal, and what they depend on:
+    // the schemata's object concepts only when one of these calls them (a learned schema of
+    // three assemblies has concepts of sixteen roles, too many bindings to enumerate)
+    let mut roots: Vec<String> = lib.top_level_heads().collect();
+    roots.extend(selected.iter().map(|&i| lib.schemata()[i].id.0.clone()));
+    roots.extend(ep.goal.iter().map(|g| g.pred.clone()));
+    let refs = crate::rules::relevant_clauses(&clauses.iter().collect::<Vec<_>>(), roots);
     engine.add_clauses(&refs)?;
 
     let mut first = base::static_facts(&ep.world, model);

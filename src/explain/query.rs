@@ -18,6 +18,13 @@ use std::collections::HashMap;
 /// - `clearance(p, shaft, q, hole, c)`: hole radius minus shaft radius, mm (inputs p..hole);
 /// - `height(t, p, z)`: the z of piece p's frame after command t (inputs t, p).
 pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, ExplainError> {
+    episode_engine_for(ep, lib, None)
+}
+
+/// [`episode_engine`] with only the rules the predicates `roots` depend on
+/// ([`crate::rules::relevant_clauses`]), all of them when `None`: a query evaluates what it
+/// asks for, not every learned concept of the library.
+pub fn episode_engine_for(ep: Option<&Episode>, lib: &Library, roots: Option<&[String]>) -> Result<Engine, ExplainError> {
     let mut engine = Engine::new(Config::default().with_budget(lib.budget()));
     let mut facts: Vec<Atom> = Vec::new();
     if let Some(ep) = ep {
@@ -82,6 +89,10 @@ pub fn episode_engine(ep: Option<&Episode>, lib: &Library) -> Result<Engine, Exp
         clauses.extend(s.recognition_rules());
     }
     let refs: Vec<&crate::lang::ast::Clause> = clauses.iter().collect();
+    let refs = match roots {
+        Some(r) => crate::rules::relevant_clauses(&refs, r.iter().cloned()),
+        None => refs,
+    };
     engine.add_clauses(&refs)?;
     engine.add_facts(&facts)?;
     Ok(engine)

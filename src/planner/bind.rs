@@ -22,7 +22,11 @@ fn static_engine(world: &World, model: &Model, lib: &Library, body: &[Literal]) 
     });
     let mut e = Engine::new(Config { provenance: false, ..Config::default() }.with_budget(lib.budget()));
     if derived {
-        let rules: Vec<&Clause> = lib.rules().iter().collect();
+        let called = body.iter().filter_map(|l| match l {
+            Literal::Pos(a) | Literal::Neg(a) => Some(a.pred.clone()),
+            _ => None,
+        });
+        let rules: Vec<&Clause> = lib.rules_for(called);
         e.add_clauses(&rules).map_err(|err| format!("the library's rules do not load: {err}"))?;
     }
     let mut facts = base::static_facts(world, model);

@@ -722,3 +722,34 @@ impl Sink for QuerySink {
         true
     }
 }
+
+/// The clauses that the predicates `roots` depend on, in their order: those whose head is a
+/// root and, recursively, those defining a predicate that the body of a taken clause calls
+/// (positively or negated). A program of these derives the same facts of the roots as all of
+/// `clauses` does, without evaluating the rest: a definition nothing asked for depends on
+/// (a learned schema's object concepts, when only a goal is tested) is never enumerated.
+pub fn relevant_clauses<'a>(clauses: &[&'a ast::Clause], roots: impl IntoIterator<Item = String>) -> Vec<&'a ast::Clause> {
+    let mut by_head: std::collections::HashMap<&str, Vec<usize>> = std::collections::HashMap::new();
+    for (i, c) in clauses.iter().enumerate() {
+        by_head.entry(c.head.pred.as_str()).or_default().push(i);
+    }
+    let mut wanted: HashSet<String> = HashSet::new();
+    let mut work: Vec<String> = roots.into_iter().collect();
+    let mut taken = vec![false; clauses.len()];
+    while let Some(p) = work.pop() {
+        if !wanted.insert(p.clone()) {
+            continue;
+        }
+        for &i in by_head.get(p.as_str()).into_iter().flatten() {
+            taken[i] = true;
+            for l in &clauses[i].body {
+                if let ast::Literal::Pos(a) | ast::Literal::Neg(a) = l {
+                    if !wanted.contains(&a.pred) {
+                        work.push(a.pred.clone());
+                    }
+                }
+            }
+        }
+    }
+    clauses.iter().zip(taken).filter(|(_, t)| *t).map(|(c, _)| *c).collect()
+}

@@ -31,7 +31,8 @@ pub fn goal_rules(lib: &Library) -> GoalRules {
 /// stopped by its budget is an error naming the rule that kept growing.
 pub fn goal_holds(rules: &GoalRules, world: &World, model: &Model, state: &[Atom], goal: &Atom) -> Result<bool, RulesError> {
     let mut engine = Engine::new(Config { provenance: false, ..Config::default() }.with_budget(rules.budget));
-    let refs: Vec<&Clause> = rules.clauses.iter().collect();
+    // only what the goal depends on: a learned concept no goal names is never enumerated
+    let refs = crate::rules::relevant_clauses(&rules.clauses.iter().collect::<Vec<_>>(), [goal.pred.clone()]);
     engine.add_clauses(&refs)?;
     let t = Term::num(0.0);
     let mut facts = static_facts(world, model);

@@ -121,6 +121,16 @@ impl Library {
     pub fn rules(&self) -> &[Clause] {
         &self.rules
     }
+    /// [`Library::rules`] that the predicates `roots` depend on
+    /// ([`crate::rules::relevant_clauses`]).
+    pub fn rules_for(&self, roots: impl IntoIterator<Item = String>) -> Vec<&Clause> {
+        crate::rules::relevant_clauses(&self.rules.iter().collect::<Vec<_>>(), roots)
+    }
+    /// The heads of the top-level knowledge's clauses (causality, the user's rules and
+    /// definitions, domain facts), not the schemata's object concepts.
+    pub fn top_level_heads(&self) -> impl Iterator<Item = String> + '_ {
+        self.rules[..self.top_level].iter().map(|c| c.head.pred.clone())
+    }
     /// Whether instances of `pred` (a joint schema, or a concept defined over one) carry the
     /// time after which they hold as their first argument.
     pub fn is_timed(&self, pred: &str) -> bool {
