@@ -317,7 +317,7 @@ fn polytope(shape: &Primitive) -> Option<(Vec<Point3<f64>>, Vec<Vector3<f64>>, V
 /// Separating-axis signed distance of two convex polytopes (blocks or prisms), `rel` = pose
 /// of b in a's frame: the least overlap of their projections over the face normals of both
 /// and the cross products of their edges (exact penetration depth; a lower bound of the gap).
-fn sat_polytopes(a: &Primitive, b: &Primitive, rel: &Pose) -> f64 {
+pub(crate) fn sat_polytopes(a: &Primitive, b: &Primitive, rel: &Pose) -> f64 {
     let (Some((va, na, ea)), Some((vb, nb, eb))) = (polytope(a), polytope(b)) else { return f64::NEG_INFINITY };
     let vb: Vec<Point3<f64>> = vb.iter().map(|p| rel * p).collect();
     let nb: Vec<Vector3<f64>> = nb.iter().map(|n| rel.rotation * n).collect();
@@ -377,7 +377,7 @@ fn cyl_prism(sides: u32, rp: f64, hp: f64, r: f64, height: f64, rel: &Pose) -> O
 }
 
 /// Separating-axis signed distance of two boxes (half extents), `rel` = pose of b in a's frame.
-fn sat_box_box(ha: &Vector3<f64>, hb: &Vector3<f64>, rel: &Pose) -> f64 {
+pub(crate) fn sat_box_box(ha: &Vector3<f64>, hb: &Vector3<f64>, rel: &Pose) -> f64 {
     let rb = rel.rotation.to_rotation_matrix();
     let bm = rb.matrix();
     let t = rel.translation.vector;

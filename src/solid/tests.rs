@@ -721,6 +721,24 @@ fn prism_distances_agree_with_parry() {
 }
 
 proptest::proptest! {
+    /// The separating-axis distance of two polytopes, for two blocks, is the box-box formula's
+    /// (the same fifteen axes: both boxes' face normals and their edges' cross products), at
+    /// random sizes and poses, apart, touching or overlapping.
+    #[test]
+    fn polytope_distance_of_two_blocks_is_the_box_formulas(
+        a in (1.0f64..80.0, 1.0f64..80.0, 1.0f64..80.0), b in (1.0f64..80.0, 1.0f64..80.0, 1.0f64..80.0),
+        t in (-90.0f64..90.0, -90.0f64..90.0, -90.0f64..90.0), axis in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        deg in proptest::prop_oneof![proptest::strategy::Just(0.0), proptest::strategy::Just(90.0), -360.0f64..360.0],
+    ) {
+        use super::prim::{sat_box_box, sat_polytopes};
+        let (sa, sb) = (Vector3::new(a.0, a.1, a.2), Vector3::new(b.0, b.1, b.2));
+        let axis = if Vector3::new(axis.0, axis.1, axis.2).norm() < 1e-3 { Vector3::z() } else { Vector3::new(axis.0, axis.1, axis.2) };
+        let rel = rot_pose(t.0, t.1, t.2, axis, deg);
+        let boxes = sat_box_box(&(sa / 2.0), &(sb / 2.0), &rel);
+        let polys = sat_polytopes(&Primitive::Block { size: sa }, &Primitive::Block { size: sb }, &rel);
+        proptest::prop_assert!((boxes - polys).abs() < 1e-9, "box formula {boxes}, polytopes {polys} for {sa:?} and {sb:?} at {rel:?}");
+    }
+
     /// Any regular polygon's inscribed radius is at most its circumscribed one; the clearance
     /// of one in another repeats with either's symmetry; the lineup is at least as good as
     /// every other turn; and at the lineup the shaft's section lies inside the hole's exactly
