@@ -269,7 +269,6 @@ fn from_overlaps(overlaps: &[f64]) -> f64 {
 fn exact_signed_distance(a: &Primitive, wa: &Pose, b: &Primitive, wb: &Pose) -> Option<f64> {
     let rel = wa.inv_mul(wb);
     match (a, b) {
-        (Primitive::Block { size: sa }, Primitive::Block { size: sb }) => Some(sat_box_box(&(sa / 2.0), &(sb / 2.0), &rel)),
         (Primitive::Cylinder { radius: ra, height: ha }, Primitive::Cylinder { radius: rb, height: hb }) => {
             let zb = rel.rotation * Vector3::z();
             if zb.z.abs() < PARALLEL {
@@ -314,9 +313,10 @@ fn polytope(shape: &Primitive) -> Option<(Vec<Point3<f64>>, Vec<Vector3<f64>>, V
     }
 }
 
-/// Separating-axis signed distance of two convex polytopes (blocks or prisms), `rel` = pose
-/// of b in a's frame: the least overlap of their projections over the face normals of both
-/// and the cross products of their edges (exact penetration depth; a lower bound of the gap).
+/// Separating-axis signed distance of two convex polytopes (blocks or prisms; two blocks
+/// too), `rel` = pose of b in a's frame: the least overlap of their projections over the face
+/// normals of both and the cross products of their edges (exact penetration depth; a lower
+/// bound of the gap).
 pub(crate) fn sat_polytopes(a: &Primitive, b: &Primitive, rel: &Pose) -> f64 {
     let (Some((va, na, ea)), Some((vb, nb, eb))) = (polytope(a), polytope(b)) else { return f64::NEG_INFINITY };
     let vb: Vec<Point3<f64>> = vb.iter().map(|p| rel * p).collect();
@@ -374,34 +374,6 @@ fn cyl_prism(sides: u32, rp: f64, hp: f64, r: f64, height: f64, rel: &Pose) -> O
             .fold(f64::INFINITY, f64::min)
     };
     Some(from_overlaps(&[axial, r - sd]))
-}
-
-/// Separating-axis signed distance of two boxes (half extents), `rel` = pose of b in a's frame.
-pub(crate) fn sat_box_box(ha: &Vector3<f64>, hb: &Vector3<f64>, rel: &Pose) -> f64 {
-    let rb = rel.rotation.to_rotation_matrix();
-    let bm = rb.matrix();
-    let t = rel.translation.vector;
-    let a_axes = [Vector3::x(), Vector3::y(), Vector3::z()];
-    let b_axes = [bm.column(0).into_owned(), bm.column(1).into_owned(), bm.column(2).into_owned()];
-    let mut axes: Vec<Vector3<f64>> = Vec::with_capacity(15);
-    axes.extend(a_axes);
-    axes.extend(b_axes);
-    for u in &a_axes {
-        for v in &b_axes {
-            let c = u.cross(v);
-            let n = c.norm();
-            if n > 1e-9 {
-                axes.push(c / n);
-            }
-        }
-    }
-    let mut overlaps = Vec::with_capacity(axes.len());
-    for l in &axes {
-        let ra: f64 = (0..3).map(|i| ha[i] * a_axes[i].dot(l).abs()).sum();
-        let rbv: f64 = (0..3).map(|i| hb[i] * b_axes[i].dot(l).abs()).sum();
-        overlaps.push(ra + rbv - t.dot(l).abs());
-    }
-    from_overlaps(&overlaps)
 }
 
 /// Exact signed distance of a box (half extents `h`, at the origin) and a cylinder at `rel`

@@ -720,6 +720,36 @@ fn prism_distances_agree_with_parry() {
     assert!(compared >= 400, "{compared}");
 }
 
+/// The box-box separating-axis formula (half extents, `rel` = pose of b in a's frame): each
+/// axis's overlap from the boxes' projected radii, the reference [`super::prim::sat_polytopes`]
+/// is held to for two blocks (the geometry had it as a copy beside it).
+fn sat_box_box(ha: &Vector3<f64>, hb: &Vector3<f64>, rel: &Pose) -> f64 {
+    let rb = rel.rotation.to_rotation_matrix();
+    let bm = rb.matrix();
+    let t = rel.translation.vector;
+    let a_axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+    let b_axes = [bm.column(0).into_owned(), bm.column(1).into_owned(), bm.column(2).into_owned()];
+    let mut axes: Vec<Vector3<f64>> = Vec::with_capacity(15);
+    axes.extend(a_axes);
+    axes.extend(b_axes);
+    for u in &a_axes {
+        for v in &b_axes {
+            let c = u.cross(v);
+            let n = c.norm();
+            if n > 1e-9 {
+                axes.push(c / n);
+            }
+        }
+    }
+    let mut overlaps = Vec::with_capacity(axes.len());
+    for l in &axes {
+        let ra: f64 = (0..3).map(|i| ha[i] * a_axes[i].dot(l).abs()).sum();
+        let rbv: f64 = (0..3).map(|i| hb[i] * b_axes[i].dot(l).abs()).sum();
+        overlaps.push(ra + rbv - t.dot(l).abs());
+    }
+    -overlaps.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
 proptest::proptest! {
     /// The separating-axis distance of two polytopes, for two blocks, is the box-box formula's
     /// (the same fifteen axes: both boxes' face normals and their edges' cross products), at
@@ -730,13 +760,16 @@ proptest::proptest! {
         t in (-90.0f64..90.0, -90.0f64..90.0, -90.0f64..90.0), axis in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
         deg in proptest::prop_oneof![proptest::strategy::Just(0.0), proptest::strategy::Just(90.0), -360.0f64..360.0],
     ) {
-        use super::prim::{sat_box_box, sat_polytopes};
+        use super::prim::sat_polytopes;
         let (sa, sb) = (Vector3::new(a.0, a.1, a.2), Vector3::new(b.0, b.1, b.2));
         let axis = if Vector3::new(axis.0, axis.1, axis.2).norm() < 1e-3 { Vector3::z() } else { Vector3::new(axis.0, axis.1, axis.2) };
         let rel = rot_pose(t.0, t.1, t.2, axis, deg);
         let boxes = sat_box_box(&(sa / 2.0), &(sb / 2.0), &rel);
         let polys = sat_polytopes(&Primitive::Block { size: sa }, &Primitive::Block { size: sb }, &rel);
         proptest::prop_assert!((boxes - polys).abs() < 1e-9, "box formula {boxes}, polytopes {polys} for {sa:?} and {sb:?} at {rel:?}");
+        // and two blocks' distance is that one, exactly
+        let d = super::prim::signed_distance(&Primitive::Block { size: sa }, &Pose::identity(), &Primitive::Block { size: sb }, &rel);
+        proptest::prop_assert_eq!(d, Some(polys));
     }
 
     /// Any regular polygon's inscribed radius is at most its circumscribed one; the clearance
