@@ -382,3 +382,63 @@ fn with_blocks_stacked_over_the_needed_pieces_the_plan_is_the_exhaustive_optimum
         assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 3_000), "{n} blocks, {deep} deep: {p:#?}");
     }
 }
+
+/// A table with no room left for the cap (a block of `cap` mm square) that covers the socle:
+/// the cap can only go on top of a clear piece, and the generator's first choice is the clear
+/// piece nearest its size (like on like), later ones the next nearest.
+fn crowded_table_world(cap: u32, x_max: u32) -> String {
+    format!(
+        "shape(socle, difference(block(56, 56, 36), named(socket, at(cylinder(9, 22), pose([0, 0, 11]))))).\n\
+         shape(ring, difference(cylinder(34, 16), named(bore, cylinder(11, 22)))).\n\
+         shape(spike, union(named(shaft, at(cylinder(9, 40), pose([0, 0, 20]))), named(head, at(cylinder(16, 8), pose([0, 0, 44]))))).\n\
+         Turns(?a, ?c) := RevoluteJoint(?a, ?c).\n\
+         episode crowded {{\n  table(-150, {x_max}, -45, 45).\n\
+           piece(Socle, socle).\n  piece(Ring, ring).\n  piece(Spike, spike).\n\
+           piece(Cap, block({cap}, {cap}, 16)).\n  piece(Tray, block(50, 50, 20)).\n\
+           place(Socle, pose([-115, 0, 18])).\n  place(Cap, pose([-115, 0, 44])).\n  place(Spike, pose([-60, 0, 0])).\n\
+           place(Tray, pose([-5, 0, 10])).\n  place(Ring, pose([65, 0, 8])).\n\
+           goal(Turns(Socle, Ring)).\n}}\n"
+    )
+}
+
+/// A generator's later sample is a branch of the search, taken when a later step needs what
+/// the first sample undid. A 64 mm cap first goes onto the ring (nearest its size), which is
+/// stacked next: with that sample only the planner refuses ("clear(Ring) undone again by
+/// later subgoals"). A 34 mm cap first goes onto the spike, which is inserted last: with that
+/// sample only the plan moves the cap twice (17 commands). Either way the planner goes back
+/// and puts the cap on the tray, moving it once, and the plan is the exhaustive optimum
+/// (which branches on the same samples), exact or with the states merged by their fluents.
+#[test]
+fn a_later_sample_of_a_generator_is_taken_when_the_first_is_in_the_way() {
+    for (cap, x_max, first) in [(64, 150, ["on(Cap, Ring)", "on(Cap, Tray)", "on(Cap, Spike)"]), (34, 110, ["on(Cap, Spike)", "on(Cap, Tray)", "on(Cap, Ring)"])] {
+        let kb = memory_store(&["facts/paper/fig4.robbie"]);
+        let lib = library(&kb);
+        let ep = kb.episode("fig4").unwrap().unwrap();
+        let x = robbie::explain(&ep, &lib, robbie::ExplainConfig::default()).unwrap();
+        kb.store_learned(&robbie::generalize(&x, &ep, &lib).unwrap()).unwrap();
+        kb.load(&[Doc::parse("crowded.robbie", &crowded_table_world(cap, x_max)).unwrap()], false).unwrap();
+        let ep = kb.episode("crowded").unwrap().unwrap();
+        let lib = library(&kb);
+        // the generator's samples from the start: no free spot on the table, so tops
+        let ops = robbie::Operators::new(&ep.world);
+        let emu = robbie::Emulator::new(&ep.world).unwrap();
+        let call = robbie::lang::ast::Term::app("move_aside", vec![robbie::lang::ast::Term::sym("Cap")]);
+        let runs = robbie::generate_samples(&ops, &emu, &ep.world, &call).unwrap();
+        let on: Vec<String> = runs.iter().flat_map(|(_, end)| robbie::fluents(end, &ep.world).iter().map(|f| f.to_string()).filter(|f| f.starts_with("on(Cap,")).collect::<Vec<_>>()).collect();
+        assert_eq!(on, first, "cap {cap}");
+        assert_eq!(robbie::generate(&ops, &emu, &ep.world, &call).unwrap(), runs[0].0, "the first sample is the generator's");
+        let goal = robbie::lang::ast::Atom::new("WheelAndPegAssembly", ep.goal.as_ref().unwrap().args.clone());
+        let schemata: Vec<&robbie::Schema> = lib.schemata().iter().filter(|s| s.learned_from.is_some()).collect();
+        let p = robbie::plan(&ep.world, &goal, &lib, &schemata, Budget::default());
+        assert_eq!(p.stop, StopReason::Verified, "cap {cap}: {:?}", p.stop);
+        replays(&ep, &lib, &p);
+        // the cap moved once, onto the tray (4), the ring stacked (4), the spike inserted (5)
+        let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
+        let mut emu = robbie::Emulator::new(&ep.world).unwrap();
+        robbie::run_commands(&mut emu, &cmds[..4], None).unwrap();
+        assert!(robbie::fluents(&emu, &ep.world).iter().any(|f| f.to_string() == "on(Cap, Tray)"), "cap {cap}: {:#?}", p.commands);
+        assert_eq!(p.commands.len(), 4 + 4 + 5, "cap {cap}: {:#?}", p.commands);
+        assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 3_000), "cap {cap}");
+        assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Exact, 3_000), "cap {cap}");
+    }
+}

@@ -141,6 +141,20 @@ impl Operators<'_> {
 
     /// [`Operators::move_aside`], with the emulator after its commands.
     pub(crate) fn move_aside_run(&self, emu: &Emulator, p: PieceId) -> Result<Run, PlanFailure> {
+        let mut runs = self.move_aside_runs(emu, p, 1)?;
+        runs.pop().ok_or_else(|| PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() })
+    }
+
+    /// The first `n` verified destinations of moving `p` aside, in the generator's order of
+    /// preference: the table (the first free spot that works, nearest first, as
+    /// [`Operators::place_somewhere`] tries them), then the tops of the clear pieces `p` does
+    /// not rest on, like on like first (the piece whose plan-view size is nearest its own: the
+    /// steadiest tower, and pieces of other kinds stay uncovered), ties in the world's order.
+    /// A destination counts when the piece ends there and nothing rests on the pieces it rested
+    /// on. The first is [`Operators::move_aside`]'s (a full table gives no table destination);
+    /// the planners branch on the others (`plan::generate_samples`). The first failure when
+    /// none works.
+    pub(crate) fn move_aside_runs(&self, emu: &Emulator, p: PieceId, n: usize) -> Result<Vec<Run>, PlanFailure> {
         let name = self.name(emu, p)?;
         let below: Vec<PieceId> = emu
             .model()
@@ -151,51 +165,68 @@ impl Operators<'_> {
                 Obstacle::Table => None,
             })
             .collect();
-        let (mut cmds, sim) = self.pick_run(emu, p)?;
+        let (cmds, sim) = self.pick_run(emu, p)?;
         let here: Vec<_> = emu.pose(p).and_then(|pose| footprint_piece(emu.model(), p, pose)).into_iter().collect();
         let rot = sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
-        let end = match self.place_somewhere_run(&sim, p, rot, &here) {
-            Ok((c, end)) => {
-                cmds.extend(c);
-                require(&end, &[("on", &[&name, "table"])])?;
-                end
+        let mut first: Option<PlanFailure> = None;
+        let mut out: Vec<Run> = Vec::new();
+        // a placement that counts: the piece where it was put, the pieces below it clear
+        let counts = |r: Result<Run, PlanFailure>, first: &mut Option<PlanFailure>| -> Option<Run> {
+            let (c, end) = r.map_err(|e| first.get_or_insert(e).clone()).ok()?;
+            if let Some(&q) = below.iter().find(|&&q| !self.resting_on(&end, q).is_empty()) {
+                first.get_or_insert(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
+                return None;
             }
-            // the table is full: onto the top of a clear piece it does not rest on, like on
-            // like first (the piece whose plan-view size is nearest its own: the steadiest
-            // tower, and pieces of other kinds stay uncovered), ties in the world's order
-            Err(first) => {
-                let mut placed = None;
-                let size = |q: PieceId| sim.pose(q).and_then(|pose| footprint_piece(sim.model(), q, pose)).map(|f| (f.x_max - f.x_min, f.y_max - f.y_min));
-                let own = size(p);
-                let mut tops: Vec<(f64, PieceId)> = (0..emu.poses().len() as u32)
-                    .map(PieceId)
-                    .filter(|&q| q != p && !below.contains(&q) && self.resting_on(&sim, q).is_empty())
-                    .map(|q| {
-                        let d = match (own, size(q)) {
-                            (Some((w, h)), Some((wq, hq))) => (w - wq).abs() + (h - hq).abs(),
-                            _ => f64::INFINITY,
-                        };
-                        (d, q)
-                    })
-                    .collect();
-                tops.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1 .0.cmp(&b.1 .0)));
-                for (_, q) in tops {
-                    if let Ok(r) = self.put_on_top(&sim, p, q) {
-                        placed = Some(r);
+            let mut all = cmds.clone();
+            all.extend(c);
+            Some((all, end))
+        };
+        match self.table_spots(&sim, p, rot, &here) {
+            Ok(spots) => {
+                for spot in spots {
+                    let r = self.place_at_run(&sim, p, &spot).and_then(|(c, end)| {
+                        require(&end, &[("on", &[&name, "table"])])?;
+                        Ok((c, end))
+                    });
+                    if let Some(run) = counts(r, &mut first) {
+                        out.push(run);
                         break;
                     }
                 }
-                let (c, end) = placed.ok_or(first)?;
-                cmds.extend(c);
-                end
             }
-        };
-        for q in below {
-            if !self.resting_on(&end, q).is_empty() {
-                return Err(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
+            Err(e) => {
+                first.get_or_insert(e);
             }
         }
-        Ok((cmds, end))
+        if out.len() < n {
+            let size = |q: PieceId| sim.pose(q).and_then(|pose| footprint_piece(sim.model(), q, pose)).map(|f| (f.x_max - f.x_min, f.y_max - f.y_min));
+            let own = size(p);
+            let mut tops: Vec<(f64, PieceId)> = (0..emu.poses().len() as u32)
+                .map(PieceId)
+                .filter(|&q| q != p && !below.contains(&q) && self.resting_on(&sim, q).is_empty())
+                .map(|q| {
+                    let d = match (own, size(q)) {
+                        (Some((w, h)), Some((wq, hq))) => (w - wq).abs() + (h - hq).abs(),
+                        _ => f64::INFINITY,
+                    };
+                    (d, q)
+                })
+                .collect();
+            tops.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1 .0.cmp(&b.1 .0)));
+            for (_, q) in tops {
+                if out.len() >= n {
+                    break;
+                }
+                if let Some(run) = counts(self.put_on_top(&sim, p, q), &mut first) {
+                    out.push(run);
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(first.unwrap_or(PlanFailure::NoFreeSpot { piece: name }));
+        }
+        out.truncate(n);
+        Ok(out)
     }
 
     /// Pick `p` and put it down on the top of `q`, centred over q in plan view, turned as it

@@ -122,6 +122,11 @@ impl Operators<'_> {
         Err(first_err.unwrap_or(PlanFailure::NoFreeSpot { piece: emu.name(p).to_string() }))
     }
 
+    /// The spots [`Operators::place_somewhere`] tries, in its order.
+    pub(crate) fn table_spots(&self, emu: &Emulator, p: PieceId, rotation: UnitQuaternion<f64>, avoid: &[Footprint]) -> Result<Vec<Pose>, PlanFailure> {
+        self.free_spots(emu, p, Some(rotation), avoid, SPOTS_TRIED, SPOT_SPREAD)
+    }
+
     /// The first `n` free spots of [`Operators::free_spot`], nearest first, each at least
     /// `spread` from the ones before it (of the first `64 n` free spots).
     pub fn free_spots(

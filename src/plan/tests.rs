@@ -220,6 +220,47 @@ fn an_upset_plate_and_a_lying_pin_are_turned_by_the_operators() {
     check(&mut emu, plan, 5, &["inserted(Pin, stem, Plate, pocket, 15)", "inserted(Pin, stem, Pulley, hub, 12)"]);
 }
 
+/// A lid on the plate, room on the table: moving the lid aside has the table as its first
+/// sample (the generator's one result), then the tops of the clear pieces, like on like
+/// (the pulley, nearer the lid's size than the pin's cap). Each sample replays, clears the
+/// plate and ends in fluents of its own.
+#[test]
+fn moving_aside_samples_the_table_then_the_tops_like_on_like() {
+    let text = "
+shape(plate, difference(block(100, 50, 30), named(pocket, at(cylinder(6, 18), pose([0, 0, 9]))))).
+shape(pulley, difference(cylinder(25, 12), named(hub, cylinder(8, 16)))).
+shape(pin, union(named(stem, at(cylinder(6, 30), pose([0, 0, 15]))), named(cap, at(cylinder(12, 6), pose([0, 0, 33]))))).
+episode lidded {
+    piece(Plate, plate).
+    piece(Pulley, pulley).
+    piece(Pin, pin).
+    piece(Lid, block(44, 44, 10)).
+    place(Plate, pose([100, -50, 15])).
+    place(Lid, pose([100, -50, 35])).
+    place(Pulley, pose([-80, 80, 6])).
+    place(Pin, pose([150, 150, 0])).
+}
+";
+    let ep = episode("lidded.robbie", text);
+    let ops = Operators::new(&ep.world);
+    let emu = Emulator::new(&ep.world).unwrap();
+    let call = Term::app("move_aside", vec![Term::sym("Lid")]);
+    let runs = generate_samples(&ops, &emu, &ep.world, &call).unwrap();
+    assert!(runs.len() >= 2 && runs.len() <= SAMPLES, "{} samples", runs.len());
+    assert_eq!(generate(&ops, &emu, &ep.world, &call).unwrap(), runs[0].0);
+    let mut keys = Vec::new();
+    for (i, (cmds, end)) in runs.iter().enumerate() {
+        let mut replay = emu.clone();
+        let on = if i == 0 { "on(Lid, table)" } else if i == 1 { "on(Lid, Pulley)" } else { "on(Lid, Pin)" };
+        check(&mut replay, Ok(cmds.clone()), 4, &[on, "empty"]);
+        assert_eq!(facts_text(&replay), facts_text(end), "sample {i} ends on the copy it was verified on");
+        assert!(fluents(end, &ep.world).iter().any(|f| f.to_string() == "clear(Plate)"), "sample {i}");
+        keys.push(state_key(&fluents(end, &ep.world), false));
+    }
+    keys.dedup();
+    assert_eq!(keys.len(), runs.len(), "each sample its own fluents");
+}
+
 // ---- failures ---------------------------------------------------------------------------------
 
 #[test]

@@ -12,7 +12,8 @@
 //! is not made (the hierarchical planner only achieves what does not hold). So every
 //! generator call the hierarchical planner makes is a move here, and the oracle's optimum is
 //! never longer than its plans (within the budget). A child is kept when the generator
-//! (`plan::generate_run`, the one the hierarchical planner calls) succeeds. The cost is the
+//! (`plan::generate_samples`: each sample of the call is a child, the first being
+//! `plan::generate_run`'s, the one the hierarchical planner takes first) succeeds. The cost is the
 //! number of commands, so the first state popped where the goal holds ends a shortest plan.
 //! A call is made lazily, when it is first in the queue at its parent's cost plus its
 //! commands as counted beforehand (`plan::command_count`, tested equal to the generators'):
@@ -34,7 +35,7 @@ use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::{has_var, match_term, substitute};
-use crate::plan::{command_count, fluents, generate_run, Arg as GenArg, Operators, GENERATORS};
+use crate::plan::{command_count, fluents, generate_samples, state_key, Arg as GenArg, Operators, GENERATORS};
 use crate::solid::Model;
 use crate::vocab::goal::{goal_holds, goal_rules};
 use crate::vocab::relations::{relation, Arg as RelArg};
@@ -110,13 +111,7 @@ impl Ord for Node {
 /// `merge` is exact, so that two orders of independent moves that reach the same relations
 /// count as one state.
 fn key(now: &[Term], merge: Merge) -> String {
-    let mut fs: Vec<String> = now
-        .iter()
-        .filter(|f| merge == Merge::Exact || !matches!(f, Term::Compound(p, _, _) if relation(p).is_some_and(|r| r.args.contains(&RelArg::Pose))))
-        .map(|f| f.to_string())
-        .collect();
-    fs.sort();
-    fs.join(";")
+    state_key(now, merge == Merge::Exact)
 }
 
 type Env = HashMap<String, Term>;
@@ -281,20 +276,28 @@ pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: E
         if let Some(call) = n.call.take() {
             // make the call now that it is the cheapest entry
             generated += 1;
-            let Ok((cmds, emu)) = generate_run(&ops, &n.emu, world, &call) else { continue };
-            let base = n.commands.len();
-            let real = base + cmds.len();
-            order += 1;
-            n.commands.extend(cmds);
-            n.calls.push(call.to_string());
-            let node = Node { cost: real, order, emu: Rc::new(emu), call: None, commands: n.commands, calls: n.calls };
-            if real > n.cost {
-                heap.push(node);
-                continue;
+            let Ok(runs) = generate_samples(&ops, &n.emu, world, &call) else { continue };
+            let mut inline = None;
+            for (cmds, emu) in runs {
+                let real = n.commands.len() + cmds.len();
+                order += 1;
+                let mut commands = n.commands.clone();
+                commands.extend(cmds);
+                let mut calls = n.calls.clone();
+                calls.push(call.to_string());
+                let node = Node { cost: real, order, emu: Rc::new(emu), call: None, commands, calls };
+                if real < n.cost {
+                    overcounted += 1;
+                }
+                // the first sample at its counted cost goes on now; the others (the
+                // generator's later samples) and a costlier one wait in the queue
+                if real > n.cost || inline.is_some() {
+                    heap.push(node);
+                } else {
+                    inline = Some(node);
+                }
             }
-            if real < n.cost {
-                overcounted += 1;
-            }
+            let Some(node) = inline else { continue };
             n = node;
         }
         let now = fluents(&n.emu, world);

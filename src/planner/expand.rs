@@ -1,4 +1,4 @@
-//! Hierarchical expansion over the schema library, searched best-first: a fluent retrieves the schemata whose effects unify with it, their conditions become subgoals, at the bottom a schema's declared generator emits gripper commands, and every choice on the way (schema, role binding, order of independent units) is a branch of one priority queue ordered by commands.
+//! Hierarchical expansion over the schema library, searched best-first: a fluent retrieves the schemata whose effects unify with it, their conditions become subgoals, at the bottom a schema's declared generator emits gripper commands, and every choice on the way (schema, role binding, generator sample, order of independent units) is a branch of one priority queue ordered by commands.
 //!
 //! A search node ([`Node`]) is one emulator state, the commands so far and an agenda of tasks
 //! still to do (SHOP-style ordered decomposition, progressed left to right):
@@ -13,6 +13,15 @@
 //!   conditions a later one clobbered are re-achieved (`Repair`, [`REPAIR_ROUNDS`] rounds).
 //!   Then the schema's generator (`by`) runs (`Finish`), or its steps expand into their
 //!   schemata (`Step`, one child per completion of the step's roles).
+//! - Samples: a generator with several samples (`plan::samples`: where a piece moved aside
+//!   goes) runs its first, and the node keeps a [`Point`] to come back to. When a later
+//!   `Achieve` finds its fluent false and the sample is to blame (it undid the fluent, or the
+//!   fluent names the moved piece and did not hold after it), the node from before the
+//!   generator is queued again with each other sample after which the fluent holds, once per
+//!   sample (conflict-directed backtracking). A later sample is not queued merely because the
+//!   path's cost rose, so sampling costs nothing until a step needs it; a path that fails for
+//!   a reason no `Achieve` names (a generator blocked by where the first sample put a piece)
+//!   does not come back to it.
 //! - Interleaving: a conjunction of goals, or a schema whose steps are two or more task
 //!   schemata (a learned two-assembly schema), is carried out as one *thread* per unit; a
 //!   unit yields after each of its subgoals and before its generator or steps, and there the
@@ -20,7 +29,8 @@
 //!   order is among the interleavings, so the shortest plan found is never longer than the
 //!   units done in sequence. Nodes of several threads that reach the same agendas with the
 //!   same fluents are merged, the one with fewer commands kept (the pieces' exact poses may
-//!   differ: this is the one place the search is not exhaustive).
+//!   differ). This merge and the samples taken only on a conflict are where the search is not
+//!   exhaustive over its choices; the oracle (`exhaustive.rs`) branches on every sample.
 //!
 //! The queue orders nodes by commands so far plus an admissible estimate of the commands still
 //! to come: [`crate::plan::command_floor`] of each generator the agenda will certainly run (a
@@ -34,13 +44,13 @@ use super::{Budget, PlannedCommand};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
 use crate::lang::term::{has_var, match_term, substitute};
-use crate::plan::{command_floor, command_text, fluents, generate_run, Operators};
+use crate::plan::{command_floor, command_text, fluents, generate_run, generate_samples, samples, Operators};
 use crate::schema::Schema;
 use crate::vocab::Library;
 use crate::world::{Command, World};
 use std::cell::{Cell, RefCell};
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::rc::Rc;
 
 /// Variable name -> value.
@@ -174,6 +184,45 @@ struct Node<'a> {
     join: List<'a>,
     root: usize,
     depth: usize,
+    /// The sampled generators run on the way here, the latest first.
+    points: Points<'a>,
+}
+
+/// A sampled generator's run on a node's path (`plan::samples`): the search may come back to
+/// it for another of its samples when a later step needs what the sample taken did not give.
+struct Point<'a> {
+    at: Rc<Sampled<'a>>,
+    /// The fluents that held before the generator ran and not after the sample taken.
+    lost: Vec<Term>,
+    /// The fluents after the sample taken, by [`term_hash`].
+    after: HashSet<u64>,
+}
+
+/// What the samples of one sampled generator's run share: the node just before it ran, and
+/// its samples once a later step asked for them.
+struct Sampled<'a> {
+    /// The node with the generator's task taken off its agenda, before its commands; its
+    /// commands and skipped subgoals are left out (`out` and `skipped` of every node on the
+    /// path after it begin with them: a node's are only ever appended to).
+    before: Node<'a>,
+    out: usize,
+    skipped: usize,
+    call: Term,
+    reason: Rc<str>,
+    /// The piece the generator moves (its first argument, as every generator's).
+    moved: Term,
+    /// Every sample (`plan::generate_samples`) with its fluents, made the first time a later
+    /// step asks.
+    samples: std::cell::OnceCell<Vec<(Vec<Command>, Emulator, Vec<Term>)>>,
+    /// The samples some node already carries (the first: the node that ran the generator).
+    taken: RefCell<Vec<usize>>,
+}
+
+type Points<'a> = Option<Rc<PCons<'a>>>;
+
+struct PCons<'a> {
+    point: Point<'a>,
+    next: Points<'a>,
 }
 
 /// What progressing a node came to.
@@ -249,6 +298,61 @@ impl<'a> Ctx<'a> {
         st.fluents.get_or_init(|| fluents(&st.emu, self.world)).iter().any(|g| match_term(f, g, &mut HashMap::new()))
     }
 
+    fn now<'s>(&self, st: &'s State) -> &'s [Term] {
+        st.fluents.get_or_init(|| fluents(&st.emu, self.world))
+    }
+
+    /// The point of `at`'s run whose sample ended with the fluents `after` (`before`: the
+    /// fluents of the state it ran from).
+    fn point(at: Rc<Sampled<'a>>, before: &[Term], after: &[Term]) -> Point<'a> {
+        let after: HashSet<u64> = after.iter().map(term_hash).collect();
+        let lost = before.iter().filter(|f| !after.contains(&term_hash(f))).cloned().collect();
+        Point { at, lost, after }
+    }
+
+    /// `f` does not hold at `node`: for each sampled generator run on its path whose sample
+    /// taken is to blame (it undid `f`, or `f` names the piece it moved and did not hold
+    /// after it), a node that took instead each other sample after which `f` holds, made
+    /// once per sample (conflict-directed: a later sample is tried only when a later step
+    /// needs what the first did not give, never merely because the cost rose).
+    fn resample(&self, node: &Node<'a>, f: &Term, later: &mut Vec<Node<'a>>) {
+        let found = |fs: &[Term]| fs.iter().any(|g| match_term(f, g, &mut HashMap::new()));
+        let mut cur = node.points.as_deref();
+        while let Some(c) = cur {
+            cur = c.next.as_deref();
+            let p = &c.point;
+            let at = &p.at;
+            let blamed = found(&p.lost) || (mentions(f, &at.moved) && !p.after.contains(&term_hash(f)));
+            if !blamed {
+                continue;
+            }
+            let all = at.samples.get_or_init(|| match generate_samples(self.ops, &at.before.st.emu, self.world, &at.call) {
+                Ok(runs) => runs
+                    .into_iter()
+                    .map(|(c, e)| {
+                        let fs = fluents(&e, self.world);
+                        (c, e, fs)
+                    })
+                    .collect(),
+                Err(_) => Vec::new(),
+            });
+            for (i, (cmds, end, fs)) in all.iter().enumerate() {
+                if at.taken.borrow().contains(&i) || !found(fs) {
+                    continue;
+                }
+                at.taken.borrow_mut().push(i);
+                let mut n = at.before.clone();
+                n.st.out = node.st.out[..at.out].to_vec();
+                n.st.skipped = node.st.skipped[..at.skipped].to_vec();
+                let before = fluents(&n.st.emu, self.world);
+                emit(&mut n.st, cmds.clone(), end.clone(), &at.reason);
+                let _ = n.st.fluents.set(fs.clone());
+                n.points = Some(Rc::new(PCons { point: Self::point(Rc::clone(at), &before, fs), next: n.points.take() }));
+                later.push(n);
+            }
+        }
+    }
+
     /// The fewest commands carrying out `s` takes: its generator's floor, or its steps'.
     fn floor(&self, s: &Schema, depth: usize) -> usize {
         if let Some(&n) = self.floors.borrow().get(&s.id.0) {
@@ -298,7 +402,7 @@ impl<'a> Ctx<'a> {
                 // which unit goes first is a choice too
                 threads[0] = push_all(threads[0].take(), vec![Task::Yield]);
             }
-            let node = Node { st: start.clone(), threads, cur: 0, join: None, root: i, depth: 0 };
+            let node = Node { st: start.clone(), threads, cur: 0, join: None, root: i, depth: 0, points: None };
             let f = node.st.out.len() + self.estimate(&node);
             heap.push(Entry { f, g: node.st.out.len(), depth: 0, seq, done: false, node });
             seq += 1;
@@ -328,7 +432,12 @@ impl<'a> Ctx<'a> {
                 heap.push(Entry { f, g, depth: node.depth, seq, done, node });
                 seq += 1;
             };
-            match self.progress(node) {
+            let mut later = Vec::new();
+            let step = self.progress(node, &mut later);
+            for c in later {
+                push(&mut heap, c, false);
+            }
+            match step {
                 Step::Children(cs) => {
                     for c in cs {
                         push(&mut heap, c, false);
@@ -379,7 +488,7 @@ impl<'a> Ctx<'a> {
 
     /// Progress `node` through the tasks that need no choice, up to a choice, a generator's
     /// commands, the end of the agenda or a failure.
-    fn progress(&self, mut node: Node<'a>) -> Step<'a> {
+    fn progress(&self, mut node: Node<'a>, later: &mut Vec<Node<'a>>) -> Step<'a> {
         loop {
             let head = node.threads[node.cur].take();
             let Some(cons) = head else {
@@ -422,6 +531,7 @@ impl<'a> Ctx<'a> {
                     if self.holds(&node.st, f) {
                         continue;
                     }
+                    self.resample(&node, f, later);
                     let key = f.to_string();
                     if goals.contains(&key) {
                         return fail(format!("making {f} true needs {f} first"));
@@ -503,9 +613,29 @@ impl<'a> Ctx<'a> {
                 Task::Finish { s, env, reason, goals, top } => {
                     if let Some(by) = &s.by {
                         let call = substitute(by, env);
+                        let sampled = match &call {
+                            Term::Compound(g, args, _) if samples(g) > 1 => args.first().cloned(),
+                            _ => None,
+                        };
+                        // a sampled generator: the node before it, to come back to
+                        let before = sampled.map(|moved| {
+                            let st = State { emu: node.st.emu.clone(), out: Vec::new(), skipped: Vec::new(), fluents: std::cell::OnceCell::new() };
+                            let light = Node { st, threads: node.threads.clone(), cur: node.cur, join: node.join.clone(), root: node.root, depth: node.depth, points: node.points.clone() };
+                            (light, node.st.out.len(), node.st.skipped.len(), moved)
+                        });
                         return match generate_run(self.ops, &node.st.emu, self.world, &call) {
                             Ok((cmds, end)) => {
+                                // the fluents before the commands (the state's, computed once)
+                                let fs = before.as_ref().map(|_| {
+                                    self.now(&node.st);
+                                    node.st.fluents.take().unwrap_or_default()
+                                });
                                 emit(&mut node.st, cmds, end, reason);
+                                if let (Some((before, out, skipped, moved)), Some(fs)) = (before, fs) {
+                                    let at = Rc::new(Sampled { before, out, skipped, call, reason: reason.clone(), moved, samples: Default::default(), taken: RefCell::new(vec![0]) });
+                                    let point = Self::point(at, &fs, self.now(&node.st));
+                                    node.points = Some(Rc::new(PCons { point, next: node.points.take() }));
+                                }
                                 Step::Ran(node)
                             }
                             Err(e) => fail(format!("{e}, in: {reason}")),
@@ -699,4 +829,39 @@ pub fn instance(s: &Schema, env: &Env) -> String {
 /// Whether the schema bottoms out in generators: it has one, or all its steps do.
 fn plannable(lib: &Library, s: &Schema, depth: usize) -> bool {
     s.by.is_some() || (depth < 16 && !s.steps.is_empty() && s.steps.iter().all(|st| lib.schema(&st.pred).is_some_and(|t| plannable(lib, t, depth + 1))))
+}
+
+/// Whether `t` is or has the symbol `s` among its arguments.
+fn mentions(t: &Term, s: &Term) -> bool {
+    t == s || matches!(t, Term::Compound(_, a, _) if a.iter().any(|x| mentions(x, s)))
+}
+
+/// A hash of a term's structure (its spans aside, numbers by their bits): fluents compared as
+/// sets without printing them.
+fn term_hash(t: &Term) -> u64 {
+    use std::hash::{Hash, Hasher};
+    fn into(t: &Term, h: &mut std::collections::hash_map::DefaultHasher) {
+        std::mem::discriminant(t).hash(h);
+        match t {
+            Term::Num(x, _) => x.to_bits().hash(h),
+            Term::Sym(s, _) | Term::Str(s, _) | Term::Var(s, _) => s.hash(h),
+            Term::Compound(f, a, _) => {
+                f.hash(h);
+                a.len().hash(h);
+                a.iter().for_each(|x| into(x, h));
+            }
+            Term::List(a, _) => {
+                a.len().hash(h);
+                a.iter().for_each(|x| into(x, h));
+            }
+            Term::Arith(op, a, b, _) => {
+                format!("{op:?}").hash(h);
+                into(a, h);
+                into(b, h);
+            }
+        }
+    }
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    into(t, &mut h);
+    h.finish()
 }
