@@ -692,3 +692,24 @@ fn a_schema_of_three_assemblies_explains_its_lesson_and_plans_nine_pieces() {
         assert_eq!(run.code, 0, "robbie {}: {}{}", args.join(" "), run.stdout, run.stderr);
     }
 }
+
+/// A pulley on its edge, its eye along the long side of a bracket no narrower than the
+/// pulley: the quarter turn that lays it flat, folded into the transfer from a grasp from
+/// above, would put a finger in the bracket's top; it is grasped from the side along its eye,
+/// so that the turn ends approaching from above (the exact oracle's length, same generators).
+/// Regression: refused, "the first finger would end in piece H".
+#[test]
+fn a_pulley_on_its_edge_is_grasped_from_the_side_to_be_laid_flat_on_the_bracket() {
+    let (kb, ep, lib) = setup_from("tests/fixtures/crate-on-bracket.robbie", "tests/fixtures/pulley-on-its-edge.robbie");
+    let p = plan_world(&kb, &ep, &lib);
+    assert_eq!(p.stop, StopReason::Verified, "{p:#?}");
+    replays(&ep, &lib, &p);
+    // the pulley's grasp approaches horizontally, its put-down from above
+    let grasp = p.commands.windows(2).find_map(|w| match (&w[0].command, &w[1].command) {
+        (robbie::Command::MoveTo(h), robbie::Command::Close) if w[0].reason.contains("StackAligned") => Some(*h),
+        _ => None,
+    });
+    let grasp = grasp.unwrap_or_else(|| panic!("{p:#?}"));
+    assert!((grasp.rotation * nalgebra::Vector3::z()).z.abs() < 1e-6, "not from the side: {grasp:?}");
+    assert_eq!(p.commands.len(), optimum(&ep, &lib, Merge::Exact, 400), "{p:#?}");
+}

@@ -173,24 +173,71 @@ impl Operators<'_> {
         to: &Vector3<f64>,
         at: Option<Point3<f64>>,
     ) -> Result<(Vec<Command>, Emulator, UnitQuaternion<f64>), PlanFailure> {
+        self.pick_turned_then(emu, p, from, to, at, |cmds, sim, pending| Ok((cmds, sim, pending)))
+    }
+
+    /// [`Operators::pick_turned`], each grasp it can make the turn with handed to `then` (what
+    /// follows: the put-down) until one goes through. For a quarter turn these are the grasp
+    /// from above closing along the turn axis (its approach ends horizontal, the fingers beside
+    /// the piece) and then the grasp from the side approaching along the horizontal that the
+    /// turn takes straight down (its approach ends from above, the fingers clear of what the
+    /// piece is put on: a disc on its edge laid flat on a block wider than it); past a quarter
+    /// turn, or when neither can be picked, the side grasp and roll. The first failure when
+    /// none goes through.
+    pub(crate) fn pick_turned_then<T>(
+        &self,
+        emu: &Emulator,
+        p: PieceId,
+        from: &Vector3<f64>,
+        to: &Vector3<f64>,
+        at: Option<Point3<f64>>,
+        mut then: impl FnMut(Vec<Command>, Emulator, UnitQuaternion<f64>) -> Result<T, PlanFailure>,
+    ) -> Result<T, PlanFailure> {
         let turn = UnitQuaternion::rotation_between(from, to);
         let angle = turn.map(|t| t.angle()).unwrap_or(std::f64::consts::PI);
         if angle < 1e-9 || emu.holding() == Some(p) {
             let (cmds, sim) = self.pick_at(emu, p, None, at)?;
             let pending = turn_between(from, to, &Unit::new_normalize(sim.hotspot().rotation * Vector3::x()));
-            return Ok((cmds, sim, pending));
+            return then(cmds, sim, pending);
         }
         let mut first_err = None;
         if let Some(t) = turn.filter(|_| angle <= std::f64::consts::FRAC_PI_2 + 1e-9) {
             if let Some(axis) = t.axis() {
-                match self.pick_at(emu, p, Some(&axis.into_inner()), at) {
-                    Ok((cmds, sim)) => {
-                        let x = sim.hotspot().rotation * Vector3::x();
-                        if x.cross(&axis).norm() < 1e-6 && !crate::emulator::approach_up(&(t * sim.hotspot())) {
-                            return Ok((cmds, sim, t));
+                // the turn rides on the transfer's MoveTo: about the closing axis, never ending
+                // with the approach pointing up
+                let folds = |sim: &Emulator| {
+                    let x = sim.hotspot().rotation * Vector3::x();
+                    x.cross(&axis).norm() < 1e-6 && !crate::emulator::approach_up(&(t * sim.hotspot()))
+                };
+                let down = t.inverse() * -Vector3::z();
+                let mut picked = false;
+                for side in [false, true] {
+                    let grasp = if side {
+                        if down.z.abs() > 1e-6 {
+                            continue;
+                        }
+                        self.pick_side(emu, p, &down, at)
+                    } else {
+                        self.pick_at(emu, p, Some(&axis.into_inner()), at)
+                    };
+                    match grasp {
+                        Ok((cmds, sim)) if folds(&sim) => {
+                            picked = true;
+                            match then(cmds, sim, t) {
+                                Ok(v) => return Ok(v),
+                                Err(e) => {
+                                    first_err.get_or_insert(e);
+                                }
+                            }
+                        }
+                        Ok(_) => {}
+                        Err(e) => {
+                            first_err.get_or_insert(e);
                         }
                     }
-                    Err(e) => first_err = Some(e),
+                }
+                if picked {
+                    return Err(first_err.unwrap_or(PlanFailure::NoGraspPoint { piece: self.name(emu, p)? }));
                 }
             }
         }
@@ -219,8 +266,8 @@ impl Operators<'_> {
                 cmds.push(Command::Translate { dir: Vector3::z_axis(), distance: lift });
             }
             cmds.push(Command::Rotate { axis, degrees: ang.to_degrees() });
-            match run_rest(sim, &cmds, picked, None) {
-                Ok(sim) => return Ok((cmds, sim, UnitQuaternion::identity())),
+            match run_rest(sim, &cmds, picked, None).and_then(|sim| then(cmds, sim, UnitQuaternion::identity())) {
+                Ok(v) => return Ok(v),
                 Err(e) => {
                     first_err.get_or_insert(e);
                 }

@@ -299,12 +299,13 @@ impl Operators<'_> {
             return Ok((Vec::new(), emu.clone()));
         }
         let up = Vector3::z();
-        let (mut cmds, sim, pending) = self.pick_turned(emu, p, &dir, &up, None)?;
-        let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
-        let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
-        cmds.extend(c);
-        require(&end, &[("facing", &[&name, feature, "up"])])?;
-        Ok((cmds, end))
+        self.pick_turned_then(emu, p, &dir, &up, None, |mut cmds, sim, pending| {
+            let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+            let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
+            cmds.extend(c);
+            require(&end, &[("facing", &[&name, feature, "up"])])?;
+            Ok((cmds, end))
+        })
     }
 
     /// Pick `p` and put it resting on `q` with hole `hp` of `p` on the axis of hole `hq` of
@@ -332,7 +333,7 @@ impl Operators<'_> {
         let fq = up_opening(&qh, &qpose);
         let zp = (ppose * ph.axis).rotation * Vector3::z();
         let vertical = if zp.z >= 0.0 { Vector3::z() } else { -Vector3::z() };
-        let (mut cmds, sim, pending) = self.pick_turned(emu, p, &zp, &vertical, None)?;
+        self.pick_turned_then(emu, p, &zp, &vertical, None, |mut cmds, sim, pending| {
         let rot = pending * sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
         // Two polygonal holes are lined up too (the smallest turn about the vertical by both
         // shapes' symmetries), so that a shaft locked in either can pass through both.
@@ -352,6 +353,7 @@ impl Operators<'_> {
         cmds.extend(c);
         require(&end, &[("on", &[&pn, &qn]), ("coaxial", &[&pn, hp, &qn, hq])])?;
         Ok((cmds, end))
+        })
     }
 
     /// [`Operators::insert_through`] with one hole.
@@ -451,11 +453,12 @@ impl Operators<'_> {
     /// Pick `p`, turn it taking its direction `from` onto `to` ([`Operators::pick_turned`]) and
     /// put it down on the table at the nearest free spot.
     fn turn_onto_table(&self, emu: &Emulator, p: PieceId, from: &Vector3<f64>, to: &Vector3<f64>) -> Result<Run, PlanFailure> {
-        let (mut cmds, sim, pending) = self.pick_turned(emu, p, from, to, None)?;
-        let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
-        let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
-        cmds.extend(c);
-        Ok((cmds, end))
+        self.pick_turned_then(emu, p, from, to, None, |mut cmds, sim, pending| {
+            let cur = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+            let (c, end) = self.place_somewhere_run(&sim, p, pending * cur.rotation, &[])?;
+            cmds.extend(c);
+            Ok((cmds, end))
+        })
     }
 
     /// [`Operators::insert_through`] with the peg grasped at `at` (default grasp point).
