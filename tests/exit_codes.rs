@@ -126,6 +126,20 @@ fn a_new_store_is_announced_and_only_a_writer_makes_one() {
         assert!(run.stderr.contains("never creates one"), "{}", run.stderr);
         assert!(!store.exists(), "robbie {} made a store", args.join(" "));
     }
+    // explain and why write (the explanation): each makes the store it needs, and says so;
+    // one that fails leaves none
+    for (i, args) in [vec!["explain", "tests/fixtures/crate-on-bracket.robbie"], vec!["why", "tests/fixtures/crate-on-bracket.robbie", "12"]].into_iter().enumerate() {
+        let fresh = dir.path().join(format!("fresh-{i}"));
+        let mut wrong = args.clone();
+        wrong[1] = "no_such_episode";
+        let bad = robbie_raw(&fresh, &wrong);
+        assert_eq!(bad.code, 2, "{}", bad.stderr);
+        assert!(!fresh.exists(), "a failed {} left a store", args[0]);
+        let run = robbie_raw(&fresh, &args);
+        assert_eq!(run.code, 0, "robbie {}: {}", args.join(" "), run.stderr);
+        assert!(run.stderr.contains("note: new store at"), "{}", run.stderr);
+        assert!(fresh.join("robbie-manifest").exists(), "robbie {} made no store", args.join(" "));
+    }
     let load = robbie_raw(&store, &["load", "facts/paper/fig4.robbie"]);
     assert_eq!(load.code, 0);
     assert!(load.stderr.contains("note: new store at"), "{}", load.stderr);

@@ -8,6 +8,17 @@ use std::path::Path;
 /// Explain TARGET (a file or a stored episode) and store the explanation graph; `check`
 /// may refuse the episode first.
 fn explanation(store: &Path, target: &str, which: Option<&str>, check: impl FnOnce(&robbie::Episode) -> Result<(), CliError>) -> Result<Explanation, CliError> {
+    // explain writes: an absent store is made for it (kept only when it succeeds)
+    if !super::input::store_exists(store) {
+        return super::input::with_writer(store, |robbie| {
+            let (ep, file) = resolve_episode(robbie, target, which)?;
+            check(&ep)?;
+            let lib = super::input::library(robbie, file.as_ref())?;
+            let x = super::progress::during(format!("explaining {}", ep.name), || robbie.explain(&ep, &lib))?;
+            robbie.record(&x)?;
+            Ok(x)
+        });
+    }
     // read a copy of the store, explain without holding it, then record the explanation
     let reader = open_reader(store)?;
     let (ep, file) = resolve_episode(&reader, target, which)?;
@@ -60,18 +71,24 @@ pub fn run_why(store: &Path, target: &str, which: Option<&str>, command: Option<
             _ => Ok(()),
         }
     };
-    // the explanation `explain` stored, when the episode and library are unchanged
-    let reader = open_reader(store)?;
-    let (ep, file) = resolve_episode(&reader, target, which)?;
-    check(&ep)?;
-    let lib = reader.library(file.as_ref())?;
-    let (x, source) = match reader.stored_explanation(&ep, &lib)? {
-        Some(x) => (x, "stored"),
-        None => {
-            let x = super::progress::during(format!("explaining {}", ep.name), || reader.explain(&ep, &lib))?;
-            open(store)?.record(&x)?;
-            (x, "recomputed")
+    let (x, source) = if super::input::store_exists(store) {
+        // the explanation `explain` stored, when the episode and library are unchanged
+        let reader = open_reader(store)?;
+        let (ep, file) = resolve_episode(&reader, target, which)?;
+        check(&ep)?;
+        let lib = reader.library(file.as_ref())?;
+        match reader.stored_explanation(&ep, &lib)? {
+            Some(x) => (x, "stored"),
+            None => {
+                let x = super::progress::during(format!("explaining {}", ep.name), || reader.explain(&ep, &lib))?;
+                open(store)?.record(&x)?;
+                (x, "recomputed")
+            }
         }
+    } else {
+        // why writes the explanation it computes: an absent store is made for it (kept only
+        // when it succeeds)
+        (explanation(store, target, which, check)?, "recomputed")
     };
     let why = match (command, piece) {
         (Some(n), _) => x.why_command(n).ok_or_else(|| CliError::not_found(Missing::Command, n, format!("episode {} has {} command(s); there is no command {n}", x.episode, x.commands.len())))?,
