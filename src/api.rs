@@ -67,6 +67,7 @@ pub fn load_files_checked(kb: &Kb, files: &[LoadDoc], replace: bool) -> Result<L
     let prepared = kb.prepare_files(files, replace)?;
     crate::checks::check_rules(&prepared.knowledge, &files.iter().map(|f| &f.doc).collect::<Vec<_>>())?;
     for (ep, doc) in &prepared.episodes {
+        crate::checks::check_goal(ep, doc, &prepared.knowledge)?;
         crate::checks::check_solids(ep, doc)?;
     }
     Ok(kb.commit(prepared)?)

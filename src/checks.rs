@@ -45,6 +45,31 @@ fn fact_span(ep: &Episode, doc: &Doc, pred: &str, piece: &str) -> crate::lang::a
         .unwrap_or_default()
 }
 
+/// The goal of `ep` (read from `doc`) must name something the knowledge as it will be stored
+/// (`knowledge`) defines: a definition or rule, a schema (a joint), an object concept, or a
+/// relation of the vocabulary. A goal naming nothing can never be reached, explained or
+/// planned, so a misspelt concept is refused at its `goal(..)` fact, with the closest name.
+pub fn check_goal(ep: &Episode, doc: &Doc, knowledge: &Doc) -> Result<(), LangError> {
+    let Some(goal) = &ep.goal else { return Ok(()) };
+    if crate::vocab::relations::relation(&goal.pred).is_some() {
+        return Ok(());
+    }
+    let mut known: Vec<&str> = clauses_in(&knowledge.module.items).into_iter().map(|c| c.head.pred.as_str()).collect();
+    known.extend(knowledge.schema_blocks().map(|b| b.name.as_str()));
+    if known.contains(&goal.pred.as_str()) {
+        return Ok(());
+    }
+    let span = doc
+        .episodes()
+        .filter(|b| b.name == ep.name)
+        .flat_map(|b| clauses_in(&b.items))
+        .find(|c| c.head.pred == "goal")
+        .and_then(|c| c.head.args.first().map(|t| t.span()))
+        .unwrap_or_default();
+    let hint = crate::suggest::did_you_mean(&goal.pred, known.iter().copied());
+    Err(doc.error(span, format!("the goal names `{}`, which nothing defines{hint}: define it (`{}(..) := ..`, over joints such as RevoluteJoint) in this file or one loaded before", goal.pred, goal.pred)))
+}
+
 /// The rules of the knowledge as it will be stored must make one valid program (safe,
 /// stratifiable), as `query` and `explain` will build it; an error points at the incoming
 /// clause it concerns (a negation on the cycle, when the program cannot be stratified).
