@@ -299,14 +299,36 @@ impl Operators<'_> {
     }
 
     /// The names of the unheld pieces resting on `p`.
+    /// (Every piece's world box is made once for all of them.)
     pub(crate) fn resting_on(&self, emu: &Emulator, p: PieceId) -> Vec<String> {
         let model = emu.model();
+        let boxes = model.aabb_pieces(emu.poses());
         (0..emu.poses().len() as u32)
             .map(PieceId)
             .filter(|&q| q != p && Some(q) != emu.holding())
-            .filter(|&q| model.support_piece_pieces(q, emu.poses()).contains(&Obstacle::Piece(p)))
+            .filter(|&q| model.support_piece_pieces_boxed(q, emu.poses(), &boxes).contains(&Obstacle::Piece(p)))
             .map(|q| emu.name(q).to_string())
             .collect()
+    }
+
+    /// Which pieces (by index) have an unheld piece resting on them: `resting_on(emu, q)` is
+    /// empty exactly where this is false, found with every piece's supports looked up once
+    /// (not once per piece asked about).
+    pub(crate) fn covered(&self, emu: &Emulator) -> Vec<bool> {
+        let model = emu.model();
+        let poses = emu.poses();
+        let boxes = model.aabb_pieces(poses);
+        let mut covered = vec![false; poses.len()];
+        for r in (0..poses.len() as u32).map(PieceId).filter(|&r| Some(r) != emu.holding()) {
+            for o in model.support_piece_pieces_boxed(r, poses, &boxes) {
+                if let Obstacle::Piece(q) = o {
+                    if let Some(c) = covered.get_mut(q.index()) {
+                        *c = true;
+                    }
+                }
+            }
+        }
+        covered
     }
 
     /// The grasp point: the centre of the bounding box of a one-cell piece; otherwise, below

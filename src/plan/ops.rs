@@ -201,9 +201,10 @@ impl Operators<'_> {
         if out.len() < n {
             let size = |q: PieceId| sim.pose(q).and_then(|pose| footprint_piece(sim.model(), q, pose)).map(|f| (f.x_max - f.x_min, f.y_max - f.y_min));
             let own = size(p);
+            let covered = self.covered(&sim);
             let mut tops: Vec<(f64, PieceId)> = (0..emu.poses().len() as u32)
                 .map(PieceId)
-                .filter(|&q| q != p && !below.contains(&q) && self.resting_on(&sim, q).is_empty())
+                .filter(|&q| q != p && !below.contains(&q) && !covered.get(q.index()).copied().unwrap_or(false))
                 .map(|q| {
                     let d = match (own, size(q)) {
                         (Some((w, h)), Some((wq, hq))) => (w - wq).abs() + (h - hq).abs(),
