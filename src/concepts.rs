@@ -24,7 +24,7 @@
 
 use crate::explain::Explanation;
 use crate::knowledge::{Doc, Episode};
-use crate::lang::ast::{Atom, Block, Clause, ClauseKind, Item, Literal, Module, Span, Term};
+use crate::lang::ast::{Atom, Block, Clause, ClauseKind, CmpOp, Item, Literal, Module, Span, Term};
 use crate::lang::term::{arith_value as eval, literal_vars, var};
 use crate::learn::{LearnError, Learned};
 use crate::schema::Schema;
@@ -102,10 +102,16 @@ fn concepts_of(schema: &Schema, body: &[Literal], owner: &HashMap<String, String
         return (abs, None);
     }
     let given: BTreeSet<String> = abs_args.iter().cloned().collect();
-    let tied = close(body, tied, &given);
+    let mut tied = close(body, tied, &given);
     let mut rel_args = abs_args.clone();
     let more: Vec<String> = schema.roles.iter().filter(|v| !rel_args.contains(v) && in_body(&tied, v)).cloned().collect();
     rel_args.extend(more);
+    // the other roles' pieces told apart as the schema tells them (`?c != ?p1` in the base's
+    // concept), so the concept never takes one piece for two of its roles
+    let apart = |l: &Literal| matches!(l, Literal::Cmp { op: CmpOp::Ne, left: Term::Var(x, _), right: Term::Var(y, _), .. } if rel_args.contains(x) && rel_args.contains(y));
+    let distinct: Vec<usize> = (0..body.len()).filter(|i| !tied.contains(i) && apart(&body[*i])).collect();
+    tied.extend(distinct);
+    tied.sort_unstable();
     let mut rel_body = vec![Literal::Pos(Atom::new(abs_name, abs_args.iter().map(|v| var(v)).collect()))];
     rel_body.extend(safe_order(tied.iter().map(|&i| body[i].clone()).collect(), &given));
     (abs, Some(definition("", &rel_args, rel_body)))
@@ -471,7 +477,7 @@ fn verdict(engine: &mut crate::rules::Engine, piece: &str, lits: &[Literal], sch
     let ask = |engine: &mut crate::rules::Engine, k: usize| engine.query(&Query { body: lits[..k].to_vec(), span: Span::default() }).unwrap_or_default();
     for k in 1..=lits.len() {
         if ask(engine, k).is_empty() {
-            let before = if k > 1 { ask(engine, k - 1).into_iter().next().map(|a| a.values).unwrap_or_default() } else { HashMap::new() };
+            let before = if k > 1 { closest(ask(engine, k - 1).into_iter().map(|a| a.values), &lits[k - 1]) } else { HashMap::new() };
             let l = crate::lang::term::substitute_literal(&lits[k - 1], &before);
             let words = ctx.failing(engine, &ctx.lits[k - 1], &before);
             return Verdict { piece: piece.to_string(), with: Vec::new(), fails: Some(Failing { condition: l.to_string(), words }) };
@@ -486,6 +492,31 @@ fn verdict(engine: &mut crate::rules::Engine, piece: &str, lits: &[Literal], sch
         .filter(|(r, _)| lits.iter().any(|l| literal_vars(l).contains(r)) || ctx.bound.contains_key(r))
         .collect();
     Verdict { piece: piece.to_string(), with, fails: None }
+}
+
+/// Of the bindings that reach a failing condition, the one to explain it with: for a
+/// comparison, the one it misses by least (the peg's long shaft, not its short head), else the
+/// first.
+fn closest(answers: impl Iterator<Item = HashMap<String, Term>>, l: &Literal) -> HashMap<String, Term> {
+    let Literal::Cmp { op, left, right, .. } = l else { return answers.into_iter().next().unwrap_or_default() };
+    let miss = |b: &HashMap<String, Term>| {
+        let side = |t: &Term| eval(&crate::lang::term::substitute(t, b));
+        let (Some(x), Some(y)) = (side(left), side(right)) else { return f64::INFINITY };
+        match op {
+            CmpOp::Ge | CmpOp::Gt => y - x,
+            CmpOp::Le | CmpOp::Lt => x - y,
+            CmpOp::Eq => (x - y).abs(),
+            CmpOp::Ne => 0.0,
+        }
+    };
+    let mut best: Option<(f64, HashMap<String, Term>)> = None;
+    for b in answers {
+        let m = miss(&b);
+        if best.as_ref().is_none_or(|(bm, _)| m < *bm) {
+            best = Some((m, b));
+        }
+    }
+    best.map(|(_, b)| b).unwrap_or_default()
 }
 
 /// What the failing-condition words need: the role classified, the piece tried, each role's

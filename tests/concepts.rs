@@ -166,6 +166,37 @@ fn classify_tells_a_fitting_spindle_from_a_fat_a_long_a_short_and_a_wide_one() {
     );
 }
 
+/// A base whose socket is too shallow for the only peg fails on the peg's length, said of the
+/// peg and its shaft: the relational concepts keep the other roles' pieces apart (the base's
+/// has `?c != ?p1`), and a comparison missed by every binding is said of the one that misses it
+/// by least (the stud's 28 mm stem, not its 5 mm cap). Regression: "the peg Disc's cylinder
+/// length 10 ..." (the wheel taken as the peg), and for the wheel "the peg Stud's cap length 5".
+#[test]
+fn a_failure_is_said_of_distinct_pieces_and_the_closest_binding() {
+    const SAID: &str = "the peg Stud's stem length 28 is not >= ";
+    check(
+        "tests/fixtures/short-stud.robbie",
+        &[
+            ("a", "Base", Expect::Fails(&[SAID, "the wheel Disc's eye depth 10 + its seat depth 19 (= 29)"])),
+            ("c", "Disc", Expect::Fails(&[SAID, "its eye depth 10 + the base block Base's seat depth 19 (= 29)"])),
+            ("p1", "Stud", Expect::Fails(&["its stem length 28 is not >= "])),
+        ],
+    );
+    // every relational concept tells each pair of its piece roles apart
+    let (_dir, store) = learned_store();
+    for c in concepts_json(&store).iter().filter(|c| !c["of"].is_null()) {
+        let def = c["definition"].as_str().unwrap();
+        let args: Vec<&str> = c["args"].as_array().unwrap().iter().map(|a| a.as_str().unwrap()).collect();
+        let pieces: Vec<&str> = ["a", "c", "p1"].into_iter().filter(|r| args.contains(r)).collect();
+        assert_eq!(pieces.len(), 3, "{def}");
+        for (i, x) in pieces.iter().enumerate() {
+            for y in &pieces[i + 1..] {
+                assert!(def.contains(&format!("?{x} != ?{y}")) || def.contains(&format!("?{y} != ?{x}")), "{} lacks ?{x} != ?{y}: {def}", c["name"]);
+            }
+        }
+    }
+}
+
 #[test]
 fn learning_says_which_concepts_it_learned_in_text_and_json() {
     let dir = scratch();
