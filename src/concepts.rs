@@ -613,12 +613,16 @@ impl Words<'_> {
                     .unwrap_or_default();
                 format!("{} has no {}{what}", self.piece_words(p, &g.args[0], false), g.pred.replace('_', " "))
             }
-            // a property of the piece alone: "it is not graspable (not so: Big is no wider ...)"
+            // a property of the piece alone: "it is not graspable: Big is wider than ..."
             (Literal::Pos(a), Literal::Pos(g)) if g.args.len() == 1 && matches!(a.args.first(), Some(Term::Var(..))) && relation_words(g).is_some() => {
                 let Some(Term::Var(p, _)) = a.args.first() else { return String::new() };
-                format!("{} is not {} ({})", self.piece_words(p, &g.args[0], false), g.pred.replace('_', " "), relation_words(g).unwrap_or_default())
+                let who = self.piece_words(p, &g.args[0], false);
+                match relation_negation(g) {
+                    Some(n) => format!("{who} is not {}: {n}", g.pred.replace('_', " ")),
+                    None => format!("{who} is not {} ({})", g.pred.replace('_', " "), relation_words(g).unwrap_or_default()),
+                }
             }
-            (_, Literal::Pos(g)) => match relation_words(g) {
+            (_, Literal::Pos(g)) => match relation_negation(g).or_else(|| relation_words(g)) {
                 Some(w) => w,
                 None => format!("{g} does not hold"),
             },
@@ -689,6 +693,16 @@ fn measures(engine: &mut crate::rules::Engine, p: &Term, f: &Term, kind: &str) -
         }
     }
     out
+}
+
+/// A ground static condition that does not hold, in the words of its relation's negation
+/// (`relations::NEGATIONS`: "Big is wider than the gripper's opening across every horizontal
+/// axis ..."), when it has one.
+fn relation_negation(g: &Atom) -> Option<String> {
+    let text = relations::negation(&g.pred)?;
+    let rel = relations::relation(&g.pred)?;
+    let params: Vec<&str> = rel.doc.split_once("): ")?.0.split_once('(')?.1.split(", ").collect();
+    (params.len() == g.args.len() && !g.args.iter().any(|a| matches!(a, Term::Var(..)))).then(|| doc_with(text, &params, &g.args, false))
 }
 
 /// A static condition that does not hold, in the words of its relation's documentation:

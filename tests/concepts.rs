@@ -152,7 +152,8 @@ fn classify_tells_a_fitting_spindle_from_a_fat_a_long_a_short_and_a_wide_one() {
             ("p1", "Chunky", Expect::Fails(&["its axle (radius 7.6) does not fit loosely in the wheel Roller's eye (radius 8): the fit is snug"])),
             ("p1", "Pole", Expect::Fails(&["its axle length 45 - the wheel Roller's eye depth 10 - the base block Bracket's recess depth 10 (= 25) is not <= revolute_max_travel 10"])),
             ("p1", "Stub", Expect::Fails(&["its axle length 15 is not >= the wheel Roller's eye depth 10 + the base block Bracket's recess depth 10 (= 20)"])),
-            ("p1", "Wide", Expect::Fails(&["it is not graspable (not so: Wide is no wider than the gripper's opening"])),
+            // the negation of "no wider across some axis", not a double negative
+            ("p1", "Wide", Expect::Fails(&["it is not graspable: Wide is wider than the gripper's opening across every horizontal axis of its own frame"])),
             ("p1", "Crate", Expect::Fails(&["it has no shaft"])),
             ("p1", "Roller", Expect::Fails(&["its shaft cylinder has no stop"])),
             ("a", "Bracket", Expect::Fits),
@@ -391,4 +392,20 @@ fn a_second_schema_for_a_goal_names_its_concepts_apart_and_is_printed_as_stored(
     }
     let p = robbie_at(&store, &["plan", "tests/fixtures/concepts/anvil-lid-first.robbie", "--episode", "anvil_lid_first"]);
     assert_eq!(p.code, 0, "{}", p.stderr);
+}
+
+/// A piece too wide for the gripper is said to be wider across every horizontal axis (the
+/// negation of graspable's "no wider ... across some axis"), never "not so: .. no wider ..";
+/// for the role the goal fixes it at and for the others alike.
+#[test]
+fn a_piece_too_wide_to_grasp_is_said_to_be_wider_across_every_axis() {
+    let (_dir, store) = learned_store();
+    let run = robbie_at(&store, &["classify", "tests/fixtures/wide-rim.robbie"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let rim: Vec<&str> = run.stdout.lines().filter(|l| l.trim_start().starts_with("Rim ")).collect();
+    assert_eq!(rim.len(), 3, "{}", run.stdout);
+    for l in rim {
+        assert!(l.contains("no: it is not graspable: Rim is wider than the gripper's opening across every horizontal axis of its own frame"), "{l}");
+        assert!(!l.contains("not so") && !l.contains("no wider"), "{l}");
+    }
 }

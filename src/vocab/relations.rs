@@ -225,6 +225,18 @@ pub fn relation(name: &str) -> Option<&'static Relation> {
     RELATIONS.iter().find(|r| r.name == name)
 }
 
+/// How a static relation that does not hold is said where "not so: " and its documentation
+/// would read as a double negative (a quantifier or a "no" in the documentation): the
+/// relation and the documentation's negation, in its parameters.
+pub const NEGATIONS: [(&str, &str); 1] =
+    [(GRASPABLE, "p is wider than the gripper's opening across every horizontal axis of its own frame (its bounding box)")];
+
+/// The negation of relation `name`'s documentation (without its signature), when
+/// [`NEGATIONS`] words one.
+pub fn negation(name: &str) -> Option<&'static str> {
+    NEGATIONS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}
+
 /// The measures the solid model decides a static relation by, each `m(piece, feature, number)`:
 /// a refusal that names a failing condition on the relation shows them, with their numbers (a
 /// fit by the shaft's circumscribed radius and the hole's inscribed one).
