@@ -549,7 +549,8 @@ impl Words<'_> {
         for l in self.lits {
             let Literal::Pos(a) = l else { continue };
             let Some(k) = a.args.iter().position(|t| matches!(t, Term::Var(x, _) if x == v)) else { continue };
-            let measure = a.pred.split_once('_').map(|(_, m)| m.replace('_', " ")).unwrap_or_else(|| a.pred.clone());
+            let (measure, note) = measure_words(&a.pred, k).unwrap_or_else(|| (a.pred.split_once('_').map(|(_, m)| m.replace('_', " ")).unwrap_or_else(|| a.pred.clone()), None));
+            let note = note.map(|n| format!(" ({n})")).unwrap_or_default();
             let rel = relations::relation(&a.pred).filter(|r| r.kind == relations::RelKind::Static);
             return match (rel.map(|r| r.args), &a.args[..k]) {
                 (Some([Arg::Piece, Arg::Feature, ..]), [Term::Var(p, _), f]) => {
@@ -558,7 +559,7 @@ impl Words<'_> {
                         Term::Var(x, _) => values.get(x).cloned().unwrap_or_else(|| f.clone()),
                         t => t.clone(),
                     };
-                    format!("{} {fv} {measure} {value}", self.piece_words(p, &pv, true))
+                    format!("{} {fv} {measure} {value}{note}", self.piece_words(p, &pv, true))
                 }
                 _ => format!("{} {value}", a.pred),
             };
@@ -674,6 +675,19 @@ impl Words<'_> {
             other => crate::lang::term::substitute(other, values).to_string(),
         }
     }
+}
+
+/// What argument `k` of the measure `pred` is, by its documentation's "has WHAT r mm (..;
+/// NOTE)", and the note: "circumscribed radius" and "the smallest round hole it enters" for
+/// `shaft_radius`, "inscribed radius" and "the largest round shaft that enters" for
+/// `hole_radius`; `None` when the documentation does not say it so (`shaft s of p is l mm long`).
+fn measure_words(pred: &str, k: usize) -> Option<(String, Option<String>)> {
+    let (sig, text) = relations::relation(pred)?.doc.split_once("): ")?;
+    let param = *sig.split_once('(')?.1.split(", ").collect::<Vec<_>>().get(k)?;
+    let (before, after) = text.split_once(&format!(" {param} mm"))?;
+    let what = before.rsplit_once(" has ")?.1;
+    let note = after.trim_start().strip_prefix('(').and_then(|n| n.split_once(')')).map(|(n, _)| n.rsplit("; ").next().unwrap_or(n).trim());
+    Some((what.to_string(), note.filter(|n| !n.is_empty()).map(str::to_string)))
 }
 
 /// `piece p, feature f`'s measures of kind `kind` (`shaft_radius`, ...) other than lengths

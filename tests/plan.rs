@@ -302,7 +302,11 @@ fn a_round_bored_gear_is_no_collar_for_the_keyed_hub() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     assert!(run.stdout.contains("SquareCollarForKeyedHub: no piece"), "{}", run.stdout);
     let gear = run.stdout.lines().find(|l| l.trim_start().starts_with("Gear") && l.contains(">=")).unwrap_or_else(|| panic!("{}", run.stdout));
-    assert!(gear.contains("8.485281") && gear.contains("9.5"), "{gear}");
+    // the numbers named: what each radius is, and what it means for a round hole or shaft
+    assert!(
+        gear.contains("the square key Spline's shaft circumscribed radius 8.485281 (the smallest round hole it enters) is not >= its bore inscribed radius 9.5 (the largest round shaft that enters)"),
+        "{gear}"
+    );
 }
 
 /// The learned rule says the peg is neither the base nor the wheel (they were different pieces
