@@ -10,6 +10,11 @@
 //!
 //! The engine is compiled into this benchmark by path, so the benchmark does not depend on
 //! which names the library re-exports.
+//!
+//! robbie's engines run with no evaluation budget (the library default stops at 10^6 derived
+//! tuples, which would cut every closure here short). Before a workload is timed, robbie's
+//! closure (with and without provenance) is checked against crepe's: same number of tuples,
+//! no budget stop. The one-shot chain checks the run it times. A cut-off run is never timed.
 
 #[allow(dead_code, unused_imports)]
 #[path = "../src/lang/mod.rs"]
@@ -96,9 +101,15 @@ fn edge_atom(a: u32, b: u32) -> Atom {
     Atom::new("edge", vec![Term::num(a as f64), Term::num(b as f64)])
 }
 
+/// No budget: a closure of 5*10^7 tuples must run to its fixpoint (a day is far beyond any run
+/// here; `u64::MAX` milliseconds would overflow the deadline).
+fn unlimited(provenance: bool) -> Config {
+    Config { provenance, max_derived: usize::MAX, max_millis: 86_400_000, ..Config::default() }
+}
+
 /// An engine holding the rules and edges, not yet evaluated.
 fn robbie(edges: &[(u32, u32)], provenance: bool) -> Engine {
-    let mut e = Engine::new(Config { provenance, ..Config::default() });
+    let mut e = Engine::new(unlimited(provenance));
     e.load(&tc_rules()).expect("rules load");
     let facts: Vec<Atom> = edges.iter().map(|&(a, b)| edge_atom(a, b)).collect();
     e.add_facts(&facts).expect("facts load");
@@ -111,7 +122,47 @@ fn crepe_runtime(edges: &[(u32, u32)]) -> Crepe {
     rt
 }
 
+/// Panics unless robbie's evaluation reached its fixpoint with exactly crepe's `crepe_tuples`
+/// closure tuples (counted both as tuples derived and as the size of `tc`).
+fn assert_complete(workload: &str, what: &str, e: &Engine, stats: &rules::EvalStats, crepe_tuples: usize) {
+    assert!(stats.stopped.is_none() && e.stopped().is_none(), "{workload}/{what}: evaluation stopped by its budget: {:?}", stats.stopped);
+    let tc = e.relation("tc").map_or(0, |r| e.len(r));
+    assert!(
+        stats.derived == crepe_tuples && tc == crepe_tuples,
+        "{workload}/{what}: robbie derived {} tuples (tc holds {tc}), crepe {crepe_tuples}",
+        stats.derived
+    );
+}
+
+/// One untimed run of each engine on `edges`: robbie (with and without provenance) must derive
+/// exactly crepe's closure and not stop on a budget. Returns crepe's tuple count.
+fn check_against_crepe(workload: &str, edges: &[(u32, u32)]) -> usize {
+    let n = crepe_runtime(edges).run().0.len();
+    for provenance in [true, false] {
+        let mut e = robbie(edges, provenance);
+        let stats = e.evaluate();
+        assert_complete(workload, if provenance { "robbie" } else { "robbie_no_provenance" }, &e, &stats, n);
+    }
+    n
+}
+
+/// The benchmark filter given on the command line (criterion's first free argument).
+static FILTER: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+
+/// Whether the filter may select something of `group` (so its untimed check is worth running):
+/// no filter, or one naming the group or something in it (`tc_random`, `tc_random/robbie`).
+fn wanted(group: &str) -> bool {
+    match FILTER.get().and_then(Option::as_deref) {
+        None => true,
+        Some(f) => group.contains(f) || f.contains(group),
+    }
+}
+
 fn closure_against_crepe(c: &mut Criterion, name: &str, edges: &[(u32, u32)]) {
+    if !wanted(name) {
+        return;
+    }
+    check_against_crepe(name, edges);
     let mut g = c.benchmark_group(name);
     g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_secs(1));
     g.bench_function("crepe", |b| b.iter_batched(|| crepe_runtime(edges), |rt| rt.run(), BatchSize::PerIteration));
@@ -133,6 +184,9 @@ fn tc_chain(c: &mut Criterion) {
 }
 
 fn incremental(c: &mut Criterion) {
+    if !wanted("incremental") {
+        return;
+    }
     let edges = random_edges();
     let mut g = c.benchmark_group("incremental");
     g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_secs(1));
@@ -140,7 +194,9 @@ fn incremental(c: &mut Criterion) {
         b.iter_batched(|| robbie(&edges, true), |mut e| (e.evaluate_from_scratch(), e), BatchSize::PerIteration)
     });
     let mut engine = robbie(&edges, true);
-    engine.evaluate();
+    let n = crepe_runtime(&edges).run().0.len();
+    let stats = engine.evaluate();
+    assert_complete("incremental", "evaluate", &engine, &stats, n);
     let mut rng = Rng(0xD1B5_4A32_D192_ED03);
     g.sampling_mode(SamplingMode::Auto).measurement_time(Duration::from_secs(2));
     g.bench_function("add_one_edge", |b| {
@@ -151,6 +207,7 @@ fn incremental(c: &mut Criterion) {
                 let t = Instant::now();
                 let stats = engine.add_facts(&fact).expect("insert");
                 total += t.elapsed();
+                assert!(stats.stopped.is_none(), "incremental/add_one_edge: insertion stopped by its budget");
                 criterion::black_box(stats);
             }
             total
@@ -171,6 +228,7 @@ fn one_shot(filter: Option<&str>) {
         let t = Instant::now();
         let stats = e.evaluate();
         let robbie_time = t.elapsed();
+        assert_complete("one_shot/tc_chain_10000", "robbie", &e, &stats, n);
         drop(e);
         println!(
             "one_shot/tc_chain_10000: crepe {crepe_time:.2?} ({n} tuples), robbie {robbie_time:.2?} ({} tuples), robbie/crepe {:.2}",
@@ -182,18 +240,39 @@ fn one_shot(filter: Option<&str>) {
         let edges = random_edges();
         let mut e = robbie(&edges, true);
         let t = Instant::now();
-        e.evaluate();
+        let stats = e.evaluate();
         let full = t.elapsed();
+        let n = crepe_runtime(&edges).run().0.len();
+        assert_complete("one_shot/first_insertion", "evaluate", &e, &stats, n);
         let mut rng = Rng(0xD1B5_4A32_D192_ED03);
         let t = Instant::now();
         let stats = e.add_facts(&[edge_atom(rng.below(RANDOM_NODES), rng.below(RANDOM_NODES))]).expect("insert");
         let first = t.elapsed();
+        assert!(stats.stopped.is_none(), "one_shot/first_insertion: insertion stopped by its budget");
         println!(
             "one_shot/first_insertion: evaluation {full:.2?}; first insertion after it {first:.2?} ({} new tuples), evaluation/insertion {:.0}",
             stats.derived,
             full.as_secs_f64() / first.as_secs_f64()
         );
     }
+}
+
+/// The first argument that is neither an option nor an option's value (criterion's filter);
+/// cargo passes `--bench` first.
+fn free_argument(args: &[String]) -> Option<&str> {
+    const WITH_VALUE: [&str; 6] = ["--sample-size", "--measurement-time", "--warm-up-time", "--save-baseline", "--baseline", "--output-format"];
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].as_str();
+        if WITH_VALUE.contains(&a) {
+            i += 2;
+        } else if a.starts_with('-') {
+            i += 1;
+        } else {
+            return Some(a);
+        }
+    }
+    None
 }
 
 criterion_group!(benches, tc_random, tc_chain, incremental);
@@ -203,8 +282,9 @@ fn main() {
     if args.iter().any(|a| a == "--list") {
         return;
     }
+    let filter = free_argument(&args);
+    FILTER.set(filter.map(str::to_owned)).expect("set once");
     benches();
     Criterion::default().configure_from_args().final_summary();
-    let filter = args.iter().find(|a| !a.starts_with('-')).map(String::as_str);
     one_shot(filter);
 }
