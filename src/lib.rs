@@ -64,7 +64,7 @@ pub use planner::{
     bindings, bindings_with, exhaustive_plan, exhaustive_plan_with, goal_holds, goal_rules, plan, plan_all, plan_constrained, plan_sequential, static_holds, tie, Tie, Binding, Budget, ExhaustiveConfig, ExhaustiveResult, Merge, Plan, PlannedCommand, StopReason,
 };
 pub use pddl::{export as export_pddl, Pddl, PddlError};
-pub use plan::{command_count, count_args, command_text, fluents, generate, generate_samples, samples, plan_text, run_commands, Arg, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS, SAMPLES};
+pub use plan::{command_count, count_args, command_text, generate, generate_samples, samples, plan_text, run_commands, Arg, Fluents, Footprint, GenError, Operators, PlanConfig, PlanFailure, GENERATORS, SAMPLES};
 pub use mechanism::{joint_types, End, Hook, Joint, JointType, Range, Var};
 pub use schema::{read_schemata, ConceptRole, Replacement, Schema, SchemaId, SchemaKind};
 pub use emulator::{facts as state, approach_up, check_start, pose_from_term, pose_term, simulate, PoseTermError, Blocker, Emulator, Fall, GripperState, Outcome, StartError, StepReport, Trace, TraceStep, Unstable};

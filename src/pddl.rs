@@ -9,6 +9,12 @@
 //!   fluent) is kept by the actions: the support a piece leaves becomes clear, the piece it
 //!   goes onto does not (so the abstraction has at most one piece on another's top; a derived
 //!   predicate would be exact, but Fast Downward's LAMA spends seconds on its landmarks).
+//!   The room over a hole, `room(q, h, p, g)` and `in_way(x, q, h, p, g)` (derived from the
+//!   geometry in causality.robbie), starts as robbie measures it and is kept likewise: a
+//!   moved piece is in nobody's way where it was (each such room becomes true), and a piece
+//!   stacked with its hole on the axis of q's hole h is in the way of every other piece over
+//!   h (not over q's other holes, nor is a piece stacked on another's top in any hole's way:
+//!   the abstraction has no distances).
 //! - **Actions**: one per schema with `by(G(..))`, named after it (`StackAligned` ->
 //!   `stack-aligned`). Its parameters are the variables of its `by`, `when`, `needs`, `pre`
 //!   and `pre_not`. The precondition is its needs and pre, the negated pre_not, its `when`
@@ -36,11 +42,11 @@
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::{substitute, vars_of};
-use crate::plan::{command_count, count_args, fluents, Arg as GenArg, CLEAR, GENERATORS};
+use crate::plan::{command_count, count_args, Arg as GenArg, Fluents, GENERATORS};
 use crate::planner::bindings;
 use crate::schema::Schema;
 use crate::solid::Model;
-use crate::vocab::relations::{relation, Arg, RelKind, ON};
+use crate::vocab::relations::{relation, Arg, RelKind, COAXIAL, ON};
 use crate::vocab::{static_facts, Library};
 use crate::world::World;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -122,6 +128,15 @@ impl Ty {
     }
 }
 
+/// The derived fluent `clear(p)` (nothing rests on p), which the actions keep (see the module
+/// doc): its definition is `facts/schemata/causality.robbie`'s, its frame this export's.
+const CLEAR: &str = "clear";
+/// The derived fluents of the room over a hole (`room(q, h, p, g)`: nothing but p is in the
+/// way of p put down on q's hole h by its hole g; `in_way(x, q, h, p, g)`), defined in
+/// causality.robbie from the geometry; the export keeps them by the frame below.
+const ROOM: &str = "room";
+const IN_WAY: &str = "in_way";
+
 /// The static predicate a generator's feature argument needs with its piece.
 const FEATURE_OF: &str = "feature-of";
 /// Where a piece goes when the generator picks the spot.
@@ -131,6 +146,12 @@ const TABLE: &str = "table";
 fn signature(name: &str) -> Option<(Vec<Arg>, bool)> {
     if name == CLEAR {
         return Some((vec![Arg::Piece], false));
+    }
+    if name == ROOM {
+        return Some((vec![Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature], false));
+    }
+    if name == IN_WAY {
+        return Some((vec![Arg::Piece, Arg::Piece, Arg::Feature, Arg::Piece, Arg::Feature], false));
     }
     let r = relation(name)?;
     match r.kind {
@@ -396,7 +417,7 @@ pub fn export(world: &World, name: &str, goal: &Atom, lib: &Library, schemata: &
     let _ = writeln!(d, ")");
 
     // ---- the problem ----
-    let start: Vec<Term> = fluents(&emu, world);
+    let start: Vec<Term> = Fluents::new(lib, world, &model).of(&emu);
     let mut objects: BTreeMap<String, Ty> = BTreeMap::new();
     for (piece, fs) in &features_of {
         objects.insert(piece.clone(), if fs.is_empty() { Ty::Piece } else { Ty::Part });
@@ -619,10 +640,11 @@ fn action(s: &Schema, lib: &Library, vocab: &Vocab, emu: &Emulator, features_of:
         (Some(GenArg::Piece), Some(m)) => Some(m),
         _ => None,
     };
-    let effects: Vec<&Term> = s.effects.iter().filter(|t| parts(t).is_some_and(|(f, _)| f != CLEAR)).collect();
+    let derived = [CLEAR, ROOM, IN_WAY];
+    let effects: Vec<&Term> = s.effects.iter().filter(|t| parts(t).is_some_and(|(f, _)| !derived.contains(&f))).collect();
     if let Some(m) = &moved {
         for (name, p) in &vocab.preds {
-            if p.is_static || name == CLEAR {
+            if p.is_static || derived.contains(&name.as_str()) {
                 continue;
             }
             let places: Vec<usize> = (0..p.types.len()).filter(|&j| p.types[j].is_place()).collect();
@@ -686,6 +708,26 @@ fn action(s: &Schema, lib: &Library, vocab: &Vocab, emu: &Emulator, features_of:
         if let Term::Var(q, _) = &support {
             if types.get(q).is_some_and(|t| t.is_place() && *t != Ty::Support) {
                 eff.push(format!("(not ({clear} ?{q}))"));
+            }
+        }
+        // the room over a hole: where the piece was it is in nobody's way any more (taken, as
+        // for clear, to have been the only piece in the way there); put down with a hole on
+        // the axis of a hole of the piece below (its effects' coaxial), it is in the way of
+        // every other piece over that hole. Whether it is also in the way over the other
+        // holes of that piece is geometry the abstraction does not have: taken not to be (it
+        // is not where the holes are a wheel's width apart), nor is a piece put down on
+        // another's top (Stack) taken to be in any hole's way.
+        if vocab.preds.contains_key(ROOM) && vocab.preds.contains_key(IN_WAY) {
+            let (room, way) = (kebab(ROOM), kebab(IN_WAY));
+            eff.push(format!(
+                "(forall (?o1 - part ?o2 - feature ?o3 - part ?o4 - feature) (when ({way} ?{m} ?o1 ?o2 ?o3 ?o4) (and (not ({way} ?{m} ?o1 ?o2 ?o3 ?o4)) ({room} ?o1 ?o2 ?o3 ?o4))))"
+            ));
+            let over = effects.iter().find_map(|t| match parts(t) {
+                Some((f, [Term::Var(x, _), _, Term::Var(q, _), Term::Var(h, _)])) if f == COAXIAL && x == m && matches!(&support, Term::Var(sq, _) if sq == q) => Some((q.clone(), h.clone())),
+                _ => None,
+            });
+            if let Some((q, h)) = over {
+                eff.push(format!("(forall (?o3 - part ?o4 - feature) (when (not (= ?o3 ?{m})) (and (not ({room} ?{q} ?{h} ?o3 ?o4)) ({way} ?{m} ?{q} ?{h} ?o3 ?o4))))"));
             }
         }
     }

@@ -89,7 +89,8 @@ fn every_generator_certifies_the_effects_of_the_schemata_naming_it() {
         let cmds = robbie::generate(&ops, &emu, &ep.world, &call).unwrap_or_else(|e| panic!("{call}: {e}"));
         let stop = cmds.iter().position(|c| matches!(c, robbie::Command::Translate { .. }));
         robbie::run_commands(&mut emu, &cmds, stop).unwrap();
-        let facts: Vec<String> = robbie::fluents(&emu, &ep.world).iter().map(|f| f.to_string()).collect();
+        let model = robbie::Model::build(&ep.world).unwrap();
+        let facts: Vec<String> = robbie::Fluents::new(&lib, &ep.world, &model).of(&emu).iter().map(|f| f.to_string()).collect();
         for e in &s.effects {
             let f = robbie::lang::term::substitute(e, &env).to_string();
             assert!(facts.contains(&f), "{call}: {f} does not hold; {facts:?}");
@@ -324,7 +325,8 @@ fn check_chain(n: usize) {
         assert!(robbie::goal_holds(&robbie::goal_rules(&lib), &ep.world, &model, &last, g).unwrap(), "{g}");
     }
     // one after the other moves n - 1 discs aside; the interleaved plan none
-    let aside = |p: &Plan| p.commands.iter().filter(|c| c.reason.starts_with("MoveAside(")).count();
+    // (a disc on a hub is moved aside to make room over its socket: MakeRoom)
+    let aside = |p: &Plan| p.commands.iter().filter(|c| c.reason.starts_with("MoveAside(") || c.reason.starts_with("MakeRoom(")).count();
     assert!(aside(&seq) > 0, "{:#?}", seq.commands);
     assert_eq!(aside(&p), 0, "{:#?}", p.commands);
     assert!(p.commands.len() < seq.commands.len(), "{} interleaved against {} one after the other", p.commands.len(), seq.commands.len());
@@ -424,7 +426,9 @@ fn a_later_sample_of_a_generator_is_taken_when_the_first_is_in_the_way() {
         let emu = robbie::Emulator::new(&ep.world).unwrap();
         let call = robbie::lang::ast::Term::app("move_aside", vec![robbie::lang::ast::Term::sym("Cap")]);
         let runs = robbie::generate_samples(&ops, &emu, &ep.world, &call).unwrap();
-        let on: Vec<String> = runs.iter().flat_map(|(_, end)| robbie::fluents(end, &ep.world).iter().map(|f| f.to_string()).filter(|f| f.starts_with("on(Cap,")).collect::<Vec<_>>()).collect();
+        let model = robbie::Model::build(&ep.world).unwrap();
+        let derive = robbie::Fluents::new(&lib, &ep.world, &model);
+        let on: Vec<String> = runs.iter().flat_map(|(_, end)| derive.of(end).iter().map(|f| f.to_string()).filter(|f| f.starts_with("on(Cap,")).collect::<Vec<_>>()).collect();
         assert_eq!(on, first, "cap {cap}");
         assert_eq!(robbie::generate(&ops, &emu, &ep.world, &call).unwrap(), runs[0].0, "the first sample is the generator's");
         let goal = robbie::lang::ast::Atom::new("WheelAndPegAssembly", ep.goal.as_ref().unwrap().args.clone());
@@ -436,7 +440,7 @@ fn a_later_sample_of_a_generator_is_taken_when_the_first_is_in_the_way() {
         let cmds: Vec<robbie::Command> = p.commands.iter().map(|c| c.command.clone()).collect();
         let mut emu = robbie::Emulator::new(&ep.world).unwrap();
         robbie::run_commands(&mut emu, &cmds[..4], None).unwrap();
-        assert!(robbie::fluents(&emu, &ep.world).iter().any(|f| f.to_string() == "on(Cap, Tray)"), "cap {cap}: {:#?}", p.commands);
+        assert!(derive.of(&emu).iter().any(|f| f.to_string() == "on(Cap, Tray)"), "cap {cap}: {:#?}", p.commands);
         assert_eq!(p.commands.len(), 4 + 4 + 5, "cap {cap}: {:#?}", p.commands);
         assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Fluents, 3_000), "cap {cap}");
         assert_eq!(p.commands.len(), crate::plan::optimum(&ep, &lib, robbie::Merge::Exact, 3_000), "cap {cap}");

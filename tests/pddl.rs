@@ -112,7 +112,16 @@ fn fast_downward_solves_the_export_at_the_cost_of_robbies_plan() {
     let store = learned_store(dir.path());
     let world = dir.path().join("clutter.robbie");
     std::fs::write(&world, format!("episode clutter {{\n{} goal(WheelAndPegAssembly(A, C)).\n}}\n", clutter::clutter_pieces(9))).unwrap();
-    let worlds = [repo_file("facts/paper/fig5.robbie"), repo_file("facts/paper/fig6.robbie"), world.display().to_string()];
+    // and a jig whose one well is taken: the rim goes into the other, nothing moved (the room
+    // over a hole, not the jig's whole top, is what StackAligned needs), or only the block in
+    // its way (in_way)
+    let worlds = [
+        repo_file("facts/paper/fig5.robbie"),
+        repo_file("facts/paper/fig6.robbie"),
+        world.display().to_string(),
+        repo_file("tests/fixtures/wells/one-well-taken.robbie"),
+        repo_file("tests/fixtures/wells/crowded-jig.robbie"),
+    ];
     let mut costs = Vec::new();
     for (i, w) in worlds.iter().enumerate() {
         let plan = robbie_at(&store, &["plan", w, "--json"]);

@@ -199,12 +199,14 @@ fn a_stored_rule_that_counts_forever_stops_explain_learn_and_plan_at_their_budge
     // plan is verified within the same budget
     let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--max-facts", "5000"]);
     assert_eq!(run.code, 0, "{}", run.stderr);
-    // once the goal depends on it (through the fluents its joints read), the goal test stops
-    // there, and the planner refuses, saying why
+    // once the goal depends on it (through the fluents its joints read), the evaluation of
+    // the fluents (the planner's, on the start state, or the goal test's) stops there, and the
+    // planner refuses, saying why: the counting rule or the fluent rule that reads it
     let counted = dir.path().join("counted.robbie");
     std::fs::write(&counted, "fl(?t, counted(?n)) :- step(?t), nat(?n).\n").unwrap();
     assert_eq!(robbie_at(&store, &["load", &counted.display().to_string()]).code, 0);
     let run = robbie_at(&store, &["plan", "facts/paper/fig6.robbie", "--max-facts", "5000"]);
     assert_eq!(run.code, 6, "{}", run.stderr);
-    assert!(run.stderr.contains("derived more than 5000 facts") && run.stderr.contains(rule), "{}", run.stderr);
+    assert!(run.stderr.contains("derived more than 5000 facts"), "{}", run.stderr);
+    assert!(run.stderr.contains(rule) || run.stderr.contains("the rule that keeps growing: fl(?t, counted(?n)) :- step(?t), nat(?n)."), "{}", run.stderr);
 }

@@ -20,4 +20,5 @@ mod query;
 mod render;
 mod store;
 mod tidy;
+mod wells;
 mod support;

@@ -294,6 +294,7 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
 
     let mut first = base::static_facts(&ep.world, model);
     first.extend(base::holds_facts(0, &trace.initial));
+    first.extend(base::gap_facts(0, &ep.world, model, &trace.initial));
     engine.add_facts(&first)?;
     engine.evaluate();
     engine.check_budget()?;
@@ -354,6 +355,7 @@ fn recognise(ep: &Episode, lib: &Library, selected: &[usize], model: &Model, tra
         let t = i as u32 + 1;
         pending.extend(base::command_facts(t, &step.command));
         pending.extend(base::holds_facts(t, &step.facts));
+        pending.extend(base::gap_facts(t, &ep.world, model, &step.facts));
         if t == n {
             pending.push(base::last_fact(n));
         }

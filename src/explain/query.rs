@@ -75,12 +75,14 @@ pub fn episode_engine_for(ep: Option<&Episode>, lib: &Library, roots: Option<&[S
         facts.extend(base::static_facts(&ep.world, &model));
         facts.extend(trace.initial.iter().cloned());
         facts.extend(base::holds_facts(0, &trace.initial));
+        facts.extend(base::gap_facts(0, &ep.world, &model, &trace.initial));
         let n = trace.steps.len() as u32;
         for (i, step) in trace.steps.iter().enumerate() {
             let t = i as u32 + 1;
             facts.extend(base::command_facts(t, &step.command));
             facts.extend(step.facts.iter().cloned());
             facts.extend(base::holds_facts(t, &step.facts));
+            facts.extend(base::gap_facts(t, &ep.world, &model, &step.facts));
         }
         facts.push(base::last_fact(n));
     }

@@ -11,27 +11,132 @@
 
 use super::{Operators, PlanFailure};
 use crate::emulator::Emulator;
-use crate::lang::ast::Term;
-use crate::vocab::relations::{relation, Arg as RelArg, ON};
-use crate::vocab::untimed_term;
+use crate::lang::ast::{Atom, Clause, Literal, Term};
+use crate::rules::{Config, Engine};
+use crate::solid::Model;
+use crate::vocab::relations::{relation, Arg as RelArg, RelKind, FL, GAP, HOLDS, ON};
+use crate::vocab::base::gap_facts_at;
+use crate::vocab::{static_facts, untimed_term, Library};
 use crate::world::{Command, PieceId, World};
+use std::collections::BTreeSet;
 
-/// The derived fluent `clear(p)`: nothing rests on p.
-pub const CLEAR: &str = "clear";
+/// The fluents that hold in an emulator state: its state facts, untimed, and every fluent the
+/// library's rules derive from them (`fl(t, F)`, in `facts/schemata/causality.robbie`:
+/// `clear(p)`, the room over a hole, ...), given the state's geometry (`gap`) and the world's
+/// static facts. The rules are data; Rust only measures the state.
+#[derive(Clone)]
+pub struct Fluents<'w> {
+    world: &'w World,
+    /// The rules that derive fluents and the static facts they read, not yet evaluated.
+    engine: Engine,
+    /// The state relations the rules read through `holds` (`None`: all of them).
+    reads: Option<BTreeSet<String>>,
+    /// Whether the rules read the state's geometry.
+    geometry: bool,
+}
 
-/// The emulator's current fluents, untimed, with the derived `clear(p)`.
-pub fn fluents(emu: &Emulator, world: &World) -> Vec<Term> {
-    let facts = emu.state_facts(0);
-    let mut out: Vec<Term> = facts.iter().map(untimed_term).collect();
-    let covered: std::collections::HashSet<String> =
-        facts.iter().filter(|a| a.pred == ON).filter_map(|a| a.args.get(2).map(|s| s.to_string())).collect();
-    for id in world.piece_ids() {
-        let name = world.name(id);
-        if !covered.contains(name) {
-            out.push(Term::app(CLEAR, vec![Term::sym(name)]));
+impl<'w> Fluents<'w> {
+    /// The derivation of `lib`'s fluents in `world`: the clauses defining `fl` (but the one
+    /// that copies every state fact, which the state facts themselves stand for) and those
+    /// they depend on.
+    pub fn new(lib: &Library, world: &'w World, model: &Model) -> Fluents<'w> {
+        let rules = lib.rules();
+        let copies = |c: &Clause| matches!(c.body.as_slice(), [Literal::Pos(b)] if b.pred == HOLDS && b.args == c.head.args);
+        // the clauses of fl and of every predicate their bodies reach
+        let mut wanted: BTreeSet<String> = BTreeSet::from([FL.to_string()]);
+        let mut chosen: Vec<&Clause>;
+        loop {
+            let before = wanted.len();
+            chosen = rules.iter().filter(|c| wanted.contains(&c.head.pred) && !(c.head.pred == FL && copies(c))).collect();
+            for c in &chosen {
+                for l in &c.body {
+                    if let Literal::Pos(a) | Literal::Neg(a) = l {
+                        wanted.insert(a.pred.clone());
+                    }
+                }
+            }
+            if wanted.len() == before {
+                break;
+            }
         }
+        let mut reads = Some(BTreeSet::new());
+        for c in &chosen {
+            for l in &c.body {
+                if let Literal::Pos(a) | Literal::Neg(a) = l {
+                    if a.pred == HOLDS {
+                        match (a.args.get(1), reads.as_mut()) {
+                            (Some(Term::Compound(f, _, _) | Term::Sym(f, _)), Some(r)) => {
+                                r.insert(f.clone());
+                            }
+                            _ => reads = None,
+                        }
+                    }
+                }
+            }
+        }
+        // one evaluation per state, nothing asked of it but its fluents: no proofs, no indexes
+        // built for later insertions
+        let config = Config { provenance: false, warm_indexes: false, ..Config::default() }.with_budget(lib.budget());
+        let mut engine = Engine::new(config);
+        let statics: Vec<Atom> = static_facts(world, model).into_iter().filter(|a| wanted.contains(&a.pred)).collect();
+        // a library whose rules the engine refuses derives nothing (its loading reports them)
+        if engine.add_clauses(&chosen).is_err() || engine.add_facts(&statics).is_err() {
+            engine = Engine::new(config);
+        }
+        // compiled and evaluated once on the static facts: a state's facts are then an
+        // incremental insertion (the strata they invalidate are recomputed)
+        engine.evaluate();
+        Fluents { world, engine, reads, geometry: wanted.contains(GAP) }
     }
-    out
+
+    /// The fluents of `emu`'s current state (the rules evaluated on it as step 0). A
+    /// derivation the engine stops (its budget) adds nothing to the state facts: the planners
+    /// ask [`Fluents::try_of`] of their start state first, and refuse with its error.
+    pub fn of(&self, emu: &Emulator) -> Vec<Term> {
+        self.try_of(emu).unwrap_or_else(|_| emu.state_facts(0).iter().map(untimed_term).collect())
+    }
+
+    /// [`Fluents::of`], or the error of an evaluation the engine stopped (its budget, naming
+    /// the rule that kept growing).
+    pub fn try_of(&self, emu: &Emulator) -> Result<Vec<Term>, crate::rules::RulesError> {
+        let facts = emu.state_facts(0);
+        let mut out: Vec<Term> = facts.iter().map(untimed_term).collect();
+        let t = Term::num(0.0);
+        let mut given: Vec<Atom> = facts
+            .iter()
+            .filter(|a| self.reads.as_ref().is_none_or(|r| r.contains(&a.pred)))
+            .map(|a| Atom::new(HOLDS, vec![t.clone(), untimed_term(a)]))
+            .collect();
+        if self.geometry {
+            // the pairs from the state facts, the poses from the emulator (not read back)
+            let id = |t: &Term| match t {
+                Term::Sym(n, _) => self.world.find(n),
+                _ => None,
+            };
+            let on: Vec<(PieceId, PieceId)> = facts
+                .iter()
+                .filter(|a| a.pred == ON)
+                .filter_map(|a| match a.args.as_slice() {
+                    [_, x, q] => Some((id(x)?, id(q)?)),
+                    _ => None,
+                })
+                .filter(|&(_, q)| emu.model().piece(q).is_some_and(|m| !m.holes().is_empty()))
+                .collect();
+            given.extend(gap_facts_at(0, self.world, emu.model(), &on, |p| emu.pose(p).copied()));
+        }
+        let mut engine = self.engine.clone();
+        engine.add_facts(&given)?;
+        engine.check_budget()?;
+        for tuple in engine.facts(FL) {
+            let Some(f) = tuple.get(1).map(|v| v.to_term()) else { continue };
+            // a state relation's fluent is among the state facts already
+            let state = matches!(&f, Term::Compound(n, _, _) | Term::Sym(n, _) if relation(n).is_some_and(|r| r.kind == RelKind::State));
+            if !state {
+                out.push(f);
+            }
+        }
+        Ok(out)
+    }
 }
 
 /// The geometric generators a schema's `by(..)` may name, with what each argument is: a
@@ -134,7 +239,9 @@ pub fn generate_samples(ops: &Operators, emu: &Emulator, world: &World, call: &T
     let mut keys: Vec<String> = Vec::new();
     let mut out = Vec::new();
     for run in runs {
-        let k = state_key(&fluents(&run.1, world), false);
+        // the state facts decide it (the derived fluents follow from them)
+        let now: Vec<Term> = run.1.state_facts(0).iter().map(untimed_term).collect();
+        let k = state_key(&now, false);
         if !keys.contains(&k) {
             keys.push(k);
             out.push(run);

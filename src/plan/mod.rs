@@ -37,7 +37,7 @@ use crate::lang::term::round6;
 use crate::lang::ast::Term;
 use crate::world::{Command, PieceId, World};
 
-pub use achieve::{fluents, generate, generate_run, generate_samples, samples, state_key, Arg, GenError, CLEAR, GENERATORS, SAMPLES};
+pub use achieve::{generate, generate_run, generate_samples, samples, state_key, Arg, Fluents, GenError, GENERATORS, SAMPLES};
 pub use count::{command_count, command_floor, count_args};
 pub use space::Footprint;
 

@@ -173,8 +173,11 @@ impl Operators<'_> {
         // a placement that counts: the piece where it was put, the pieces below it clear
         let counts = |r: Result<Run, PlanFailure>, first: &mut Option<PlanFailure>| -> Option<Run> {
             let (c, end) = r.map_err(|e| first.get_or_insert(e).clone()).ok()?;
-            if let Some(&q) = below.iter().find(|&&q| !self.resting_on(&end, q).is_empty()) {
-                first.get_or_insert(PlanFailure::NotAchieved { fluent: format!("clear({})", end.name(q)) });
+            // off what it rested on (another piece may still rest there: the schema's effect,
+            // clear or room over a hole, is the planner's to check)
+            let now_on = end.model().support_piece_pieces(p, end.poses());
+            if let Some(&q) = below.iter().find(|&&q| now_on.contains(&Obstacle::Piece(q))) {
+                first.get_or_insert(PlanFailure::NotAchieved { fluent: format!("{name} off {}", end.name(q)) });
                 return None;
             }
             let mut all = cmds.clone();
@@ -327,34 +330,52 @@ impl Operators<'_> {
         if require(emu, &[("facing", &[&qn, hq, "up"])]).is_err() {
             return Err(PlanFailure::Unmet { fluent: format!("facing({qn}, {hq}, up)") });
         }
-        let on_base = self.resting_on(emu, q);
-        if !on_base.is_empty() {
-            return Err(PlanFailure::Covered { piece: qn, by: on_base });
-        }
         let fq = up_opening(&qh, &qpose);
+        let in_way = self.in_way(emu, p, hp, q, &qh, &fq);
+        if !in_way.is_empty() {
+            return Err(PlanFailure::Covered { piece: format!("{qn}'s {hq}"), by: in_way });
+        }
         let zp = (ppose * ph.axis).rotation * Vector3::z();
         let vertical = if zp.z >= 0.0 { Vector3::z() } else { -Vector3::z() };
-        self.pick_turned_then(emu, p, &zp, &vertical, None, |mut cmds, sim, pending| {
-        let rot = pending * sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
-        // Two polygonal holes are lined up too (the smallest turn about the vertical by both
-        // shapes' symmetries), so that a shaft locked in either can pass through both.
-        let rot = match (ph.profile.symmetry(), qh.profile.symmetry()) {
-            (Some(_), Some(_)) => {
-                let d = lineup_turns(&ph.profile, &(rot * ph.axis.rotation), &qh.profile, &fq.rotation, &Vector3::z()).first().copied().unwrap_or(0.0);
-                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d) * rot
-            }
-            _ => rot,
+        // the transfer and the release onto q, after a grasp
+        let place = |mut cmds: Vec<Command>, sim: Emulator, pending: UnitQuaternion<f64>| -> Result<Run, PlanFailure> {
+            let rot = pending * sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?.rotation;
+            // Two polygonal holes are lined up too (the smallest turn about the vertical by both
+            // shapes' symmetries), so that a shaft locked in either can pass through both.
+            let rot = match (ph.profile.symmetry(), qh.profile.symmetry()) {
+                (Some(_), Some(_)) => {
+                    let d = lineup_turns(&ph.profile, &(rot * ph.axis.rotation), &qh.profile, &fq.rotation, &Vector3::z()).first().copied().unwrap_or(0.0);
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d) * rot
+                }
+                _ => rot,
+            };
+            let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
+            let o = rot * ph.axis.translation.vector;
+            let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
+            let above = Pose::from_parts(Translation3::from(t), rot);
+            let rest = self.rest_pose(&sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
+            let (c, end) = self.place_at_run(&sim, p, &rest)?;
+            cmds.extend(c);
+            require(&end, &[("on", &[&pn, &qn]), ("coaxial", &[&pn, hp, &qn, hq])])?;
+            Ok((cmds, end))
         };
-        let ppose = *sim.pose(p).ok_or(PlanFailure::UnknownPiece(p))?;
-        let o = rot * ph.axis.translation.vector;
-        let t = Vector3::new(fq.translation.x - o.x, fq.translation.y - o.y, ppose.translation.z);
-        let above = Pose::from_parts(Translation3::from(t), rot);
-        let rest = self.rest_pose(&sim, p, &above).ok_or(PlanFailure::UnknownPiece(p))?;
-        let (c, end) = self.place_at_run(&sim, p, &rest)?;
-        cmds.extend(c);
-        require(&end, &[("on", &[&pn, &qn]), ("coaxial", &[&pn, hp, &qn, hq])])?;
-        Ok((cmds, end))
-        })
+        match self.pick_turned_then(emu, p, &zp, &vertical, None, &place) {
+            Ok(run) => Ok(run),
+            // Beside another piece the release may be refused (a finger opening into it): a
+            // piece that need not turn is grasped closing along another horizontal axis.
+            Err(first) if zp.cross(&vertical).norm() < 1e-6 && self.config.yaw_step_deg > 0.0 => {
+                let n = (180.0 / self.config.yaw_step_deg).ceil() as usize;
+                let pending = UnitQuaternion::rotation_between(&zp, &vertical).unwrap_or_else(UnitQuaternion::identity);
+                (1..n)
+                    .map(|i| (i as f64 * self.config.yaw_step_deg).to_radians())
+                    .find_map(|y| {
+                        let (c, sim) = self.pick_at(emu, p, Some(&Vector3::new(y.cos(), y.sin(), 0.0)), None).ok()?;
+                        place(c, sim, pending).ok()
+                    })
+                    .ok_or(first)
+            }
+            Err(first) => Err(first),
+        }
     }
 
     /// [`Operators::insert_through`] with one hole.
@@ -441,10 +462,22 @@ impl Operators<'_> {
         }
         let mut first_err = None;
         for at in ats {
-            match self.insert_grasped(emu, peg, shaft, &s, &frames, &tip_dir, &u, at, &pname) {
+            match self.insert_grasped(emu, peg, shaft, &s, &frames, &tip_dir, &u, at, None, &pname) {
                 Ok(c) => return Ok(c),
                 Err(e) => {
                     first_err.get_or_insert(e);
+                }
+            }
+        }
+        // Beside another piece the release may be refused (a finger opening into it): a peg
+        // that need not turn is grasped closing along another horizontal axis.
+        if tip_dir.cross(&-u).norm() < 1e-6 && tip_dir.dot(&-u) > 0.0 && self.config.yaw_step_deg > 0.0 {
+            let n = (180.0 / self.config.yaw_step_deg).ceil() as usize;
+            for i in 1..n {
+                let y = (i as f64 * self.config.yaw_step_deg).to_radians();
+                let k = Vector3::new(y.cos(), y.sin(), 0.0);
+                if let Ok(c) = self.insert_grasped(emu, peg, shaft, &s, &frames, &tip_dir, &u, None, Some(k), &pname) {
+                    return Ok(c);
                 }
             }
         }
@@ -462,7 +495,8 @@ impl Operators<'_> {
         })
     }
 
-    /// [`Operators::insert_through`] with the peg grasped at `at` (default grasp point).
+    /// [`Operators::insert_through`] with the peg grasped at `at` (default grasp point),
+    /// closing along `prefer` first when given (a peg already pointing down the axis).
     #[allow(clippy::too_many_arguments)]
     fn insert_grasped(
         &self,
@@ -474,13 +508,21 @@ impl Operators<'_> {
         tip_dir: &Vector3<f64>,
         u: &Vector3<f64>,
         at: Option<Point3<f64>>,
+        prefer: Option<Vector3<f64>>,
         pname: &str,
     ) -> Result<Run, PlanFailure> {
         let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
             return Err(PlanFailure::NoGraspPoint { piece: pname.to_string() });
         };
         let u = *u;
-        let (mut cmds, sim, pending) = self.pick_turned(emu, peg, tip_dir, &-u, at)?;
+        let (mut cmds, sim, pending) = match prefer {
+            // a peg that need not turn, closing along `k` first
+            Some(k) => {
+                let (c, sim) = self.pick_at(emu, peg, Some(&k), at)?;
+                (c, sim, UnitQuaternion::rotation_between(tip_dir, &-u).unwrap_or_else(UnitQuaternion::identity))
+            }
+            None => self.pick_turned(emu, peg, tip_dir, &-u, at)?,
+        };
         let rot = pending * sim.pose(peg).ok_or(PlanFailure::UnknownPiece(peg))?.rotation;
         let rot = align_about_axis(s, &rot, frames, &u).ok_or_else(|| PlanFailure::NotAligned {
             holes: frames.iter().map(|(q, h, _)| format!("{}.{}", emu.name(*q), h.name)).collect(),
@@ -532,6 +574,24 @@ impl Operators<'_> {
         let fluents: Vec<(&str, &[&str])> = names.iter().map(|n| ("inserted", &n[..])).collect();
         require(&end, &fluents)?;
         Ok((cmds, end))
+    }
+
+    /// The pieces but `p` resting on `q` that are in the way of `p` put down with its hole
+    /// `hp` on the axis of `q`'s hole `qh` (opening at `fq`): nearer that axis in plan view
+    /// than the hole's radius or the radius `p` takes about its own hole's axis (the measures
+    /// `gap` and `reach` the fluent `room(q, h, p, g)` of causality.robbie is defined by).
+    fn in_way(&self, emu: &Emulator, p: PieceId, hp: &str, q: PieceId, qh: &Hole, fq: &Pose) -> Vec<String> {
+        let model = emu.model();
+        let reach = model.piece(p).and_then(|m| m.hole(hp)).and_then(|h| model.plan_reach_piece_axis(p, &h.axis)).unwrap_or(0.0);
+        let room = reach.max(qh.radius);
+        let (x, y) = (fq.translation.x, fq.translation.y);
+        (0..emu.poses().len() as u32)
+            .map(PieceId)
+            .filter(|&o| o != p && o != q && Some(o) != emu.holding())
+            .filter(|&o| model.support_piece_pieces(o, emu.poses()).contains(&Obstacle::Piece(q)))
+            .filter(|&o| emu.pose(o).and_then(|pose| model.plan_gap_piece_point(o, pose, x, y)).is_some_and(|d| d < room))
+            .map(|o| emu.name(o).to_string())
+            .collect()
     }
 
     /// Hole `name` of piece `q`.

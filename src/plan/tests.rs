@@ -254,8 +254,11 @@ episode lidded {
         let on = if i == 0 { "on(Lid, table)" } else if i == 1 { "on(Lid, Pulley)" } else { "on(Lid, Pin)" };
         check(&mut replay, Ok(cmds.clone()), 4, &[on, "empty"]);
         assert_eq!(facts_text(&replay), facts_text(end), "sample {i} ends on the copy it was verified on");
-        assert!(fluents(end, &ep.world).iter().any(|f| f.to_string() == "clear(Plate)"), "sample {i}");
-        keys.push(state_key(&fluents(end, &ep.world), false));
+        let docs: Vec<Doc> = crate::embedded_files::SCHEMATA.iter().map(|(f, t)| Doc::parse(f, t).unwrap()).collect();
+        let lib = crate::vocab::Library::from_docs(&docs.iter().collect::<Vec<_>>()).unwrap();
+        let now: Vec<Term> = crate::plan::Fluents::new(&lib, &ep.world, end.model()).of(end);
+        assert!(now.iter().any(|f| f.to_string() == "clear(Plate)"), "sample {i}");
+        keys.push(state_key(&now, false));
     }
     keys.dedup();
     assert_eq!(keys.len(), runs.len(), "each sample its own fluents");

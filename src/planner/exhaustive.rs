@@ -35,7 +35,7 @@ use super::{Budget, StopReason};
 use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::{has_var, match_term, substitute};
-use crate::plan::{command_count, fluents, generate_samples, state_key, Arg as GenArg, Operators, GENERATORS};
+use crate::plan::{command_count, generate_samples, state_key, Arg as GenArg, Fluents, Operators, GENERATORS};
 use crate::solid::Model;
 use crate::vocab::goal::{goal_holds, goal_rules};
 use crate::vocab::relations::{relation, Arg as RelArg};
@@ -267,6 +267,10 @@ pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: E
     let ops = Operators::new(world);
     let statics: Vec<Term> = crate::vocab::static_facts(world, &model).iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
     let domain = Domain::new(world, &statics);
+    let derive = Fluents::new(lib, world, &model);
+    if let Err(e) = derive.try_of(&start) {
+        return ExhaustiveResult { commands: None, calls: Vec::new(), nodes: 0, generated: 0, overcounted: 0, stop: StopReason::Refused(e.to_string()) };
+    }
     let mut heap = BinaryHeap::new();
     let mut seen = HashSet::new();
     let mut order = 0;
@@ -300,7 +304,7 @@ pub fn exhaustive_plan_with(world: &World, goal: &Atom, lib: &Library, config: E
             let Some(node) = inline else { continue };
             n = node;
         }
-        let now = fluents(&n.emu, world);
+        let now = derive.of(&n.emu);
         if !seen.insert(key(&now, config.merge)) {
             continue;
         }

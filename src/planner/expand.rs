@@ -44,7 +44,7 @@ use super::{Budget, PlannedCommand};
 use crate::emulator::Emulator;
 use crate::lang::ast::Term;
 use crate::lang::term::{has_var, match_term, substitute};
-use crate::plan::{command_floor, command_text, fluents, generate_run, generate_samples, samples, Operators};
+use crate::plan::{command_floor, command_text, generate_run, generate_samples, samples, Fluents, Operators};
 use crate::schema::Schema;
 use crate::vocab::Library;
 use crate::world::{Command, World};
@@ -96,6 +96,8 @@ pub struct Ctx<'a> {
     pub world: &'a World,
     pub lib: &'a Library,
     pub ops: &'a Operators<'a>,
+    /// The library's derivation of a state's fluents.
+    pub fluents: Fluents<'a>,
     /// The world's static facts as terms (`piece(A)`, `hole(A, socket)`, ..).
     pub statics: Vec<Term>,
     pub budget: Budget,
@@ -295,11 +297,11 @@ impl<'a> Ctx<'a> {
     }
 
     fn holds(&self, st: &State, f: &Term) -> bool {
-        st.fluents.get_or_init(|| fluents(&st.emu, self.world)).iter().any(|g| match_term(f, g, &mut HashMap::new()))
+        st.fluents.get_or_init(|| self.fluents.of(&st.emu)).iter().any(|g| match_term(f, g, &mut HashMap::new()))
     }
 
     fn now<'s>(&self, st: &'s State) -> &'s [Term] {
-        st.fluents.get_or_init(|| fluents(&st.emu, self.world))
+        st.fluents.get_or_init(|| self.fluents.of(&st.emu))
     }
 
     /// The point of `at`'s run whose sample ended with the fluents `after` (`before`: the
@@ -330,7 +332,7 @@ impl<'a> Ctx<'a> {
                 Ok(runs) => runs
                     .into_iter()
                     .map(|(c, e)| {
-                        let fs = fluents(&e, self.world);
+                        let fs = self.fluents.of(&e);
                         (c, e, fs)
                     })
                     .collect(),
@@ -344,7 +346,7 @@ impl<'a> Ctx<'a> {
                 let mut n = at.before.clone();
                 n.st.out = node.st.out[..at.out].to_vec();
                 n.st.skipped = node.st.skipped[..at.skipped].to_vec();
-                let before = fluents(&n.st.emu, self.world);
+                let before = self.fluents.of(&n.st.emu);
                 emit(&mut n.st, cmds.clone(), end.clone(), &at.reason);
                 let _ = n.st.fluents.set(fs.clone());
                 n.points = Some(Rc::new(PCons { point: Self::point(Rc::clone(at), &before, fs), next: n.points.take() }));
@@ -472,7 +474,7 @@ impl<'a> Ctx<'a> {
 
     /// The agendas and the fluents of a node, as one string.
     fn merge_key(&self, n: &Node) -> String {
-        let mut fl: Vec<String> = n.st.fluents.get_or_init(|| fluents(&n.st.emu, self.world)).iter().map(|f| f.to_string()).collect();
+        let mut fl: Vec<String> = n.st.fluents.get_or_init(|| self.fluents.of(&n.st.emu)).iter().map(|f| f.to_string()).collect();
         fl.sort();
         let mut key = format!("{}|{}|", n.root, n.cur);
         for list in n.threads.iter().chain(std::iter::once(&n.join)) {
@@ -770,7 +772,7 @@ impl<'a> Ctx<'a> {
     fn complete(&self, s: &Schema, env: Env, st: &State) -> Vec<Env> {
         let mut conds: Vec<(Term, bool)> = s.when.iter().map(|a| (Term::app(a.pred.clone(), a.args.clone()), true)).collect();
         conds.extend(s.pre.iter().map(|p| (p.clone(), false)));
-        let now = st.fluents.get_or_init(|| fluents(&st.emu, self.world)).clone();
+        let now = st.fluents.get_or_init(|| self.fluents.of(&st.emu)).clone();
         let mut out = vec![env];
         for (c, is_static) in conds {
             let mut next = Vec::new();

@@ -285,7 +285,7 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
     let rules = goal_rules(lib);
     let ops = Operators::new(world);
     let statics: Vec<Term> = crate::vocab::static_facts(world, &model).iter().map(|a| Term::app(a.pred.clone(), a.args.clone())).collect();
-    let ctx = Ctx { world, lib, ops: &ops, statics, budget, started, nodes: std::cell::Cell::new(0), floors: Default::default() };
+    let ctx = Ctx { world, lib, ops: &ops, fluents: crate::plan::Fluents::new(lib, world, &model), statics, budget, started, nodes: std::cell::Cell::new(0), floors: Default::default() };
     let start = match start {
         Some(st) => st,
         None => match Emulator::new(world) {
@@ -293,6 +293,10 @@ fn plan_from(world: &World, start: Option<State>, used: &BTreeSet<String>, goals
             Err(e) => return (refuse(e.to_string(), 0), None),
         },
     };
+    // the library's fluent rules must evaluate (within their budget) on a state
+    if let Err(e) = ctx.fluents.try_of(&start.emu) {
+        return (refuse(e.to_string(), 0), None);
+    }
     let all: Vec<Atom> = goals.iter().map(|(g, _)| g.clone()).collect();
     let reached = |st: &State| -> Result<bool, String> {
         let facts = st.emu.state_facts(st.out.len() as u32);

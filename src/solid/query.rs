@@ -25,6 +25,8 @@ const SWEEP_MIN_STEPS: f64 = 24.0;
 /// Bisection stops at this resolution (mm) or after `BISECT_MAX` halvings.
 const BISECT_RES: f64 = 1e-9;
 const BISECT_MAX: usize = 64;
+/// Horizontal directions of the plan-view gap and reach (a full turn).
+pub const PLAN_DIRECTIONS: usize = 64;
 
 /// The first contact of a guarded straight move of up to `distance`: coarse steps of
 /// `SWEEP_STEP` (shorter when fewer than `SWEEP_MIN_STEPS` would be taken, longer when more
@@ -220,6 +222,44 @@ impl Model {
     /// Whether piece `p` at `pose` reaches below the table top by more than the contact tolerance.
     pub fn interpenetrate_piece_table(&self, p: PieceId, pose: &Pose) -> bool {
         self.lowest_point_piece(p, pose).is_some_and(|z| z < -self.tol_contact())
+    }
+
+    /// How far piece `p` at `pose` reaches along the horizontal direction at angle `theta`
+    /// from world +X: the largest `x cos(theta) + y sin(theta)` over its solid (holes filled),
+    /// exact for blocks, cylinders and prisms (their posed boxes in a frame turned by -theta).
+    fn plan_support(&self, p: PieceId, pose: &Pose, theta: f64) -> Option<f64> {
+        let a = self.piece(p)?;
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -theta);
+        a.prims.iter().map(|pr| prim::aabb(&pr.shape, &(turn * pose * pr.pose)).1.x).reduce(f64::max)
+    }
+
+    /// The plan-view distance from the vertical line through world `(x, y)` to piece `p` at
+    /// `pose` (0 when the line meets the piece's plan-view hull): the largest
+    /// `c . d - support(d)` over [`PLAN_DIRECTIONS`] horizontal directions, never more than
+    /// the true distance to the hull.
+    pub fn plan_gap_piece_point(&self, p: PieceId, pose: &Pose, x: f64, y: f64) -> Option<f64> {
+        let mut gap = 0.0f64;
+        for k in 0..PLAN_DIRECTIONS {
+            let theta = std::f64::consts::TAU * k as f64 / PLAN_DIRECTIONS as f64;
+            let h = self.plan_support(p, pose, theta)?;
+            gap = gap.max(x * theta.cos() + y * theta.sin() - h);
+        }
+        Some(gap)
+    }
+
+    /// The largest plan-view distance from the axis of `axis` (a frame in piece `p`'s own
+    /// coordinates, a hole's) to the piece, once that axis stands vertical: the radius the
+    /// piece takes about the axis when it is put down on it. Sampled over
+    /// [`PLAN_DIRECTIONS`] directions and divided by the cosine of half their step, so never
+    /// less than the true radius.
+    pub fn plan_reach_piece_axis(&self, p: PieceId, axis: &Pose) -> Option<f64> {
+        let pose = axis.inverse();
+        let mut reach = 0.0f64;
+        for k in 0..PLAN_DIRECTIONS {
+            let theta = std::f64::consts::TAU * k as f64 / PLAN_DIRECTIONS as f64;
+            reach = reach.max(self.plan_support(p, &pose, theta)?);
+        }
+        Some(reach / (std::f64::consts::PI / PLAN_DIRECTIONS as f64).cos())
     }
 
     /// The lowest world z of piece `p` at `pose` (holes filled).

@@ -3,10 +3,10 @@
 use crate::lang::ast::{Atom, Term};
 use crate::lang::term::round6;
 use crate::solid::{fit_shaft_hole, HoleKind, Model, Shaft};
-use crate::world::{Command, Primitive, Solid, World};
+use crate::world::{Command, PieceId, Pose, Primitive, Solid, World};
 use nalgebra::{Point3, Vector3};
 
-use super::relations::{COMMAND, GRASPABLE, HOLDS, HOLE, HOLE_DEPTH, HOLE_KIND, HOLE_RADIUS, HOLE_SHAPE, LAST, NEXT, PIECE, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, SHAFT_SHAPE, SHAFT_STOP, STEP};
+use super::relations::{COMMAND, GAP, GRASPABLE, ON, POSE, REACH, HOLDS, HOLE, HOLE_DEPTH, HOLE_KIND, HOLE_RADIUS, HOLE_SHAPE, LAST, NEXT, PIECE, SHAFT, SHAFT_FIT, SHAFT_LENGTH, SHAFT_RADIUS, SHAFT_SHAPE, SHAFT_STOP, STEP};
 
 /// `last(n)`, for the analyzer's final step.
 pub fn last_fact(n: u32) -> Atom {
@@ -43,6 +43,9 @@ pub fn static_facts(world: &World, model: &Model) -> Vec<Atom> {
                 out.push(Atom::new(HOLE_KIND, vec![name.clone(), Term::sym(&h.name), Term::sym(kind)]));
             }
             for h in pm.holes() {
+                if let Some(r) = model.plan_reach_piece_axis(id, &h.axis) {
+                    out.push(Atom::new(REACH, vec![name.clone(), Term::sym(&h.name), num(r)]));
+                }
                 out.push(Atom::new(HOLE_DEPTH, vec![name.clone(), Term::sym(&h.name), num(h.depth)]));
                 out.push(Atom::new(HOLE_RADIUS, vec![name.clone(), Term::sym(&h.name), num(h.radius)]));
                 out.push(Atom::new(HOLE_SHAPE, vec![name.clone(), Term::sym(&h.name), Term::sym(h.profile.symbol())]));
@@ -133,6 +136,62 @@ fn bounds(s: &Solid, at: &crate::world::Pose, lo: &mut Vector3<f64>, hi: &mut Ve
     }
 }
 
+/// `gap(t, x, q, h, d)` for each piece x that rests on a piece q with holes (`on` of `state`,
+/// the emulator's facts after command t, at the poses its `pose` facts give): how far x is in
+/// plan view from the axis of each hole h of q, through its opening that faces up most.
+pub fn gap_facts(t: u32, world: &World, model: &Model, state: &[Atom]) -> Vec<Atom> {
+    let id = |a: &Term| match a {
+        Term::Sym(n, _) => world.find(n),
+        _ => None,
+    };
+    // the pairs first, so that only their pieces' poses are read
+    let holed = |q: PieceId| model.piece(q).is_some_and(|m| !m.holes().is_empty());
+    let on: Vec<(PieceId, PieceId)> = state
+        .iter()
+        .filter(|a| a.pred == ON)
+        .filter_map(|a| match a.args.as_slice() {
+            [_, x, q] => Some((id(x)?, id(q)?)),
+            _ => None,
+        })
+        .filter(|&(_, q)| holed(q))
+        .collect();
+    if on.is_empty() {
+        return Vec::new();
+    }
+    let wanted: Vec<PieceId> = on.iter().flat_map(|&(x, q)| [x, q]).collect();
+    let mut poses: Vec<Option<Pose>> = vec![None; world.piece_ids().count()];
+    for a in state.iter().filter(|a| a.pred == POSE) {
+        if let [_, x, pose] = a.args.as_slice() {
+            if let Some(x) = id(x).filter(|x| wanted.contains(x)) {
+                if let (Some(slot), Ok(pose)) = (poses.get_mut(x.0 as usize), crate::emulator::pose_from_term(pose)) {
+                    *slot = Some(pose);
+                }
+            }
+        }
+    }
+    gap_facts_at(t, world, model, &on, |p| poses.get(p.0 as usize).copied().flatten())
+}
+
+/// [`gap_facts`] for the pairs `on` (x resting on q), the poses given by `pose`.
+pub fn gap_facts_at(t: u32, world: &World, model: &Model, on: &[(PieceId, PieceId)], pose: impl Fn(PieceId) -> Option<Pose>) -> Vec<Atom> {
+    let mut out = Vec::new();
+    for &(x, q) in on {
+        let (Some(px), Some(pq), Some(m)) = (pose(x), pose(q), model.piece(q)) else { continue };
+        for h in m.holes() {
+            let mut f = pq * h.axis;
+            if h.kind == HoleKind::Bore && (f.rotation * Vector3::z()).z < 0.0 {
+                f = f * nalgebra::Translation3::new(0.0, 0.0, -h.depth);
+            }
+            let c = f.translation.vector;
+            if let Some(d) = model.plan_gap_piece_point(x, &px, c.x, c.y) {
+                let n = |p: PieceId| Term::sym(world.name(p));
+                out.push(Atom::new(GAP, vec![Term::num(t as f64), n(x), n(q), Term::sym(&h.name), num(d)]));
+            }
+        }
+    }
+    out
+}
+
 /// `holds(t, F)` for each state fact `rel(t, args...)`.
 pub fn holds_facts(t: u32, state: &[Atom]) -> Vec<Atom> {
     state.iter().map(|a| Atom::new(HOLDS, vec![Term::num(t as f64), untimed_term(a)])).collect()
@@ -177,15 +236,18 @@ mod tests {
         };
         let mut given = static_facts(&ep.world, &model);
         given.extend(holds_facts(0, &trace.initial));
+        given.extend(gap_facts(0, &ep.world, &model, &trace.initial));
         for (i, step) in trace.steps.iter().enumerate() {
             given.extend(command_facts(i as u32 + 1, &step.command));
             given.extend(holds_facts(i as u32 + 1, &step.facts));
+            given.extend(gap_facts(i as u32 + 1, &ep.world, &model, &step.facts));
             step.facts.iter().for_each(|a| check(a, &[RelKind::State]));
         }
         given.push(last_fact(trace.steps.len() as u32));
         assert!(given.len() > 50);
+        assert!(given.iter().any(|a| a.pred == GAP), "no gap fact: the paper's wheel starts under its peg");
         for a in &given {
-            check(a, &[RelKind::Timeline, RelKind::Static, RelKind::Causal]);
+            check(a, &[RelKind::Timeline, RelKind::Static, RelKind::Causal, RelKind::Geometry]);
         }
         let kinds: std::collections::BTreeSet<&str> = trace.steps.iter().map(|s| command_kind(&s.command)).collect();
         assert!(kinds.iter().all(|k| COMMAND_KINDS.contains(k)), "{kinds:?}");

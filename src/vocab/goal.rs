@@ -40,6 +40,7 @@ pub fn goal_holds(rules: &GoalRules, world: &World, model: &Model, state: &[Atom
     for a in state {
         facts.push(Atom::new(HOLDS, vec![t.clone(), untimed_term(a)]));
     }
+    facts.extend(super::gap_facts(0, world, model, state));
     engine.add_facts(&facts)?;
     engine.evaluate();
     engine.check_budget()?;

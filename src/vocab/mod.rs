@@ -14,6 +14,6 @@ pub mod goal;
 pub mod library;
 pub mod relations;
 
-pub use base::{command_kind, static_facts, untimed_term};
+pub use base::{command_kind, gap_facts, static_facts, untimed_term};
 pub use goal::GoalRules;
 pub use library::Library;

@@ -20,6 +20,9 @@ pub enum RelKind {
     /// Causality over the states, derived by the rules of `facts/schemata/causality.robbie`
     /// (`holds` is given; `fl`, `became`, `since` are derived).
     Causal,
+    /// A measure of one state's geometry that the analyzer and the planner give the rules
+    /// beside its `holds` facts (`gap`), for the fluents `causality.robbie` derives from it.
+    Geometry,
 }
 
 /// What an argument position holds.
@@ -87,6 +90,9 @@ pub const HOLE_SHAPE: &str = "hole_shape";
 pub const SHAFT_SHAPE: &str = "shaft_shape";
 pub const SHAFT_STOP: &str = "shaft_stop";
 pub const GRASPABLE: &str = "graspable";
+pub const REACH: &str = "reach";
+// Geometry of a state.
+pub const GAP: &str = "gap";
 // Causality.
 pub const HOLDS: &str = "holds";
 pub const FL: &str = "fl";
@@ -205,12 +211,24 @@ pub const RELATIONS: &[Relation] = &[
         doc: "graspable(p): p is no wider than the gripper's opening across some horizontal axis of its own frame (its bounding box)",
     },
     Relation {
+        name: REACH,
+        args: &[Piece, Feature, Number],
+        kind: Static,
+        doc: "reach(p, h, r): with hole h of p standing vertical, p reaches r mm from h's axis in plan view (the radius it takes about the axis it is put down on)",
+    },
+    Relation {
+        name: GAP,
+        args: &[Step, Piece, Piece, Feature, Number],
+        kind: Geometry,
+        doc: "gap(t, x, q, h, d): x rests on q after command t, d mm away in plan view from the axis of q's hole h (0 when over it)",
+    },
+    Relation {
         name: HOLDS,
         args: &[Step, Fluent],
         kind: Causal,
         doc: "holds(t, F): the emulator reports F after command t (F is a state fact without its t)",
     },
-    Relation { name: FL, args: &[Step, Fluent], kind: Causal, doc: "fl(t, F): fluent F holds after command t (a state fact, or the derived clear(p))" },
+    Relation { name: FL, args: &[Step, Fluent], kind: Causal, doc: "fl(t, F): fluent F holds after command t (a state fact, or one causality.robbie derives: clear(p), room(q, h, p, g), in_way(x, q, h, p, g))" },
     Relation { name: BECAME, args: &[Step, Fluent], kind: Causal, doc: "became(t, F): command t made F true" },
     Relation {
         name: SINCE,
