@@ -910,7 +910,8 @@ impl<'a> Ebg<'a> {
                 all.extend(pi.uses.iter().cloned());
                 stack.extend(pi.parts.iter().copied());
             }
-            all.iter().any(|u| matches!(u.source, Source::By(_)) && {
+            // what a generator needs is the planner's to make true, no precondition of the step
+            all.iter().any(|u| !u.need && matches!(u.source, Source::By(_)) && {
                 let mut b = HashMap::new();
                 // same shape as the generalized fluent
                 match_term(&f, &u.term, &mut b)

@@ -748,3 +748,20 @@ fn an_assembly_given_built_teaches_nothing() {
     assert!(run.stderr.contains("holds from the start: no command builds it"), "{}", run.stderr);
     assert!(!run.stderr.contains("panicked"), "{}", run.stderr);
 }
+
+/// My demonstration of a pulley pinned onto a bracket a crate sits on: moving the crate off
+/// (1-4) is needed, since the stack onto the bracket needs its top clear (what StackAligned's
+/// generator `needs`, made true there by MoveAside), and learning replays the needed commands
+/// to the goal. Regression: "not needed: 1-4, 13", why 3 "does not matter for the goal", and
+/// learn's replay "its command 3 ... refused: Wheel1 would end interpenetrating Box".
+#[test]
+fn a_crate_taken_off_the_base_before_a_stack_onto_it_is_needed() {
+    let x = explain_file("tests/fixtures/crate-on-bracket.robbie");
+    check(&x, true, &["MoveAside(Box, Holder, table)", "StackAligned(Wheel1, eye, Holder, seat)"], &(1..=12).collect::<Vec<u32>>(), &["Holder", "Pin1", "Wheel1"]);
+    assert!(x.to_text().contains("needs clear(Holder) (at 4): made true by MoveAside(1, 4, Box, Holder, table)"), "{}", x.to_text());
+    let kb = memory_store(&["tests/fixtures/crate-on-bracket.robbie"]);
+    let ep = kb.episode("pulley_demo").unwrap().unwrap();
+    let lib = library(&kb);
+    let learned = robbie::generalize(&x, &ep, &lib).unwrap();
+    assert!(learned.reduced.reaches_goal, "{:?}", learned.reduced);
+}

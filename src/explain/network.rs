@@ -9,7 +9,7 @@
 //! outermost), whose own proof is then explained the same way.
 
 use crate::lang::ast::{Literal, Term};
-use crate::lang::term::match_term;
+use crate::lang::term::{has_var, match_term, substitute};
 use crate::rules::{Engine, Proof};
 use crate::schema::{Schema, SchemaId, SchemaKind};
 use crate::vocab::{relations, Library};
@@ -51,6 +51,11 @@ pub struct FluentUse {
     /// The step since which it had held.
     pub since: u32,
     pub source: Source,
+    /// What the schema's generator needs first (`needs`) rather than its recognition: it is
+    /// explained like the others (its achiever is needed) but is no precondition the
+    /// generalizer carries into a learned schema (the planner makes it true for the generator).
+    #[serde(default)]
+    pub need: bool,
 }
 
 /// One schema instance of the explanation.
@@ -186,7 +191,7 @@ impl<'a> Builder<'a> {
                     let since = if pred == relations::BECAME { t } else { self.since(t, f) };
                     let inst = &mut self.net.instances[cur.0 as usize];
                     if !inst.uses.iter().any(|u| u.fluent == fluent && u.at == t) {
-                        inst.uses.push(FluentUse { fluent, term: f.clone(), at: t, since, source: Source::Internal });
+                        inst.uses.push(FluentUse { fluent, term: f.clone(), at: t, since, source: Source::Internal, need: false });
                     }
                 }
             }
@@ -280,6 +285,54 @@ impl<'a> Builder<'a> {
         }
         parts.dedup();
         self.net.instances[id.0 as usize].parts = parts;
+        self.needs(id, schema, &values);
+    }
+
+    /// What the schema's generator needs first (`needs`), when it held before the instance's
+    /// first command and an earlier command made it true, is used like a condition of its
+    /// recognition (which does not ask for it: a stack's base may carry other pieces
+    /// elsewhere), unless the instance or a part already uses it: so a piece taken off the
+    /// base before a stack onto it is explained, not "not needed".
+    fn needs(&mut self, id: InstanceId, schema: &Schema, values: &[Term]) {
+        let Some((start, _)) = self.net.instances[id.0 as usize].interval else { return };
+        if schema.kind != SchemaKind::Task || start == 0 || schema.needs.is_empty() {
+            return;
+        }
+        let roles: HashMap<String, Term> = schema.roles.iter().cloned().zip(values.iter().cloned()).collect();
+        let at = start - 1;
+        for n in &schema.needs {
+            let f = substitute(n, &roles);
+            if has_var(&f) {
+                continue;
+            }
+            let holds = self.engine.lookup(&crate::lang::ast::Atom::new(relations::FL, vec![Term::num(at as f64), f.clone()])).is_some();
+            if !holds {
+                continue;
+            }
+            let since = self.since(at, &f);
+            let fluent = f.to_string();
+            if since == 0 || self.uses_within(id, &fluent) {
+                continue;
+            }
+            self.net.instances[id.0 as usize].uses.push(FluentUse { fluent, term: f, at, since, source: Source::Internal, need: true });
+        }
+    }
+
+    /// Whether instance `id` or one of its parts (at any depth) uses `fluent`.
+    fn uses_within(&self, id: InstanceId, fluent: &str) -> bool {
+        let mut stack = vec![id];
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(i) = stack.pop() {
+            if !seen.insert(i) {
+                continue;
+            }
+            let inst = &self.net.instances[i.0 as usize];
+            if inst.uses.iter().any(|u| u.fluent == fluent) {
+                return true;
+            }
+            stack.extend(inst.parts.iter().copied());
+        }
+        false
     }
 
     /// Decide the source of each fluent an instance used, adding achievers to the network.

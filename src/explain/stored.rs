@@ -70,7 +70,7 @@ pub fn digest(ep: &Episode, lib: &Library) -> String {
 /// The digest of `ep` explained with `lib` by `build`.
 pub fn digest_by(build: Build<'_>, ep: &Episode, lib: &Library) -> String {
     let mut h = Fnv::default();
-    h.write(b"robbie-explanation 3\0");
+    h.write(b"robbie-explanation 4\0");
     h.write(format!("{}\0", build.version).as_bytes());
     for (file, text) in build.builtin {
         h.write(format!("{file}\0{}\0{text}\0", text.len()).as_bytes());
