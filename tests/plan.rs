@@ -358,6 +358,32 @@ fn without_a_learned_schema_the_planner_refuses() {
 }
 
 #[test]
+fn a_saved_plan_for_goals_together_loads_simulates_and_is_explained() {
+    // an episode has one goal, so `--goal "X, Y" --save` writes the conjunction as one
+    // concept over the pieces it names; the saved plan must load and reach it
+    let dir = scratch();
+    let store = dir.path().join("store");
+    assert_eq!(robbie_at(&store, &["learn", "facts/paper/fig4.robbie"]).code, 0);
+    let saved = dir.path().join("wells-plan.robbie");
+    let s = saved.display().to_string();
+    let run = robbie_at(&store, &["plan", "tests/fixtures/wells/two-wells.robbie", "--goal", "Spins(Jig, Rim1), Spins(Jig, Rim2)", "--json", "--save", &s]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let j: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let n = j["commands"].as_array().unwrap().len();
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert_eq!(text.lines().filter(|l| l.trim_start().starts_with("command(")).count(), n);
+    let goals: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with("goal(")).collect();
+    assert_eq!(goals, ["    goal(GoalTwoWellsPlan(Jig, Rim1, Rim2))."], "{text}");
+    assert!(text.contains("GoalTwoWellsPlan(?p1, ?p2, ?p3) := Spins(?p1, ?p2), Spins(?p1, ?p3)."), "{text}");
+    let sim = robbie_at(&store, &["simulate", &s]);
+    assert_eq!(sim.code, 0, "{}", sim.stderr);
+    let x = robbie_at(&store, &["explain", &s, "--json"]);
+    assert_eq!(x.code, 0, "{}", x.stderr);
+    let xj: serde_json::Value = serde_json::from_str(&x.stdout).unwrap();
+    assert_eq!(xj["achieved"], true, "{}", x.stdout);
+}
+
+#[test]
 fn the_cli_plans_saves_and_the_saved_plan_is_explained_like_an_observed_episode() {
     let dir = scratch();
     let store = dir.path().join("store");

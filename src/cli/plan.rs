@@ -25,7 +25,7 @@ pub fn run(store: &Path, a: PlanArgs) -> Result<(), CliError> {
     let budget = Budget { nodes: a.nodes, ..Budget::default() };
     let plan = super::progress::during(format!("planning {}", ep.name), || if goals.len() == 1 { robbie.plan(&ep, &goals[0], &lib, budget) } else { robbie.plan_all(&ep, &goals, &lib, budget) })?;
     if let Some(path) = a.save {
-        super::input::write_out(path, episode_text(&ep, &plan, file.as_ref()).as_bytes())?;
+        super::input::write_out(path, episode_text(&ep, &plan, &goals, file.as_ref()).as_bytes())?;
         if !super::input::is_stdio(path) {
             eprintln!("wrote {}", path.display());
         }
@@ -153,13 +153,24 @@ pub fn plan_text(world: &str, plan: &Plan) -> String {
 
 /// The plan as an episode: the world's facts and the planned commands, so that it can be
 /// loaded, simulated, explained and rendered like an observed one.
-fn episode_text(ep: &robbie::Episode, plan: &Plan, file: Option<&robbie::Doc>) -> String {
+/// A conjunction of goals (`--goal "X, Y"`) is saved as one goal: an episode has one
+/// `goal(..)`, so the file gains a definition of the conjunction over the pieces it names,
+/// `GoalNamePlan(?p1, ..) := X, Y.`, and the episode's goal is that concept of the pieces.
+fn episode_text(ep: &robbie::Episode, plan: &Plan, goals: &[Atom], file: Option<&robbie::Doc>) -> String {
     let mut s = format!("# A plan robbie made for {} (schema {}).\n", plan.goal, plan.schema.clone().unwrap_or_default());
     if let Some(d) = file {
         for c in d.clauses() {
             s.push_str(&format!("{c}\n"));
         }
     }
+    let goal = match goals {
+        [_, _, ..] => {
+            let (definition, goal) = conjunction_goal(ep, goals, file);
+            s.push_str(&format!("# the goals planned together, as one concept (an episode has one goal)\n{definition}\n"));
+            goal
+        }
+        _ => plan.goal.clone(),
+    };
     s.push_str(&format!("episode {}_plan {{\n", ep.name));
     if let Some(d) = file {
         for b in d.episodes().filter(|b| b.name == ep.name) {
@@ -172,10 +183,40 @@ fn episode_text(ep: &robbie::Episode, plan: &Plan, file: Option<&robbie::Doc>) -
             }
         }
     }
-    s.push_str(&format!("    goal({}).\n", plan.goal));
+    s.push_str(&format!("    goal({goal}).\n"));
     for (i, c) in plan.commands.iter().enumerate() {
         s.push_str(&format!("    command({}, {}).   # {}\n", i + 1, c.text, c.reason));
     }
     s.push_str("}\n");
     s
+}
+
+/// The definition of a conjunction of goals over the pieces they name, and the goal atom
+/// that applies it to them. The concept's name is the episode's in CamelCase, `..Plan`,
+/// numbered on when the file already defines that name.
+fn conjunction_goal(ep: &robbie::Episode, goals: &[Atom], file: Option<&robbie::Doc>) -> (String, String) {
+    let camel: String = ep.name.split(|c: char| !c.is_ascii_alphanumeric()).filter(|w| !w.is_empty()).map(|w| {
+        let mut c = w.chars();
+        c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+    }).collect();
+    let taken = |n: &str| file.is_some_and(|d| d.clauses().any(|c| c.head.pred == n)) || goals.iter().any(|g| g.pred == n);
+    let base = format!("Goal{camel}Plan");
+    let name = (1..).map(|i| if i == 1 { base.clone() } else { format!("{base}{i}") }).find(|n| !taken(n)).unwrap_or(base);
+    let mut pieces: Vec<String> = Vec::new();
+    let var = |t: &Term, pieces: &mut Vec<String>| match t {
+        Term::Sym(p, sp) => {
+            let i = pieces.iter().position(|q| q == p).unwrap_or_else(|| {
+                pieces.push(p.clone());
+                pieces.len() - 1
+            });
+            Term::Var(format!("p{}", i + 1), *sp)
+        }
+        other => other.clone(),
+    };
+    let body: Vec<String> = goals
+        .iter()
+        .map(|g| Atom { pred: g.pred.clone(), args: g.args.iter().map(|t| var(t, &mut pieces)).collect(), span: g.span }.to_string())
+        .collect();
+    let head: Vec<String> = (1..=pieces.len()).map(|i| format!("?p{i}")).collect();
+    (format!("{name}({}) := {}.", head.join(", "), body.join(", ")), format!("{name}({})", pieces.join(", ")))
 }

@@ -465,7 +465,8 @@ pub struct EvalStats {
 pub(crate) struct Budget {
     max_derived: usize,
     max_millis: u64,
-    deadline: std::time::Instant,
+    /// None when `max_millis` reaches past what the clock can represent (no time limit).
+    deadline: Option<std::time::Instant>,
 }
 
 impl Budget {
@@ -473,7 +474,7 @@ impl Budget {
         Budget {
             max_derived: c.max_derived,
             max_millis: c.max_millis,
-            deadline: std::time::Instant::now() + std::time::Duration::from_millis(c.max_millis),
+            deadline: std::time::Instant::now().checked_add(std::time::Duration::from_millis(c.max_millis)),
         }
     }
 }
@@ -506,7 +507,7 @@ pub(crate) fn eval_stratum(
         }
         let limit = if stats.derived > budget.max_derived {
             super::Limit::Derived(budget.max_derived)
-        } else if std::time::Instant::now() > budget.deadline {
+        } else if budget.deadline.is_some_and(|d| std::time::Instant::now() > d) {
             super::Limit::Millis(budget.max_millis)
         } else {
             return false;

@@ -824,3 +824,18 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_time_budget_past_the_clock_is_no_time_limit() {
+    // `max_millis: u64::MAX` reaches past what `Instant` can hold; it must mean "no time
+    // limit", not a panic when the evaluation starts
+    let module = parse("edge(1, 2). edge(2, 3). path(?x, ?y) :- edge(?x, ?y). path(?x, ?z) :- path(?x, ?y), edge(?y, ?z).");
+    let mut e = engine();
+    e.set_budget(usize::MAX, u64::MAX);
+    e.load(&module).unwrap();
+    e.evaluate();
+    assert!(e.stopped().is_none());
+    let q = parse("?- path(1, 3).");
+    let Some(Item::Query(q)) = q.items.first() else { panic!("a query") };
+    assert_eq!(e.query(q).unwrap().len(), 1);
+}
