@@ -101,10 +101,10 @@ fn edge_atom(a: u32, b: u32) -> Atom {
     Atom::new("edge", vec![Term::num(a as f64), Term::num(b as f64)])
 }
 
-/// No budget: a closure of 5*10^7 tuples must run to its fixpoint (a day is far beyond any run
-/// here; `u64::MAX` milliseconds would overflow the deadline).
+/// No budget: a closure of 5*10^7 tuples must run to its fixpoint (`u64::MAX` milliseconds is
+/// no time limit).
 fn unlimited(provenance: bool) -> Config {
-    Config { provenance, max_derived: usize::MAX, max_millis: 86_400_000, ..Config::default() }
+    Config { provenance, max_derived: usize::MAX, max_millis: u64::MAX, ..Config::default() }
 }
 
 /// An engine holding the rules and edges, not yet evaluated.

@@ -14,8 +14,8 @@ use crate::emulator::Emulator;
 use crate::lang::ast::{Atom, Clause, Literal, Term};
 use crate::rules::{Config, Engine};
 use crate::solid::Model;
-use crate::vocab::relations::{relation, Arg as RelArg, RelKind, FL, GAP, HOLDS, ON};
-use crate::vocab::base::gap_facts_at;
+use crate::vocab::relations::{relation, Arg as RelArg, RelKind, FL, GAP, HOLDS};
+use crate::vocab::base::{gap_facts_at, holed_on_pairs};
 use crate::vocab::{static_facts, untimed_term, Library};
 use crate::world::{Command, PieceId, World};
 use std::collections::BTreeSet;
@@ -109,19 +109,7 @@ impl<'w> Fluents<'w> {
             .collect();
         if self.geometry {
             // the pairs from the state facts, the poses from the emulator (not read back)
-            let id = |t: &Term| match t {
-                Term::Sym(n, _) => self.world.find(n),
-                _ => None,
-            };
-            let on: Vec<(PieceId, PieceId)> = facts
-                .iter()
-                .filter(|a| a.pred == ON)
-                .filter_map(|a| match a.args.as_slice() {
-                    [_, x, q] => Some((id(x)?, id(q)?)),
-                    _ => None,
-                })
-                .filter(|&(_, q)| emu.model().piece(q).is_some_and(|m| !m.holes().is_empty()))
-                .collect();
+            let on = holed_on_pairs(self.world, emu.model(), &facts);
             given.extend(gap_facts_at(0, self.world, emu.model(), &on, |p| emu.pose(p).copied()));
         }
         let mut engine = self.engine.clone();

@@ -145,16 +145,7 @@ pub fn gap_facts(t: u32, world: &World, model: &Model, state: &[Atom]) -> Vec<At
         _ => None,
     };
     // the pairs first, so that only their pieces' poses are read
-    let holed = |q: PieceId| model.piece(q).is_some_and(|m| !m.holes().is_empty());
-    let on: Vec<(PieceId, PieceId)> = state
-        .iter()
-        .filter(|a| a.pred == ON)
-        .filter_map(|a| match a.args.as_slice() {
-            [_, x, q] => Some((id(x)?, id(q)?)),
-            _ => None,
-        })
-        .filter(|&(_, q)| holed(q))
-        .collect();
+    let on = holed_on_pairs(world, model, state);
     if on.is_empty() {
         return Vec::new();
     }
@@ -170,6 +161,24 @@ pub fn gap_facts(t: u32, world: &World, model: &Model, state: &[Atom]) -> Vec<At
         }
     }
     gap_facts_at(t, world, model, &on, |p| poses.get(p.0 as usize).copied().flatten())
+}
+
+/// The pairs (x, q) of the state's `on(t, x, q)` facts whose q has holes: the pairs
+/// [`gap_facts_at`] measures.
+pub fn holed_on_pairs(world: &World, model: &Model, state: &[Atom]) -> Vec<(PieceId, PieceId)> {
+    let id = |a: &Term| match a {
+        Term::Sym(n, _) => world.find(n),
+        _ => None,
+    };
+    state
+        .iter()
+        .filter(|a| a.pred == ON)
+        .filter_map(|a| match a.args.as_slice() {
+            [_, x, q] => Some((id(x)?, id(q)?)),
+            _ => None,
+        })
+        .filter(|&(_, q)| model.piece(q).is_some_and(|m| !m.holes().is_empty()))
+        .collect()
 }
 
 /// [`gap_facts`] for the pairs `on` (x resting on q), the poses given by `pose`.
